@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB HDM_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp")
+foreach(src IN LISTS HDM_BENCH_SOURCES)
+  get_filename_component(name "${src}" NAME_WE)
+  add_executable(${name} "${src}")
+  target_link_libraries(${name} PRIVATE hdm::hdm benchmark::benchmark benchmark::benchmark_main)
+  hdm_set_warnings(${name})
+endforeach()

@@ -1,0 +1,12 @@
+#pragma once
+// Each verb registers itself on the top-level app. Add a new verb in its own cmd_<verb>.cpp and list
+// its register function here and in main.cpp.
+#include <CLI/CLI.hpp>
+
+namespace hdm::cli {
+
+void register_model_command(CLI::App& app);
+void register_params_command(CLI::App& app);
+void register_demo_command(CLI::App& app);
+
+}  // namespace hdm::cli

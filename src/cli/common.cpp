@@ -1,0 +1,89 @@
+#include "cli/common.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include "hdm/core/error.h"
+#include "hdm/model/default_model.h"
+#include "hdm/model/model_file.h"
+
+namespace hdm::cli {
+
+void add_model_options(CLI::App* app, ModelOptions& o) {
+  app->add_option("--model", o.model_path, "body model file (TOML, hdm-model format); default: the built-in model")
+      ->check(CLI::ExistingFile);
+  app->add_option("--mass", o.mass_kg, "subject body mass (kg); segment masses are rescaled to it")->check(CLI::Range(1.0, 500.0));
+  app->add_option("--height", o.height_m, "subject height (m), recorded with the subject data")->check(CLI::Range(0.3, 3.0));
+  app->add_option("--markerset", o.markerset, "marker set: a built-in name (cmu41) or an hdm-markerset file");
+  app->add_option("--mass-model", o.mass_model, "segment masses: 'shapes' (volume x density, rescaled) or 'deleva' (de Leva 1996 fractions)")
+      ->check(CLI::IsMember({"shapes", "deleva"}));
+}
+
+ModelSpec load_model_spec(const ModelOptions& o) {
+  ModelSpec spec = o.model_path.empty() ? default_model_spec() : read_model_file(o.model_path);
+  if (o.mass_kg) spec.subject.mass_kg = *o.mass_kg;
+  if (o.height_m) spec.subject.height_m = *o.height_m;
+  if (!o.markerset.empty()) spec.markers = load_markerset(o.markerset).markers;
+  if (o.mass_model == "shapes") spec.mass_model = MassModel::kShapes;
+  if (o.mass_model == "deleva") spec.mass_model = MassModel::kDeLeva;
+  return spec;
+}
+
+BodyModel load_model(const ModelOptions& o) { return BodyModel::compile(load_model_spec(o)); }
+
+void add_param_options(CLI::App* app, ParamOptions& o) {
+  app->add_option("--params", o.file, "simulation parameter file (TOML; see `hdm params show`)")->check(CLI::ExistingFile);
+  app->add_option("--set", o.overrides, "override one parameter, e.g. --set contact.friction=0.8 (repeatable; beats --params)");
+}
+
+Params load_params(const ParamOptions& o) {
+  Params p;
+  if (!o.file.empty()) load_params_file(p, o.file);
+  for (const auto& s : o.overrides) apply_param_override(p, s);
+  return p;
+}
+
+void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+namespace {
+bool progress_wanted() {
+  if (const char* e = std::getenv("HDM_PROGRESS")) return std::string(e) == "1";
+  return isatty(fileno(stderr)) != 0;
+}
+}  // namespace
+
+Progress::Progress(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled && progress_wanted()), start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+Progress::~Progress() {
+  if (enabled_ && !finished_) std::fputs("\n", stderr);
+}
+
+void Progress::update(double fraction, long frames_done) {
+  if (!enabled_ || finished_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (fraction < 1.0 && now - last_ < std::chrono::milliseconds(100)) return;
+  last_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const int width = 30;
+  const int filled = static_cast<int>(fraction * width + 0.5);
+  std::string bar(static_cast<std::size_t>(std::clamp(filled, 0, width)), '#');
+  bar.resize(width, '.');
+  std::string rate;
+  if (frames_done >= 0 && elapsed > 0) rate = fmt::format("  {:.0f} frames/s", frames_done / elapsed);
+  std::fprintf(stderr, "\r%-16s [%s] %3.0f%%  %.1f s%s   ", label_.c_str(), bar.c_str(), fraction * 100.0, elapsed, rate.c_str());
+  std::fflush(stderr);
+}
+
+void Progress::done() {
+  if (!enabled_ || finished_) return;
+  update(1.0);
+  std::fputs("\n", stderr);
+  finished_ = true;
+}
+
+}  // namespace hdm::cli

@@ -1,0 +1,54 @@
+#pragma once
+// Shared pieces of the command-line verbs: model and parameter options, JSON printing, progress bars.
+// The CLI is a thin layer: every verb parses options, calls the library, prints.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hdm/model/body_model.h"
+#include "hdm/sim/params.h"
+
+namespace hdm::cli {
+
+struct ModelOptions {
+  std::string model_path;  // empty: the built-in default model
+  std::optional<double> mass_kg;
+  std::optional<double> height_m;
+  std::string markerset;   // empty: the model's own markers
+  std::string mass_model;  // empty: the model file's choice
+};
+void add_model_options(CLI::App* app, ModelOptions& options);
+ModelSpec load_model_spec(const ModelOptions& options);
+BodyModel load_model(const ModelOptions& options);
+
+struct ParamOptions {
+  std::string file;
+  std::vector<std::string> overrides;
+};
+void add_param_options(CLI::App* app, ParamOptions& options);
+Params load_params(const ParamOptions& options);
+
+void print_json(const nlohmann::json& j);
+
+// A one-line progress bar on stderr (only when stderr is a terminal, or HDM_PROGRESS=1), with frames
+// per second when the caller counts frames.
+class Progress {
+ public:
+  Progress(std::string label, bool enabled = true);
+  ~Progress();
+  void update(double fraction, long frames_done = -1);
+  void done();
+
+ private:
+  std::string label_;
+  bool enabled_;
+  bool finished_ = false;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace hdm::cli

@@ -1,0 +1,35 @@
+// hdm: the command-line front end. Every verb is a thin layer over the hdm library.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <exception>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "hdm/core/error.h"
+#include "hdm/core/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"hdm: human movement analysis with a 48-DOF body in the Open Dynamics Engine.\n"
+               "Units are SI (m, kg, s, N, N m) and angles radians unless an option says otherwise."};
+  app.set_version_flag("--version", std::string("hdm ") + hdm::kVersion);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+
+  hdm::cli::register_model_command(app);
+  hdm::cli::register_params_command(app);
+  hdm::cli::register_demo_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const hdm::Error& e) {
+    std::cerr << "hdm: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "hdm: internal error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

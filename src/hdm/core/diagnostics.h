@@ -1,0 +1,45 @@
+#pragma once
+// Non-fatal data problems (gaps, jumping markers, saturated residuals, settings that were adjusted)
+// are collected in a Diagnostics list attached to each result and shown in reports. With strict mode
+// on, adding a warning throws hdm::Error instead, so a pipeline can refuse questionable data.
+#include <nlohmann/json_fwd.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hdm {
+
+enum class Severity { kInfo, kWarning };
+
+struct Diagnostic {
+  Severity severity = Severity::kWarning;
+  std::string code;     // stable machine-readable identifier, e.g. "marker_gap"
+  std::string message;  // human-readable, names the frame/marker/file concerned
+  std::int64_t frame = -1;  // first frame concerned, -1 when not tied to a frame
+  std::string subject;      // marker, segment, joint or file concerned (may be empty)
+};
+
+class Diagnostics {
+ public:
+  explicit Diagnostics(bool strict = false) : strict_(strict) {}
+
+  void info(std::string code, std::string message, std::int64_t frame = -1, std::string subject = {});
+  // Records a warning; in strict mode throws hdm::Error carrying the message instead.
+  void warn(std::string code, std::string message, std::int64_t frame = -1, std::string subject = {});
+  void append(const Diagnostics& other);
+
+  [[nodiscard]] const std::vector<Diagnostic>& items() const { return items_; }
+  [[nodiscard]] std::size_t count(Severity severity) const;
+  [[nodiscard]] bool strict() const { return strict_; }
+  void set_strict(bool strict) { strict_ = strict; }
+
+ private:
+  bool strict_ = false;
+  std::vector<Diagnostic> items_;
+};
+
+// [{"severity": "warning", "code": ..., "message": ..., "frame": ..., "subject": ...}, ...]
+nlohmann::json to_json(const Diagnostics& diagnostics);
+
+}  // namespace hdm

@@ -1,0 +1,159 @@
+#include "hdm/model/kinematics.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace hdm {
+
+namespace {
+
+const Vec3& axis_of(const BodyModel& model, const Joint& joint, int k) {
+  return model.dofs()[static_cast<std::size_t>(joint.first_dof + k)].axis;
+}
+
+// Any unit vector perpendicular to the unit vector a.
+Vec3 perpendicular(const Vec3& a) {
+  const Vec3 t = std::abs(a.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  return a.cross(t).normalized();
+}
+
+}  // namespace
+
+Pose reference_pose(const BodyModel& model) {
+  Pose pose;
+  pose.root_position_W = model.reference_root_position_W();
+  pose.q = Eigen::VectorXd::Zero(model.dof_count());
+  return pose;
+}
+
+Pose preferred_pose(const BodyModel& model) {
+  Pose pose = reference_pose(model);
+  for (int i = 0; i < model.dof_count(); ++i) pose.q[i] = model.dofs()[static_cast<std::size_t>(i)].preferred_rad;
+  return pose;
+}
+
+Mat3 joint_rotation(const BodyModel& model, const Joint& joint, const double* q) {
+  switch (joint.type) {
+    case JointType::kBall: {
+      Vec3 v = Vec3::Zero();
+      for (int k = 0; k < 3; ++k) v += q[k] * axis_of(model, joint, k);
+      return exp_so3(v);
+    }
+    case JointType::kUniversal:
+      return axis_angle(axis_of(model, joint, 0), q[0]) * axis_angle(axis_of(model, joint, 1), q[1]);
+    case JointType::kHinge:
+      return axis_angle(axis_of(model, joint, 0), q[0]);
+  }
+  return Mat3::Identity();
+}
+
+void joint_angles(const BodyModel& model, const Joint& joint, const Mat3& R_PC, double* q) {
+  switch (joint.type) {
+    case JointType::kBall: {
+      const Vec3 v = log_so3(R_PC);
+      for (int k = 0; k < 3; ++k) q[k] = axis_of(model, joint, k).dot(v);
+      return;
+    }
+    case JointType::kUniversal: {
+      // R = Rot(a1,q1) Rot(a2,q2): R a2 = cos q1 a2 + sin q1 a3 and R^T a1 = cos q2 a1 + sin q2 a3,
+      // with a3 = a1 x a2.
+      const Vec3& a1 = axis_of(model, joint, 0);
+      const Vec3& a2 = axis_of(model, joint, 1);
+      const Vec3 a3 = a1.cross(a2);
+      const Vec3 r2 = R_PC * a2;
+      const Vec3 r1 = R_PC.transpose() * a1;
+      q[0] = std::atan2(a3.dot(r2), a2.dot(r2));
+      q[1] = std::atan2(a3.dot(r1), a1.dot(r1));
+      return;
+    }
+    case JointType::kHinge: {
+      const Vec3& a1 = axis_of(model, joint, 0);
+      const Vec3 u = perpendicular(a1);
+      const Vec3 ru = R_PC * u;
+      q[0] = std::atan2(a1.cross(u).dot(ru), u.dot(ru));
+      return;
+    }
+  }
+}
+
+Mat3 joint_rate_axes(const BodyModel& model, const Joint& joint, const double* q) {
+  Mat3 A = Mat3::Zero();
+  switch (joint.type) {
+    case JointType::kBall: {
+      Vec3 v = Vec3::Zero();
+      for (int k = 0; k < 3; ++k) v += q[k] * axis_of(model, joint, k);
+      const Mat3 J = left_jacobian(v);
+      for (int k = 0; k < 3; ++k) A.col(k) = J * axis_of(model, joint, k);
+      break;
+    }
+    case JointType::kUniversal: {
+      const Vec3& a1 = axis_of(model, joint, 0);
+      A.col(0) = a1;
+      A.col(1) = axis_angle(a1, q[0]) * axis_of(model, joint, 1);
+      break;
+    }
+    case JointType::kHinge:
+      A.col(0) = axis_of(model, joint, 0);
+      break;
+  }
+  return A;
+}
+
+void forward_kinematics(const BodyModel& model, const Pose& pose, SegmentPoses& out) {
+  assert(pose.q.size() == model.dof_count());
+  const std::size_t n = model.segments().size();
+  out.p_W.resize(n);
+  out.R_W.resize(n);
+  const auto root = static_cast<std::size_t>(model.root_segment());
+  out.p_W[root] = pose.root_position_W;
+  out.R_W[root] = pose.root_orientation_W.normalized().toRotationMatrix();
+  for (int j : model.joints_in_tree_order()) {
+    const Joint& joint = model.joints()[static_cast<std::size_t>(j)];
+    const auto p = static_cast<std::size_t>(joint.parent);
+    const auto c = static_cast<std::size_t>(joint.child);
+    out.R_W[c] = out.R_W[p] * joint_rotation(model, joint, pose.q.data() + joint.first_dof);
+    out.p_W[c] = out.p_W[p] + out.R_W[p] * joint.anchor_parent_S - out.R_W[c] * joint.anchor_child_S;
+  }
+}
+
+SegmentPoses forward_kinematics(const BodyModel& model, const Pose& pose) {
+  SegmentPoses out;
+  forward_kinematics(model, pose, out);
+  return out;
+}
+
+Pose pose_from_segments(const BodyModel& model, const SegmentPoses& segments) {
+  Pose pose;
+  const auto root = static_cast<std::size_t>(model.root_segment());
+  pose.root_position_W = segments.p_W[root];
+  pose.root_orientation_W = canonical(Quat(segments.R_W[root]));
+  pose.q.resize(model.dof_count());
+  for (const Joint& joint : model.joints()) {
+    const Mat3 R_PC = segments.R_W[static_cast<std::size_t>(joint.parent)].transpose() *
+                      segments.R_W[static_cast<std::size_t>(joint.child)];
+    joint_angles(model, joint, R_PC, pose.q.data() + joint.first_dof);
+  }
+  return pose;
+}
+
+std::vector<Vec3> marker_positions(const BodyModel& model, const SegmentPoses& segments) {
+  std::vector<Vec3> out;
+  out.reserve(model.markers().size());
+  for (const Marker& mk : model.markers()) {
+    const auto s = static_cast<std::size_t>(mk.segment);
+    out.push_back(segments.p_W[s] + segments.R_W[s] * mk.offset_S);
+  }
+  return out;
+}
+
+Vec3 joint_anchor_from_parent_W(const Joint& joint, const SegmentPoses& segments) {
+  const auto p = static_cast<std::size_t>(joint.parent);
+  return segments.p_W[p] + segments.R_W[p] * joint.anchor_parent_S;
+}
+
+Vec3 joint_anchor_from_child_W(const Joint& joint, const SegmentPoses& segments) {
+  const auto c = static_cast<std::size_t>(joint.child);
+  return segments.p_W[c] + segments.R_W[c] * joint.anchor_child_S;
+}
+
+}  // namespace hdm

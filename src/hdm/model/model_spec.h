@@ -1,0 +1,105 @@
+#pragma once
+// The editable description of a body model (MuJoCo's spec idea): plain data, filled from a model file
+// or built in code, then compiled once into an immutable BodyModel (body_model.h). Everything here is in
+// the units its field names say; angles in the spec are degrees because that is what files hold, and the
+// compiled model converts them to radians.
+//
+// Frames: every segment frame has its origin at the segment's centre (the centre of its shape) and, in
+// the reference pose, is parallel to the world frame: z up, the subject facing +y, +x to the subject's
+// right. Joint anchors and marker offsets are given in these segment frames.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hdm/core/rotation.h"
+
+namespace hdm {
+
+// Where a spec element came from, so compile errors can name the file and line.
+struct SourceLocation {
+  std::string file;  // empty when built in code
+  int line = 0;      // 1-based, 0 when unknown
+  [[nodiscard]] std::string describe() const;  // "file:line: " or "" when unknown
+};
+
+enum class ShapeType { kSphere, kCapsule, kBox };
+
+struct ShapeSpec {
+  ShapeType type = ShapeType::kSphere;
+  double radius_m = 0.0;          // sphere, capsule
+  double length_m = 0.0;          // capsule: length of the cylinder part, without the caps
+  int axis = 2;                   // capsule long axis in the segment frame: 0 = x, 1 = y, 2 = z
+  Vec3 size_m = Vec3::Zero();     // box: full edge lengths along x, y, z
+};
+
+struct SegmentSpec {
+  std::string name;
+  ShapeSpec shape;
+  double density_kg_m3 = 1000.0;
+  std::optional<double> mass_kg;        // overrides density * volume when given
+  std::optional<double> mass_fraction;  // share of body mass under the de Leva mass model
+  std::string contact_group;            // feet: segments in one group share the contact-point budget
+  SourceLocation where;
+};
+
+enum class JointType { kBall, kUniversal, kHinge };
+
+struct DofSpec {
+  std::string name;
+  // Unit axis of the DOF. Ball joints: three orthonormal axes in the parent frame. Universal joints:
+  // the first axis is fixed in the parent, the second in the child. Hinge: one axis. The sign of the
+  // axis makes the named motion positive (knee_flexion_r has axis -x, since flexion turns the shank
+  // backwards about +x).
+  Vec3 axis = Vec3::UnitX();
+  double lo_deg = -180.0;
+  double hi_deg = 180.0;
+  double preferred_deg = 0.0;  // the prior the pose motors pull towards
+  SourceLocation where;
+};
+
+struct JointSpec {
+  std::string name;
+  JointType type = JointType::kBall;
+  std::string parent;
+  std::string child;
+  Vec3 anchor_parent_m = Vec3::Zero();  // joint centre in the parent segment frame
+  Vec3 anchor_child_m = Vec3::Zero();   // joint centre in the child segment frame
+  std::vector<DofSpec> dofs;            // 3 (ball), 2 (universal) or 1 (hinge)
+  SourceLocation where;
+};
+
+struct MarkerSpec {
+  std::string name;
+  std::string segment;
+  Vec3 offset_m = Vec3::Zero();  // marker position in the segment frame
+  SourceLocation where;
+};
+
+enum class MassModel {
+  kShapes,  // density * volume of each shape, all rescaled together to the subject's mass when given
+  kDeLeva,  // each segment gets mass_fraction * subject mass (de Leva 1996); inertia keeps the shape's
+};
+
+struct SubjectSpec {
+  std::string name;
+  std::optional<double> mass_kg;
+  std::optional<double> height_m;
+};
+
+struct ModelSpec {
+  std::string name;
+  SubjectSpec subject;
+  MassModel mass_model = MassModel::kShapes;
+  std::vector<SegmentSpec> segments;
+  std::vector<JointSpec> joints;
+  std::vector<MarkerSpec> markers;
+  SourceLocation where;  // the file itself
+};
+
+const char* to_string(ShapeType type);
+const char* to_string(JointType type);
+const char* to_string(MassModel model);
+// Number of DOF a joint type has.
+int dof_count(JointType type);
+
+}  // namespace hdm

@@ -1,0 +1,279 @@
+#include "hdm/sim/params.h"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "hdm/core/error.h"
+#include "hdm/core/file_util.h"
+#include "hdm/core/toml_reader.h"
+
+namespace hdm {
+
+namespace {
+
+enum class Kind { kNumber, kInteger, kBool, kVec3 };
+
+struct Entry {
+  ParamInfo info;
+  Kind kind;
+  void* (*ref)(Params&);
+};
+
+template <typename T>
+void* vp(T& x) {
+  return static_cast<void*>(&x);
+}
+
+#define HDM_PARAM(key, unit, help, kind, expr) \
+  Entry { ParamInfo{key, unit, help}, kind, [](Params& p) -> void* { return vp(expr); } }
+
+const std::vector<Entry>& entries() {
+  static const std::vector<Entry> table = [] {
+    std::vector<Entry> t{
+        HDM_PARAM("world.gravity_m_s2", "m/s^2", "gravity vector in the world frame (z up)", Kind::kVec3, p.world.gravity_m_s2),
+        HDM_PARAM("world.erp", "", "error reduction of joints and markers per step (0..1)", Kind::kNumber, p.world.erp),
+        HDM_PARAM("contact.cfm", "", "foot-ground contact softness (CFM)", Kind::kNumber, p.contact.cfm),
+        HDM_PARAM("contact.erp", "", "foot-ground contact error reduction (0..1)", Kind::kNumber, p.contact.erp),
+        HDM_PARAM("contact.friction", "", "Coulomb friction coefficient mu", Kind::kNumber, p.contact.friction),
+        HDM_PARAM("contact.max_points_per_foot", "", "contact points kept per foot", Kind::kInteger, p.contact.max_points_per_foot),
+        HDM_PARAM("fit.joint_cfm", "", "pose fitting: internal joint softness", Kind::kNumber, p.fit.joint_cfm),
+        HDM_PARAM("fit.marker_cfm", "", "pose fitting: marker link softness", Kind::kNumber, p.fit.marker_cfm),
+        HDM_PARAM("fit.pose_motor_cfm", "", "pose fitting: softness of the motors pulling to the preferred pose", Kind::kNumber, p.fit.pose_motor_cfm),
+        HDM_PARAM("fit.pose_motor_fmax_nm", "N m", "pose fitting: force limit of those motors", Kind::kNumber, p.fit.pose_motor_fmax_nm),
+        HDM_PARAM("fit.stop_cfm", "", "pose fitting: range-of-motion stop softness", Kind::kNumber, p.fit.stop_cfm),
+        HDM_PARAM("dynamics.joint_cfm", "", "dynamics: internal joint softness", Kind::kNumber, p.dynamics.joint_cfm),
+        HDM_PARAM("dynamics.motor_cfm", "", "dynamics: joint motor softness", Kind::kNumber, p.dynamics.motor_cfm),
+        HDM_PARAM("dynamics.motor_fmax_nm", "N m", "dynamics: joint motor torque limit", Kind::kNumber, p.dynamics.motor_fmax_nm),
+        HDM_PARAM("dynamics.stop_cfm", "", "dynamics: range-of-motion stop softness", Kind::kNumber, p.dynamics.stop_cfm),
+    };
+    for (std::size_t i = 0; i < 6; ++i) {
+      static const char* names[6] = {"tx", "ty", "tz", "pitch", "roll", "yaw"};
+      static const char* units[6] = {"N", "N", "N", "N m", "N m", "N m"};
+      static void* (*enabled[6])(Params&) = {
+          [](Params& p) -> void* { return vp(p.residual.enabled[0]); }, [](Params& p) -> void* { return vp(p.residual.enabled[1]); },
+          [](Params& p) -> void* { return vp(p.residual.enabled[2]); }, [](Params& p) -> void* { return vp(p.residual.enabled[3]); },
+          [](Params& p) -> void* { return vp(p.residual.enabled[4]); }, [](Params& p) -> void* { return vp(p.residual.enabled[5]); }};
+      static void* (*limit[6])(Params&) = {
+          [](Params& p) -> void* { return vp(p.residual.limit[0]); }, [](Params& p) -> void* { return vp(p.residual.limit[1]); },
+          [](Params& p) -> void* { return vp(p.residual.limit[2]); }, [](Params& p) -> void* { return vp(p.residual.limit[3]); },
+          [](Params& p) -> void* { return vp(p.residual.limit[4]); }, [](Params& p) -> void* { return vp(p.residual.limit[5]); }};
+      const std::string what = i < 3 ? fmt::format("force along world {}", "xyz"[i]) : fmt::format("torque about the pelvis {} axis", names[i]);
+      t.push_back(Entry{ParamInfo{fmt::format("residual.{}_enabled", names[i]), "", "residual " + what + " on or off"}, Kind::kBool, enabled[i]});
+      t.push_back(Entry{ParamInfo{fmt::format("residual.{}_limit", names[i]), units[i], "residual " + what + ": limit"}, Kind::kNumber, limit[i]});
+    }
+    t.push_back(HDM_PARAM("residual.cfm", "", "residual joint softness", Kind::kNumber, p.residual.cfm));
+    return t;
+  }();
+  return table;
+}
+
+#undef HDM_PARAM
+
+const Entry* find_entry(std::string_view key) {
+  for (const auto& e : entries())
+    if (e.info.key == key) return &e;
+  return nullptr;
+}
+
+std::string known_keys() {
+  std::string out;
+  for (const auto& e : entries()) out += (out.empty() ? "" : ", ") + e.info.key;
+  return out;
+}
+
+std::string num(double v) {
+  std::string s = fmt::format("{}", v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+bool parse_double(std::string_view s, double& out) {
+  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+  while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+}  // namespace
+
+const std::vector<ParamInfo>& param_table() {
+  static const std::vector<ParamInfo> infos = [] {
+    std::vector<ParamInfo> v;
+    for (const auto& e : entries()) v.push_back(e.info);
+    return v;
+  }();
+  return infos;
+}
+
+void load_params_text(Params& params, std::string_view text, const std::string& name) {
+  const toml::table root = tomlio::parse_text(text, name);
+  Params p = params;
+  tomlio::TableReader top(root, name, "");
+  std::map<std::string, std::vector<const Entry*>> sections;
+  for (const auto& e : entries()) sections[e.info.key.substr(0, e.info.key.find('.'))].push_back(&e);
+  for (const auto& [section, list] : sections) {
+    const toml::table* t = top.table(section);
+    if (!t) continue;
+    tomlio::TableReader r(*t, name, "[" + section + "]");
+    for (const Entry* e : list) {
+      const std::string key = e->info.key.substr(section.size() + 1);
+      void* ptr = e->ref(p);
+      switch (e->kind) {
+        case Kind::kNumber:
+          if (auto v = r.number(key)) *static_cast<double*>(ptr) = *v;
+          break;
+        case Kind::kInteger:
+          if (auto v = r.integer(key)) *static_cast<int*>(ptr) = static_cast<int>(*v);
+          break;
+        case Kind::kBool:
+          if (auto v = r.boolean(key)) *static_cast<bool*>(ptr) = *v;
+          break;
+        case Kind::kVec3:
+          if (auto v = r.vec3(key)) *static_cast<Vec3*>(ptr) = *v;
+          break;
+      }
+    }
+    r.finish();
+  }
+  top.finish();
+  validate(p);
+  params = p;
+}
+
+void load_params_file(Params& params, const std::string& path) { load_params_text(params, read_text_file(path), path); }
+
+void apply_param_override(Params& params, std::string_view assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string_view::npos)
+    fail("--set '{}': write section.key=value, e.g. --set contact.friction=0.8", assignment);
+  const std::string key(assignment.substr(0, eq));
+  const std::string_view value = assignment.substr(eq + 1);
+  const Entry* e = find_entry(key);
+  if (!e) fail("--set '{}': unknown parameter '{}' (known: {})", assignment, key, known_keys());
+  Params p = params;
+  void* ptr = e->ref(p);
+  switch (e->kind) {
+    case Kind::kNumber: {
+      double v = 0;
+      if (!parse_double(value, v)) fail("--set '{}': '{}' is not a finite number", assignment, value);
+      *static_cast<double*>(ptr) = v;
+      break;
+    }
+    case Kind::kInteger: {
+      double v = 0;
+      if (!parse_double(value, v) || v != std::floor(v)) fail("--set '{}': '{}' is not an integer", assignment, value);
+      *static_cast<int*>(ptr) = static_cast<int>(v);
+      break;
+    }
+    case Kind::kBool:
+      if (value == "true" || value == "1" || value == "on") *static_cast<bool*>(ptr) = true;
+      else if (value == "false" || value == "0" || value == "off") *static_cast<bool*>(ptr) = false;
+      else fail("--set '{}': '{}' is not true or false", assignment, value);
+      break;
+    case Kind::kVec3: {
+      Vec3 v;
+      std::string_view rest = value;
+      for (int i = 0; i < 3; ++i) {
+        const auto comma = rest.find(',');
+        const std::string_view part = rest.substr(0, comma);
+        if (!parse_double(part, v[i]) || (i < 2 && comma == std::string_view::npos))
+          fail("--set '{}': write three numbers separated by commas, e.g. 0,0,-9.81", assignment);
+        rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+      }
+      if (!rest.empty()) fail("--set '{}': write exactly three numbers separated by commas", assignment);
+      *static_cast<Vec3*>(ptr) = v;
+      break;
+    }
+  }
+  validate(p);
+  params = p;
+}
+
+std::string format_params(const Params& params) {
+  Params p = params;
+  std::string out = "# hdm simulation parameters. Keys and units: `hdm params show`.\n";
+  std::string section;
+  for (const auto& e : entries()) {
+    const std::string s = e.info.key.substr(0, e.info.key.find('.'));
+    if (s != section) {
+      out += fmt::format("{}[{}]\n", section.empty() ? "" : "\n", s);
+      section = s;
+    }
+    const std::string key = e.info.key.substr(s.size() + 1);
+    void* ptr = e.ref(p);
+    std::string value;
+    switch (e.kind) {
+      case Kind::kNumber: value = num(*static_cast<double*>(ptr)); break;
+      case Kind::kInteger: value = std::to_string(*static_cast<int*>(ptr)); break;
+      case Kind::kBool: value = *static_cast<bool*>(ptr) ? "true" : "false"; break;
+      case Kind::kVec3: {
+        const Vec3& v = *static_cast<Vec3*>(ptr);
+        value = fmt::format("[{}, {}, {}]", num(v.x()), num(v.y()), num(v.z()));
+        break;
+      }
+    }
+    out += fmt::format("{} = {}  # {}{}\n", key, value, e.info.help, e.info.unit.empty() ? "" : " (" + e.info.unit + ")");
+  }
+  return out;
+}
+
+nlohmann::json params_to_json(const Params& params) {
+  Params p = params;
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& e : entries()) {
+    const auto dot = e.info.key.find('.');
+    const std::string s = e.info.key.substr(0, dot);
+    const std::string key = e.info.key.substr(dot + 1);
+    void* ptr = e.ref(p);
+    switch (e.kind) {
+      case Kind::kNumber: out[s][key] = *static_cast<double*>(ptr); break;
+      case Kind::kInteger: out[s][key] = *static_cast<int*>(ptr); break;
+      case Kind::kBool: out[s][key] = *static_cast<bool*>(ptr); break;
+      case Kind::kVec3: {
+        const Vec3& v = *static_cast<Vec3*>(ptr);
+        out[s][key] = {v.x(), v.y(), v.z()};
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+void validate(const Params& p) {
+  auto cfm = [](double v, const char* key) {
+    if (!(v >= 0.0 && v < 1.0)) fail("parameter {} = {}: a CFM must be in [0, 1)", key, v);
+  };
+  auto erp = [](double v, const char* key) {
+    if (!(v > 0.0 && v <= 1.0)) fail("parameter {} = {}: an ERP must be in (0, 1]", key, v);
+  };
+  auto nonneg = [](double v, const char* key) {
+    if (!(v >= 0.0)) fail("parameter {} = {}: must be >= 0", key, v);
+  };
+  if (!p.world.gravity_m_s2.allFinite()) fail("parameter world.gravity_m_s2 must be finite");
+  erp(p.world.erp, "world.erp");
+  cfm(p.contact.cfm, "contact.cfm");
+  erp(p.contact.erp, "contact.erp");
+  nonneg(p.contact.friction, "contact.friction");
+  if (p.contact.max_points_per_foot < 1 || p.contact.max_points_per_foot > 16)
+    fail("parameter contact.max_points_per_foot = {}: must be between 1 and 16", p.contact.max_points_per_foot);
+  cfm(p.fit.joint_cfm, "fit.joint_cfm");
+  cfm(p.fit.marker_cfm, "fit.marker_cfm");
+  cfm(p.fit.pose_motor_cfm, "fit.pose_motor_cfm");
+  nonneg(p.fit.pose_motor_fmax_nm, "fit.pose_motor_fmax_nm");
+  cfm(p.fit.stop_cfm, "fit.stop_cfm");
+  cfm(p.dynamics.joint_cfm, "dynamics.joint_cfm");
+  cfm(p.dynamics.motor_cfm, "dynamics.motor_cfm");
+  nonneg(p.dynamics.motor_fmax_nm, "dynamics.motor_fmax_nm");
+  cfm(p.dynamics.stop_cfm, "dynamics.stop_cfm");
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (!(p.residual.limit[i] >= 0.0))
+      fail("parameter residual.{}_limit = {}: must be >= 0", kResidualDofNames[i], p.residual.limit[i]);
+  }
+  cfm(p.residual.cfm, "residual.cfm");
+}
+
+}  // namespace hdm

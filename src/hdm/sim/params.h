@@ -1,0 +1,85 @@
+#pragma once
+// Every softness and strength of the simulation in one parameter set, with the paper's values as
+// defaults. Loaded from a TOML file ([world], [contact], [fit], [dynamics], [residual] sections, keys as
+// listed by `hdm params show`) and overridden from the command line with --set section.key=value.
+// Precedence: command line > parameter file > defaults.
+//
+// CFM is ODE's constraint force mixing: 0 is a rigid constraint, larger values make it a softer implicit
+// spring (stiffness ERP / (h * CFM) for step h). ERP is the fraction of a constraint's error corrected
+// per step.
+#include <nlohmann/json_fwd.hpp>
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hdm/core/rotation.h"
+
+namespace hdm {
+
+struct Params {
+  struct World {
+    Vec3 gravity_m_s2{0.0, 0.0, -9.81};
+    double erp = 0.2;
+  } world;
+
+  struct Contact {
+    double cfm = 1e-5;
+    double erp = 0.2;
+    double friction = 1.0;         // Coulomb coefficient mu (the original HDM effectively used 0.01)
+    int max_points_per_foot = 3;   // contact points kept per contact group (foot)
+  } contact;
+
+  // Pose fitting (paper §2.3): markers drag the body.
+  struct Fit {
+    double joint_cfm = 1e-5;          // internal joints
+    double marker_cfm = 1e-4;         // marker-to-segment links
+    double pose_motor_cfm = 1e-4;     // motors pulling each DOF towards its preferred angle
+    double pose_motor_fmax_nm = 5.0;  // their force limit
+    double stop_cfm = 1e-5;           // joint range-of-motion stops
+  } fit;
+
+  // Inverse dynamics and forward simulation (paper §2.4).
+  struct Dynamics {
+    double joint_cfm = 1e-10;
+    double motor_cfm = 1e-8;
+    double motor_fmax_nm = 1000.0;
+    double stop_cfm = 1e-8;
+  } dynamics;
+
+  // The 6-DOF residual joint between pelvis and world: forces along world x, y, z (N) and torques about
+  // the pelvis's pitch (x), roll (y) and yaw (z) axes (N m). Only pitch and roll are on by default, and
+  // limited, so the ground carries the body's weight.
+  struct Residual {
+    std::array<bool, 6> enabled{false, false, false, true, true, false};
+    std::array<double, 6> limit{0.0, 0.0, 0.0, 30.0, 30.0, 0.0};  // N for 0-2, N m for 3-5
+    double cfm = 1e-5;
+  } residual;
+};
+
+// Names of the residual DOF, in Params::Residual order.
+inline constexpr std::array<const char*, 6> kResidualDofNames{"tx", "ty", "tz", "pitch", "roll", "yaw"};
+
+struct ParamInfo {
+  std::string key;   // "section.name"
+  std::string unit;  // "" when dimensionless
+  std::string help;
+};
+
+// Every parameter with its unit and meaning, in file order.
+const std::vector<ParamInfo>& param_table();
+
+// Applies a TOML parameter file over `params`; unknown keys and wrong types are errors with line numbers.
+void load_params_file(Params& params, const std::string& path);
+void load_params_text(Params& params, std::string_view text, const std::string& name);
+// Applies one "section.key=value" override (value: number, true/false, or x,y,z for vectors).
+void apply_param_override(Params& params, std::string_view assignment);
+// The TOML text of a parameter set (loadable by load_params_file).
+std::string format_params(const Params& params);
+// {"section": {"key": value, ...}, ...}
+nlohmann::json params_to_json(const Params& params);
+// Checks ranges (CFM >= 0, 0 < ERP <= 1, ...); throws hdm::Error naming the parameter.
+void validate(const Params& params);
+
+}  // namespace hdm

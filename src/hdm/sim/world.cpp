@@ -1,0 +1,392 @@
+#include "hdm/sim/world.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "hdm/core/error.h"
+#include "hdm/sim/ode_support.h"
+
+namespace hdm {
+
+namespace {
+
+int param_id(int base, int axis) { return base + dParamGroup * axis; }
+
+Quat quat_of(dBodyID b) {
+  const dReal* q = dBodyGetQuaternion(b);
+  return {q[0], q[1], q[2], q[3]};
+}
+
+Vec3 vec_of(const dReal* v) { return {v[0], v[1], v[2]}; }
+
+void set_body_pose(dBodyID b, const Vec3& p, const Mat3& R) {
+  dBodySetPosition(b, p.x(), p.y(), p.z());
+  const Quat q(R);
+  const dQuaternion dq{q.w(), q.x(), q.y(), q.z()};
+  dBodySetQuaternion(b, dq);
+}
+
+}  // namespace
+
+World::World(const BodyModel& model, const Params& params, SimMode mode) : model_(model), params_(params), mode_(mode) {
+  validate(params_);
+  ode::ensure_initialized();
+  motor_cfm_ = mode_ == SimMode::kFit ? params_.fit.pose_motor_cfm : params_.dynamics.motor_cfm;
+  stop_cfm_ = mode_ == SimMode::kFit ? params_.fit.stop_cfm : params_.dynamics.stop_cfm;
+  const double fmax = mode_ == SimMode::kFit ? params_.fit.pose_motor_fmax_nm : params_.dynamics.motor_fmax_nm;
+  motor_fmax_ = Eigen::VectorXd::Constant(model_.dof_count(), fmax);
+  motor_target_ = preferred_pose(model_).q;
+  build();
+}
+
+World::~World() {
+  if (contact_joints_) dJointGroupDestroy(contact_joints_);
+  for (dGeomID g : geoms_)
+    if (g) dGeomDestroy(g);
+  if (ground_) dGeomDestroy(ground_);
+  if (world_) {
+    dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
+    dWorldDestroy(world_);
+  }
+  if (threading_) dThreadingFreeImplementation(threading_);
+}
+
+void World::build() {
+  world_ = dWorldCreate();
+  threading_ = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_), threading_);
+  const Vec3& g = params_.world.gravity_m_s2;
+  dWorldSetGravity(world_, g.x(), g.y(), g.z());
+  dWorldSetERP(world_, params_.world.erp);
+  // Universal and hinge joints take their softness from the world CFM; ball joints get it explicitly.
+  const double joint_cfm = mode_ == SimMode::kFit ? params_.fit.joint_cfm : params_.dynamics.joint_cfm;
+  dWorldSetCFM(world_, joint_cfm);
+  dWorldSetAutoDisableFlag(world_, 0);
+
+  // Bodies in the reference pose (all segment frames parallel to the world), so joint axes given in
+  // segment frames are also world axes while the joints are created.
+  const auto& segs = model_.segments();
+  bodies_.resize(segs.size());
+  geoms_.assign(segs.size(), nullptr);
+  const SegmentPoses ref = forward_kinematics(model_, reference_pose(model_));
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const Segment& s = segs[i];
+    dBodyID b = dBodyCreate(world_);
+    dMass m;
+    const Mat3& I = s.mass.inertia_kg_m2;
+    dMassSetParameters(&m, s.mass.mass_kg, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
+    dBodySetMass(b, &m);
+    set_body_pose(b, ref.p_W[i], ref.R_W[i]);
+    dBodySetData(b, reinterpret_cast<void*>(static_cast<std::intptr_t>(i)));
+    bodies_[i] = b;
+    if (s.contact_group >= 0) {
+      dGeomID geom = nullptr;
+      switch (s.shape.type) {
+        case ShapeType::kSphere: geom = dCreateSphere(nullptr, s.shape.radius_m); break;
+        case ShapeType::kBox: geom = dCreateBox(nullptr, s.shape.size_m.x(), s.shape.size_m.y(), s.shape.size_m.z()); break;
+        case ShapeType::kCapsule: geom = dCreateCapsule(nullptr, s.shape.radius_m, s.shape.length_m); break;
+      }
+      dGeomSetBody(geom, b);
+      if (s.shape.type == ShapeType::kCapsule && s.shape.axis != 2) {
+        dMatrix3 R;
+        if (s.shape.axis == 0) dRFromAxisAndAngle(R, 0, 1, 0, M_PI / 2);   // capsule z -> segment x
+        else dRFromAxisAndAngle(R, 1, 0, 0, -M_PI / 2);                     // capsule z -> segment y
+        dGeomSetOffsetRotation(geom, R);
+      }
+      geoms_[i] = geom;
+    }
+  }
+  ground_ = dCreatePlane(nullptr, 0, 0, 1, 0);
+
+  // Joints and their DOF motors.
+  const auto& js = model_.joints();
+  joints_.resize(js.size());
+  motors_.resize(js.size());
+  stops_.resize(js.size());
+  for (std::size_t j = 0; j < js.size(); ++j) {
+    const Joint& jt = js[j];
+    dBodyID parent = bodies_[static_cast<std::size_t>(jt.parent)];
+    dBodyID child = bodies_[static_cast<std::size_t>(jt.child)];
+    const Vec3 anchor = ref.p_W[static_cast<std::size_t>(jt.parent)] + jt.anchor_parent_S;
+    const auto axis = [&](int k) -> const Vec3& { return model_.dofs()[static_cast<std::size_t>(jt.first_dof + k)].axis; };
+    dJointID id = nullptr;
+    switch (jt.type) {
+      case JointType::kBall:
+        id = dJointCreateBall(world_, nullptr);
+        dJointAttach(id, parent, child);
+        dJointSetBallAnchor(id, anchor.x(), anchor.y(), anchor.z());
+        dJointSetBallParam(id, dParamCFM, joint_cfm);
+        dJointSetBallParam(id, dParamERP, params_.world.erp);
+        break;
+      case JointType::kUniversal:
+        id = dJointCreateUniversal(world_, nullptr);
+        dJointAttach(id, parent, child);
+        dJointSetUniversalAnchor(id, anchor.x(), anchor.y(), anchor.z());
+        dJointSetUniversalAxis1(id, axis(0).x(), axis(0).y(), axis(0).z());
+        dJointSetUniversalAxis2(id, axis(1).x(), axis(1).y(), axis(1).z());
+        break;
+      case JointType::kHinge:
+        id = dJointCreateHinge(world_, nullptr);
+        dJointAttach(id, parent, child);
+        dJointSetHingeAnchor(id, anchor.x(), anchor.y(), anchor.z());
+        dJointSetHingeAxis(id, axis(0).x(), axis(0).y(), axis(0).z());
+        break;
+    }
+    joints_[j] = id;
+
+    // Two user-mode angular motors on the same DOF axes: one carries the pose motors, the other the
+    // range-of-motion stops. On one motor, ODE would apply the full motor force as an external torque
+    // whenever a powered DOF sits at a stop; two separate rows let the solver handle that case.
+    auto make_amotor = [&](bool is_stop) {
+      dJointID am = dJointCreateAMotor(world_, nullptr);
+      dJointAttach(am, parent, child);
+      dJointSetAMotorMode(am, dAMotorUser);
+      dJointSetAMotorNumAxes(am, jt.dof_count);
+      for (int k = 0; k < jt.dof_count; ++k) {
+        dJointSetAMotorAxis(am, k, 0, axis(k).x(), axis(k).y(), axis(k).z());
+        if (is_stop) {
+          dJointSetAMotorParam(am, param_id(dParamStopCFM, k), stop_cfm_);
+          dJointSetAMotorParam(am, param_id(dParamStopERP, k), params_.world.erp);
+          dJointSetAMotorParam(am, param_id(dParamBounce, k), 0.0);
+        } else {
+          dJointSetAMotorParam(am, param_id(dParamCFM, k), motor_cfm_);
+        }
+      }
+      return am;
+    };
+    motors_[j] = make_amotor(false);
+    stops_[j] = make_amotor(true);
+  }
+
+  contact_joints_ = dJointGroupCreate(0);
+  const std::size_t max_contacts = model_.contact_groups().size() * static_cast<std::size_t>(params_.contact.max_points_per_foot);
+  contact_feedback_.resize(max_contacts);
+  contacts_.reserve(max_contacts);
+  contact_ids_.reserve(max_contacts);
+}
+
+void World::set_pose(const Pose& pose) {
+  if (pose.q.size() != model_.dof_count()) fail("pose has {} joint angles, the model has {} DOF", pose.q.size(), model_.dof_count());
+  if (!pose.q.allFinite() || !pose.root_position_W.allFinite() || !pose.root_orientation_W.coeffs().allFinite())
+    fail("pose contains NaN or infinite values; cannot place the model");
+  const SegmentPoses sp = forward_kinematics(model_, pose);
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    set_body_pose(bodies_[i], sp.p_W[i], sp.R_W[i]);
+    dBodySetLinearVel(bodies_[i], 0, 0, 0);
+    dBodySetAngularVel(bodies_[i], 0, 0, 0);
+  }
+}
+
+void World::set_pose(const Pose& pose, const Pose& next, double dt) {
+  if (!(dt > 0.0)) fail("set_pose: the time step must be positive, got {} s", dt);
+  set_pose(pose);
+  const SegmentPoses a = forward_kinematics(model_, pose);
+  const SegmentPoses b = forward_kinematics(model_, next);
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const Vec3 v = (b.p_W[i] - a.p_W[i]) / dt;
+    const Vec3 w = log_so3(b.R_W[i] * a.R_W[i].transpose()) / dt;
+    dBodySetLinearVel(bodies_[i], v.x(), v.y(), v.z());
+    dBodySetAngularVel(bodies_[i], w.x(), w.y(), w.z());
+  }
+}
+
+SegmentPoses World::segment_poses() const {
+  SegmentPoses out;
+  out.p_W.resize(bodies_.size());
+  out.R_W.resize(bodies_.size());
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    out.p_W[i] = vec_of(dBodyGetPosition(bodies_[i]));
+    out.R_W[i] = quat_of(bodies_[i]).normalized().toRotationMatrix();
+  }
+  return out;
+}
+
+Pose World::pose() const { return pose_from_segments(model_, segment_poses()); }
+
+Eigen::VectorXd World::joint_angles() const { return pose().q; }
+
+void World::set_motor_targets(const Eigen::VectorXd& q_target) {
+  if (q_target.size() != model_.dof_count()) fail("motor targets: got {} values for {} DOF", q_target.size(), model_.dof_count());
+  if (!q_target.allFinite()) fail("motor targets contain NaN or infinite values");
+  motor_target_ = q_target;
+}
+
+void World::set_motor_limits(const Eigen::VectorXd& fmax_nm) {
+  if (fmax_nm.size() != model_.dof_count()) fail("motor limits: got {} values for {} DOF", fmax_nm.size(), model_.dof_count());
+  if ((fmax_nm.array() < 0.0).any() || !fmax_nm.allFinite()) fail("motor limits must be finite and >= 0 N m");
+  motor_fmax_ = fmax_nm;
+}
+
+void World::set_all_motor_limits(double fmax_nm) { set_motor_limits(Eigen::VectorXd::Constant(model_.dof_count(), fmax_nm)); }
+
+void World::update_joint_motors(double dt) {
+  const auto& js = model_.joints();
+  for (std::size_t j = 0; j < js.size(); ++j) {
+    const Joint& jt = js[j];
+    const Mat3 R_P = quat_of(bodies_[static_cast<std::size_t>(jt.parent)]).normalized().toRotationMatrix();
+    const Mat3 R_C = quat_of(bodies_[static_cast<std::size_t>(jt.child)]).normalized().toRotationMatrix();
+    double q[3] = {0, 0, 0};
+    hdm::joint_angles(model_, jt, R_P.transpose() * R_C, q);
+    const int n = jt.dof_count;
+    const Eigen::MatrixXd A = joint_rate_axes(model_, jt, q).leftCols(n);
+    // Rows of the pseudo-inverse: dq_i/dt = G.row(i) . omega_rel (parent frame).
+    const Eigen::MatrixXd G = (A.transpose() * A).inverse() * A.transpose();
+    dJointID motor = motors_[j];
+    dJointID stop = stops_[j];
+    for (int k = 0; k < n; ++k) {
+      const auto& dof = model_.dofs()[static_cast<std::size_t>(jt.first_dof + k)];
+      const Vec3 g = G.row(k).transpose();
+      const double s = g.norm();
+      // ODE measures an angular motor's rate as axis . (omega_body1 - omega_body2), body1 being the
+      // parent, so the axis points against g for the rate to be +dq/dt.
+      const Vec3 u = -(R_P * (g / s));
+      dJointSetAMotorAxis(motor, k, 0, u.x(), u.y(), u.z());
+      dJointSetAMotorAxis(stop, k, 0, u.x(), u.y(), u.z());
+      // ODE's rate along the unit axis is dq/dt / s: scale angles and stops alike.
+      dJointSetAMotorAngle(stop, k, q[k] / s);
+      dJointSetAMotorParam(stop, param_id(dParamLoStop, k), dof.lo_rad / s);
+      dJointSetAMotorParam(stop, param_id(dParamHiStop, k), dof.hi_rad / s);
+      const double fmax = motor_fmax_[jt.first_dof + k];
+      const double target = motor_target_[jt.first_dof + k];
+      dJointSetAMotorParam(motor, param_id(dParamVel, k), fmax > 0.0 ? (target - q[k]) / dt / s : 0.0);
+      // A torque lambda along u is a generalized torque lambda / s on DOF k.
+      dJointSetAMotorParam(motor, param_id(dParamFMax, k), fmax * s);
+    }
+  }
+}
+
+void World::generate_contacts() {
+  dJointGroupEmpty(contact_joints_);
+  contacts_.clear();
+  contact_ids_.clear();
+  if (!contacts_enabled_) return;
+  const int max_points = params_.contact.max_points_per_foot;
+  std::vector<std::pair<int, dContactGeom>> found;
+  for (std::size_t g = 0; g < model_.contact_groups().size(); ++g) {
+    found.clear();
+    for (int s : model_.contact_groups()[g].segments) {
+      dContactGeom cg[8];
+      const int n = dCollide(geoms_[static_cast<std::size_t>(s)], ground_, 8, cg, sizeof(dContactGeom));
+      for (int k = 0; k < n; ++k) found.emplace_back(s, cg[k]);
+    }
+    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.second.depth > b.second.depth; });
+    if (static_cast<int>(found.size()) > max_points) found.resize(static_cast<std::size_t>(max_points));
+    for (const auto& [s, cg] : found) {
+      dContact c{};
+      c.surface.mode = dContactSoftCFM | dContactSoftERP | dContactApprox1;
+      c.surface.mu = params_.contact.friction;
+      c.surface.soft_cfm = params_.contact.cfm;
+      c.surface.soft_erp = params_.contact.erp;
+      c.geom = cg;
+      dJointID id = dJointCreateContact(world_, contact_joints_, &c);
+      dJointAttach(id, bodies_[static_cast<std::size_t>(s)], nullptr);
+      dJointSetFeedback(id, &contact_feedback_[contact_ids_.size()]);
+      contact_ids_.push_back(id);
+      ContactPoint cp;
+      cp.segment = s;
+      cp.group = static_cast<int>(g);
+      cp.position_W = vec_of(cg.pos);
+      cp.normal_W = vec_of(cg.normal);
+      cp.depth_m = cg.depth;
+      contacts_.push_back(cp);
+    }
+  }
+}
+
+void World::read_contact_forces() {
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    contacts_[i].force_W = vec_of(contact_feedback_[i].f1);
+    contacts_[i].torque_W = vec_of(contact_feedback_[i].t1);
+  }
+}
+
+void World::check_finite() const {
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const dReal* p = dBodyGetPosition(bodies_[i]);
+    const dReal* v = dBodyGetLinearVel(bodies_[i]);
+    const dReal* w = dBodyGetAngularVel(bodies_[i]);
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(p[k]) || !std::isfinite(v[k]) || !std::isfinite(w[k]))
+        fail("simulation diverged at t = {:.4f} s: segment '{}' has a non-finite state (try a smaller time step or softer CFM)",
+             time_s_, model_.segments()[i].name);
+    }
+  }
+}
+
+void World::step(double dt) {
+  if (!(dt > 0.0 && std::isfinite(dt))) fail("step: the time step must be a positive number of seconds, got {}", dt);
+  ode::ensure_initialized();
+  update_joint_motors(dt);
+  generate_contacts();
+  dWorldStep(world_, dt);
+  read_contact_forces();
+  time_s_ += dt;
+  check_finite();
+}
+
+Vec3 World::total_contact_force_W() const {
+  Vec3 f = Vec3::Zero();
+  for (const auto& c : contacts_) f += c.force_W;
+  return f;
+}
+
+double World::max_joint_separation_m() const {
+  const SegmentPoses sp = segment_poses();
+  double worst = 0.0;
+  for (const Joint& jt : model_.joints())
+    worst = std::max(worst, (joint_anchor_from_parent_W(jt, sp) - joint_anchor_from_child_W(jt, sp)).norm());
+  return worst;
+}
+
+double World::kinetic_energy_j() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const auto& mp = model_.segments()[i].mass;
+    const Vec3 v = vec_of(dBodyGetLinearVel(bodies_[i]));
+    const Vec3 w = vec_of(dBodyGetAngularVel(bodies_[i]));
+    const Mat3 R = quat_of(bodies_[i]).normalized().toRotationMatrix();
+    e += 0.5 * mp.mass_kg * v.squaredNorm() + 0.5 * w.dot(R * mp.inertia_kg_m2 * R.transpose() * w);
+  }
+  return e;
+}
+
+Vec3 World::center_of_mass_W() const {
+  Vec3 c = Vec3::Zero();
+  for (std::size_t i = 0; i < bodies_.size(); ++i) c += model_.segments()[i].mass.mass_kg * vec_of(dBodyGetPosition(bodies_[i]));
+  return c / model_.total_mass_kg();
+}
+
+WorldState World::save_state() const {
+  WorldState s;
+  s.time_s = time_s_;
+  s.bodies.resize(bodies_.size());
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    auto& b = s.bodies[i];
+    const dReal* p = dBodyGetPosition(bodies_[i]);
+    const dReal* q = dBodyGetQuaternion(bodies_[i]);
+    const dReal* v = dBodyGetLinearVel(bodies_[i]);
+    const dReal* w = dBodyGetAngularVel(bodies_[i]);
+    for (int k = 0; k < 3; ++k) b[static_cast<std::size_t>(k)] = p[k];
+    for (int k = 0; k < 4; ++k) b[static_cast<std::size_t>(3 + k)] = q[k];
+    for (int k = 0; k < 3; ++k) b[static_cast<std::size_t>(7 + k)] = v[k];
+    for (int k = 0; k < 3; ++k) b[static_cast<std::size_t>(10 + k)] = w[k];
+  }
+  return s;
+}
+
+void World::restore_state(const WorldState& state) {
+  if (state.bodies.size() != bodies_.size())
+    fail("restore_state: the state holds {} bodies, this world has {}", state.bodies.size(), bodies_.size());
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const auto& b = state.bodies[i];
+    dBodySetPosition(bodies_[i], b[0], b[1], b[2]);
+    const dQuaternion q{b[3], b[4], b[5], b[6]};
+    dBodySetQuaternion(bodies_[i], q);
+    dBodySetLinearVel(bodies_[i], b[7], b[8], b[9]);
+    dBodySetAngularVel(bodies_[i], b[10], b[11], b[12]);
+  }
+  time_s_ = state.time_s;
+}
+
+}  // namespace hdm

@@ -1,0 +1,134 @@
+#pragma once
+// A BodyModel living in an ODE world: one rigid body per segment, one ODE joint per model joint (ball,
+// universal, hinge), two user-mode angular motors per joint on the documented DOF axes (one for the
+// pose motors, one for the range-of-motion stops), a ground plane and foot-ground contacts (at most
+// contact.max_points_per_foot per contact group). Each World owns its own ODE threading
+// implementation, so several worlds can step at once in different threads.
+//
+// Joint angles are always computed from body orientations (kinematics.h), never read from ODE's
+// motors. For each DOF i the motor axis is the direction g_i with dq_i/dt = g_i . omega_rel, so stops
+// and motor targets act on exactly the documented DOF.
+#include <ode/ode.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "hdm/model/body_model.h"
+#include "hdm/model/kinematics.h"
+#include "hdm/sim/params.h"
+
+namespace hdm {
+
+enum class SimMode {
+  kFit,       // pose fitting: joint CFM fit.joint_cfm, weak pose motors toward the preferred pose
+  kDynamics,  // inverse/forward dynamics: joint CFM dynamics.joint_cfm, stiff force-limited motors
+};
+
+struct ContactPoint {
+  int segment = -1;
+  int group = -1;
+  Vec3 position_W = Vec3::Zero();
+  Vec3 normal_W = Vec3::UnitZ();
+  double depth_m = 0.0;
+  Vec3 force_W = Vec3::Zero();   // force of the ground on the segment during the last step (N)
+  Vec3 torque_W = Vec3::Zero();  // about the segment's centre of mass (N m)
+};
+
+// The complete dynamic state of a World: enough to rewind and replay a step exactly.
+struct WorldState {
+  double time_s = 0.0;
+  // Per body: position (3), quaternion w,x,y,z (4), linear velocity (3), angular velocity (3).
+  std::vector<std::array<double, 13>> bodies;
+};
+
+class World {
+ public:
+  World(const BodyModel& model, const Params& params, SimMode mode);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  [[nodiscard]] const BodyModel& model() const { return model_; }
+  [[nodiscard]] const Params& params() const { return params_; }
+  [[nodiscard]] SimMode mode() const { return mode_; }
+  [[nodiscard]] double time_s() const { return time_s_; }
+
+  // Places every body by forward kinematics, at rest.
+  void set_pose(const Pose& pose);
+  // Places every body and gives it the velocity that moves it from `pose` to `next` in dt seconds.
+  void set_pose(const Pose& pose, const Pose& next, double dt);
+  [[nodiscard]] SegmentPoses segment_poses() const;
+  // Joint angles and root pose from the current body orientations.
+  [[nodiscard]] Pose pose() const;
+  [[nodiscard]] Eigen::VectorXd joint_angles() const;
+
+  // Pose motors: each DOF is driven toward its target angle (rad) within one step, limited to the
+  // mode's motor force. Targets start at the model's preferred pose.
+  void set_motor_targets(const Eigen::VectorXd& q_target);
+  // Per-DOF motor torque limits (N m); a limit of 0 switches that motor off.
+  void set_motor_limits(const Eigen::VectorXd& fmax_nm);
+  void set_all_motor_limits(double fmax_nm);
+
+  void set_contacts_enabled(bool enabled) { contacts_enabled_ = enabled; }
+  [[nodiscard]] bool contacts_enabled() const { return contacts_enabled_; }
+
+  // Advances by dt seconds with ODE's dense solver (dWorldStep). Throws hdm::Error when the state
+  // becomes non-finite, naming the time and segment.
+  void step(double dt);
+
+  // Contacts used by the last step, with the forces they applied.
+  [[nodiscard]] const std::vector<ContactPoint>& contacts() const { return contacts_; }
+  // Sum of all ground contact forces during the last step (N, world frame).
+  [[nodiscard]] Vec3 total_contact_force_W() const;
+  // Largest distance between a joint's centre as seen from its parent and from its child (m).
+  [[nodiscard]] double max_joint_separation_m() const;
+  // Total kinetic energy (J) and the centre of mass (m, world).
+  [[nodiscard]] double kinetic_energy_j() const;
+  [[nodiscard]] Vec3 center_of_mass_W() const;
+
+  [[nodiscard]] WorldState save_state() const;
+  void restore_state(const WorldState& state);
+
+  // Access for the solver stages built on top of a World (fitting, dynamics).
+  [[nodiscard]] dWorldID ode_world() const { return world_; }
+  [[nodiscard]] dBodyID body(int segment) const { return bodies_[static_cast<std::size_t>(segment)]; }
+  [[nodiscard]] dJointID joint(int joint) const { return joints_[static_cast<std::size_t>(joint)]; }
+  [[nodiscard]] dJointID joint_motor(int joint) const { return motors_[static_cast<std::size_t>(joint)]; }
+  [[nodiscard]] dJointID joint_stop(int joint) const { return stops_[static_cast<std::size_t>(joint)]; }
+
+ private:
+  void build();
+  void update_joint_motors(double dt);
+  void generate_contacts();
+  void read_contact_forces();
+  void check_finite() const;
+
+  const BodyModel& model_;
+  Params params_;
+  SimMode mode_;
+  double time_s_ = 0.0;
+  bool contacts_enabled_ = true;
+
+  dWorldID world_ = nullptr;
+  dThreadingImplementationID threading_ = nullptr;
+  dJointGroupID contact_joints_ = nullptr;
+  dGeomID ground_ = nullptr;
+  std::vector<dBodyID> bodies_;
+  std::vector<dGeomID> geoms_;  // per segment, null for segments without contact
+  std::vector<dJointID> joints_;
+  std::vector<dJointID> motors_;  // pose motors, one user-mode AMotor per joint
+  std::vector<dJointID> stops_;   // range-of-motion stops, one user-mode AMotor per joint
+
+  Eigen::VectorXd motor_target_;
+  Eigen::VectorXd motor_fmax_;
+  double motor_cfm_ = 0.0;
+  double stop_cfm_ = 0.0;
+
+  std::vector<ContactPoint> contacts_;
+  std::vector<dJointID> contact_ids_;
+  std::vector<dJointFeedback> contact_feedback_;
+};
+
+}  // namespace hdm

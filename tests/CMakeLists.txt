@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(hdm_test_support STATIC support/test_support.cpp)
+target_include_directories(hdm_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(hdm_test_support PUBLIC hdm::hdm GTest::gtest)
+target_compile_definitions(hdm_test_support PRIVATE HDM_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# One test executable per folder keeps link times down; one test file per source file.
+file(GLOB HDM_TEST_DIRS LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(dir IN LISTS HDM_TEST_DIRS)
+  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${dir}" AND NOT dir STREQUAL "support")
+    file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp")
+    if(sources)
+      hdm_add_test(hdm_${dir}_tests ${sources})
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,29 @@
+#include "support/test_support.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace hdm::test {
+
+std::string shared_data_dir() {
+  if (const char* e = std::getenv("HDM_SHARED_DATA")) return e;
+  return HDM_DEFAULT_SHARED_DATA;
+}
+
+std::optional<std::string> shared_file(const std::string& relative) {
+  const std::filesystem::path p = std::filesystem::path(shared_data_dir()) / relative;
+  if (!std::filesystem::exists(p)) return std::nullopt;
+  return p.string();
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string leaf = name;
+  if (info) leaf = std::string(info->test_suite_name()) + "_" + info->name() + "_" + name;
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / "hdm-tests" / leaf;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+}  // namespace hdm::test

@@ -1,0 +1,24 @@
+#pragma once
+// Helpers shared by the tests: where the shared real-data folder is, and the skip that names it.
+#include <gtest/gtest.h>
+
+#include <optional>
+#include <string>
+
+namespace hdm::test {
+
+// ../shared/data beside the checkout, or $HDM_SHARED_DATA.
+std::string shared_data_dir();
+// Full path of a file under the shared data folder, or nullopt when it is absent.
+std::optional<std::string> shared_file(const std::string& relative);
+// A fresh empty temporary directory for one test.
+std::string temp_dir(const std::string& name);
+
+}  // namespace hdm::test
+
+// Skips the current test, naming the missing folder, when a shared data file is absent.
+#define HDM_SHARED_FILE_OR_SKIP(var, relative)                                                           \
+  const auto var##_opt = ::hdm::test::shared_file(relative);                                           \
+  if (!var##_opt) GTEST_SKIP() << "shared data " << relative << " is absent under "                    \
+                               << ::hdm::test::shared_data_dir() << "; this test needs that folder"; \
+  const std::string var = *var##_opt
