@@ -4,7 +4,9 @@ include(GoogleTest)
 add_library(hdm_test_support STATIC support/test_support.cpp)
 target_include_directories(hdm_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(hdm_test_support PUBLIC hdm::hdm GTest::gtest)
-target_compile_definitions(hdm_test_support PRIVATE HDM_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(hdm_test_support PRIVATE HDM_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+                                                    HDM_EXECUTABLE="$<TARGET_FILE:hdm_cli>")
+add_dependencies(hdm_test_support hdm_cli)
 
 # One test executable per folder keeps link times down; one test file per source file.
 file(GLOB HDM_TEST_DIRS LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")

@@ -16,6 +16,8 @@ std::optional<std::string> shared_file(const std::string& relative) {
   return p.string();
 }
 
+std::string hdm_executable() { return HDM_EXECUTABLE; }
+
 std::string temp_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string leaf = name;

@@ -11,6 +11,8 @@ namespace hdm::test {
 std::string shared_data_dir();
 // Full path of a file under the shared data folder, or nullopt when it is absent.
 std::optional<std::string> shared_file(const std::string& relative);
+// Path of the built hdm executable.
+std::string hdm_executable();
 // A fresh empty temporary directory for one test.
 std::string temp_dir(const std::string& name);
 
