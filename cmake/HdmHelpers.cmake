@@ -14,7 +14,7 @@ endfunction()
 # to ../shared/data beside the checkout (tests/support/test_support.h).
 function(hdm_add_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE hdm::hdm hdm_test_support GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE hdm::hdm hdm_test_support GTest::gmock GTest::gtest GTest::gtest_main)
   hdm_set_warnings(${name})
   gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60)
 endfunction()

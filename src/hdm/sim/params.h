@@ -37,6 +37,7 @@ struct Params {
     double marker_cfm = 1e-4;         // marker-to-segment links
     double pose_motor_cfm = 1e-4;     // motors pulling each DOF towards its preferred angle
     double pose_motor_fmax_nm = 5.0;  // their force limit
+    double pose_motor_time_s = 0.0;   // time constant of their pull (0: within one step)
     double stop_cfm = 1e-5;           // joint range-of-motion stops
   } fit;
 

@@ -33,6 +33,7 @@ World::World(const BodyModel& model, const Params& params, SimMode mode) : model
   validate(params_);
   ode::ensure_initialized();
   motor_cfm_ = mode_ == SimMode::kFit ? params_.fit.pose_motor_cfm : params_.dynamics.motor_cfm;
+  motor_time_constant_s_ = mode_ == SimMode::kFit ? params_.fit.pose_motor_time_s : 0.0;
   stop_cfm_ = mode_ == SimMode::kFit ? params_.fit.stop_cfm : params_.dynamics.stop_cfm;
   const double fmax = mode_ == SimMode::kFit ? params_.fit.pose_motor_fmax_nm : params_.dynamics.motor_fmax_nm;
   motor_fmax_ = Eigen::VectorXd::Constant(model_.dof_count(), fmax);
@@ -229,9 +230,11 @@ void World::update_joint_motors(double dt) {
     double q[3] = {0, 0, 0};
     hdm::joint_angles(model_, jt, R_P.transpose() * R_C, q);
     const int n = jt.dof_count;
-    const Eigen::MatrixXd A = joint_rate_axes(model_, jt, q).leftCols(n);
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;  // no heap allocation
+    const Small A = joint_rate_axes(model_, jt, q).leftCols(n);
     // Rows of the pseudo-inverse: dq_i/dt = G.row(i) . omega_rel (parent frame).
-    const Eigen::MatrixXd G = (A.transpose() * A).inverse() * A.transpose();
+    const Small AtA = A.transpose() * A;
+    const Small G = AtA.inverse() * A.transpose();
     dJointID motor = motors_[j];
     dJointID stop = stops_[j];
     for (int k = 0; k < n; ++k) {
@@ -249,7 +252,8 @@ void World::update_joint_motors(double dt) {
       dJointSetAMotorParam(stop, param_id(dParamHiStop, k), dof.hi_rad / s);
       const double fmax = motor_fmax_[jt.first_dof + k];
       const double target = motor_target_[jt.first_dof + k];
-      dJointSetAMotorParam(motor, param_id(dParamVel, k), fmax > 0.0 ? (target - q[k]) / dt / s : 0.0);
+      const double reach_s = std::max(dt, motor_time_constant_s_);
+      dJointSetAMotorParam(motor, param_id(dParamVel, k), fmax > 0.0 ? (target - q[k]) / reach_s / s : 0.0);
       // A torque lambda along u is a generalized torque lambda / s on DOF k.
       dJointSetAMotorParam(motor, param_id(dParamFMax, k), fmax * s);
     }
@@ -319,10 +323,20 @@ void World::step(double dt) {
   ode::ensure_initialized();
   update_joint_motors(dt);
   generate_contacts();
-  dWorldStep(world_, dt);
+  if (quick_iterations_ > 0) {
+    dWorldQuickStep(world_, dt);
+  } else {
+    dWorldStep(world_, dt);
+  }
   read_contact_forces();
   time_s_ += dt;
   check_finite();
+}
+
+void World::set_solver(int quick_iterations) {
+  if (quick_iterations < 0 || quick_iterations > 100000) fail("solver iterations must be 0 (dense) or a positive count, got {}", quick_iterations);
+  quick_iterations_ = quick_iterations;
+  if (quick_iterations_ > 0) dWorldSetQuickStepNumIterations(world_, quick_iterations_);
 }
 
 Vec3 World::total_contact_force_W() const {

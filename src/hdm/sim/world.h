@@ -64,19 +64,28 @@ class World {
   [[nodiscard]] Pose pose() const;
   [[nodiscard]] Eigen::VectorXd joint_angles() const;
 
-  // Pose motors: each DOF is driven toward its target angle (rad) within one step, limited to the
-  // mode's motor force. Targets start at the model's preferred pose.
+  // Pose motors: each DOF is driven toward its target angle (rad) at the rate (target - q) / tau,
+  // limited to the mode's motor force; tau is fit.pose_motor_time_s in fitting mode and one step in
+  // dynamics mode. A motor that wants a slow approach also brakes faster motion, so the prior damps.
+  // Targets start at the model's preferred pose.
   void set_motor_targets(const Eigen::VectorXd& q_target);
   // Per-DOF motor torque limits (N m); a limit of 0 switches that motor off.
   void set_motor_limits(const Eigen::VectorXd& fmax_nm);
   void set_all_motor_limits(double fmax_nm);
+  // Time constant tau (s) of the approach to the motor targets; 0 means within one step.
+  void set_motor_time_constant(double tau_s) { motor_time_constant_s_ = tau_s; }
 
   void set_contacts_enabled(bool enabled) { contacts_enabled_ = enabled; }
   [[nodiscard]] bool contacts_enabled() const { return contacts_enabled_; }
 
-  // Advances by dt seconds with ODE's dense solver (dWorldStep). Throws hdm::Error when the state
-  // becomes non-finite, naming the time and segment.
+  // Advances by dt seconds. Throws hdm::Error when the state becomes non-finite, naming the time and
+  // segment.
   void step(double dt);
+
+  // Solver for step(): 0 (the default) is ODE's dense dWorldStep; n > 0 is the iterative
+  // dWorldQuickStep with n iterations, cheaper but approximate (never used for reported torques).
+  void set_solver(int quick_iterations);
+  [[nodiscard]] int solver_iterations() const { return quick_iterations_; }
 
   // Contacts used by the last step, with the forces they applied.
   [[nodiscard]] const std::vector<ContactPoint>& contacts() const { return contacts_; }
@@ -110,6 +119,7 @@ class World {
   SimMode mode_;
   double time_s_ = 0.0;
   bool contacts_enabled_ = true;
+  int quick_iterations_ = 0;
 
   dWorldID world_ = nullptr;
   dThreadingImplementationID threading_ = nullptr;
@@ -124,6 +134,7 @@ class World {
   Eigen::VectorXd motor_target_;
   Eigen::VectorXd motor_fmax_;
   double motor_cfm_ = 0.0;
+  double motor_time_constant_s_ = 0.0;
   double stop_cfm_ = 0.0;
 
   std::vector<ContactPoint> contacts_;

@@ -1,0 +1,78 @@
+#pragma once
+// Pose fitting (paper §2.3, brief §1.1): every marker is an infinitely massive kinematic body placed at
+// its measured position, moving with the velocity of its next frame, and tied to its segment at its
+// body-local offset by a soft ball joint (fit.marker_cfm). The internal joints (fit.joint_cfm), the
+// range-of-motion stops, weak force-limited pose motors pulling toward the preferred pose, and the
+// feet's ground contact act together; one world step per frame drags the body along the markers.
+// Joint angles are read from the segments' orientations.
+//
+// A missing marker (NaN) is released for those frames, never tied to a made-up point; a marker that
+// moves implausibly fast between two frames is flagged and released for that frame; frames in which a
+// marked segment has no marker left are flagged.
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hdm/core/diagnostics.h"
+#include "hdm/io/motion_data.h"
+#include "hdm/model/body_model.h"
+#include "hdm/model/kinematics.h"
+#include "hdm/sim/params.h"
+
+namespace hdm {
+
+struct FitOptions {
+  bool contacts = true;              // foot-ground contact (off for treadmill trials)
+  int substeps = 1;                  // world steps per frame
+  std::vector<std::string> markers;  // names or groups (marker_selection.h); empty = all the trial has
+  int solver_iterations = 50;        // 0: dense dWorldStep; n > 0: dWorldQuickStep with n iterations
+  double settle_speed_m_s = 1e-3;    // settled when no segment point moves faster than this
+  int settle_max_steps = 4000;
+  double jump_speed_m_s = 20.0;      // a marker faster than this between two frames is flagged
+  int first_frame = 0;               // 0-based, inclusive
+  int last_frame = -1;               // 0-based, inclusive; -1 = the last frame
+  bool strict = false;               // warnings become errors
+};
+
+// Per-frame flags (bit mask).
+enum FrameFlag : std::uint8_t {
+  kFrameMarkerJump = 1,          // a marker jumped and was released this frame
+  kFrameSegmentUnmarked = 2,     // a segment that carries markers had none this frame
+  kFrameMarkerMissing = 4,       // at least one selected marker was missing (released)
+};
+
+struct FitResult {
+  double rate_hz = 0.0;
+  int first_frame = 0;                      // trial frame of result frame 0
+  std::vector<double> time_s;               // per result frame, trial time
+  std::vector<Pose> poses;                  // per frame: root pose and all DOF (rad)
+  std::vector<std::string> marker_names;    // markers used, in model order
+  std::vector<int> model_marker;            // per used marker: index in model.markers()
+  std::vector<int> trial_marker;            // per used marker: column in the trial
+  std::vector<Vec3> model_markers_W;        // frames x used markers, frame-major: the model's marker points
+  Eigen::MatrixXd marker_distance_m;        // frames x used markers; NaN where the marker was released
+  std::vector<std::uint8_t> frame_flags;    // per frame, FrameFlag bits
+  int frames_flagged = 0;
+  int settle_steps = 0;
+  bool settled = false;
+  double marker_rms_m = 0.0;                // over every tied (frame, marker) sample
+  double marker_max_m = 0.0;
+  std::vector<double> per_marker_rms_m;     // per used marker, NaN when never tied
+  double fit_seconds = 0.0;                 // wall time of the frame loop (settling excluded)
+  double settle_seconds = 0.0;
+  double fps = 0.0;                         // frames / fit_seconds
+  Diagnostics diagnostics;
+
+  [[nodiscard]] int frames() const { return static_cast<int>(poses.size()); }
+  [[nodiscard]] int markers() const { return static_cast<int>(marker_names.size()); }
+};
+
+// Fits the model to every frame of the trial. Throws hdm::Error for unusable input (no markers in
+// common with the model, no frames, a non-positive frame rate) or a diverging solver; `progress` is
+// called with (frames done, frames total).
+FitResult fit_poses(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& options,
+                    const std::function<void(int, int)>& progress = {});
+
+}  // namespace hdm
