@@ -1,0 +1,1171 @@
+#include "hdm/io/c3d.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "hdm/core/error.h"
+#include "hdm/core/file_util.h"
+#include "hdm/core/version.h"
+#include "hdm/io/axes.h"
+#include "hdm/io/force_plates.h"
+#include "hdm/io/units.h"
+
+namespace hdm {
+
+namespace {
+
+constexpr int kIntel = 84, kDec = 85, kMips = 86;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::uint64_t kBlock = 512;
+
+const char* processor_name(int p) {
+  switch (p) {
+    case kIntel: return "Intel";
+    case kDec: return "DEC";
+    case kMips: return "SGI/MIPS";
+  }
+  return "unknown";
+}
+
+// Bounds-checked access to the file's bytes in its processor's byte order and float format.
+class ByteView {
+ public:
+  ByteView(std::span<const std::uint8_t> bytes, const std::string& name) : b_(bytes), name_(name) {}
+  void set_processor(int p) { processor_ = p; }
+  [[nodiscard]] std::uint64_t size() const { return b_.size(); }
+  [[nodiscard]] const std::string& name() const { return name_; }
+
+  void need(std::uint64_t offset, std::uint64_t n, std::string_view what) const {
+    if (offset > b_.size() || n > b_.size() - offset)
+      fail("{}: byte {}: the file ends (at {} bytes) inside {}; the file is truncated or not a C3D file", name_, offset, b_.size(), what);
+  }
+  // Unchecked readers: call need() first.
+  [[nodiscard]] std::uint8_t u8(std::uint64_t o) const { return b_[o]; }
+  [[nodiscard]] std::int8_t i8(std::uint64_t o) const { return static_cast<std::int8_t>(b_[o]); }
+  [[nodiscard]] std::uint16_t u16(std::uint64_t o) const {
+    if (processor_ == kMips) return static_cast<std::uint16_t>((b_[o] << 8) | b_[o + 1]);
+    return static_cast<std::uint16_t>(b_[o] | (b_[o + 1] << 8));
+  }
+  [[nodiscard]] std::int16_t i16(std::uint64_t o) const { return static_cast<std::int16_t>(u16(o)); }
+  [[nodiscard]] float f32(std::uint64_t o) const {
+    if (processor_ == kDec) {
+      // VAX F_floating: two little-endian 16-bit words, sign|exponent(8, excess 128)|fraction(7) then
+      // the low 16 fraction bits; value = 0.1f x 2^(e-128) = 1.f x 2^(e-129); e = 0 is zero.
+      const std::uint32_t w0 = static_cast<std::uint32_t>(b_[o] | (b_[o + 1] << 8));
+      const std::uint32_t w1 = static_cast<std::uint32_t>(b_[o + 2] | (b_[o + 3] << 8));
+      const int e = static_cast<int>((w0 >> 7) & 0xffu);
+      if (e == 0) return 0.0f;
+      const double frac = static_cast<double>(((w0 & 0x7fu) << 16) | w1) / 8388608.0;
+      const double v = std::ldexp(1.0 + frac, e - 129);
+      return static_cast<float>((w0 & 0x8000u) ? -v : v);
+    }
+    std::uint32_t u;
+    if (processor_ == kMips) {
+      u = (static_cast<std::uint32_t>(b_[o]) << 24) | (static_cast<std::uint32_t>(b_[o + 1]) << 16) |
+          (static_cast<std::uint32_t>(b_[o + 2]) << 8) | b_[o + 3];
+    } else {
+      u = b_[o] | (static_cast<std::uint32_t>(b_[o + 1]) << 8) | (static_cast<std::uint32_t>(b_[o + 2]) << 16) |
+          (static_cast<std::uint32_t>(b_[o + 3]) << 24);
+    }
+    return std::bit_cast<float>(u);
+  }
+
+ private:
+  std::span<const std::uint8_t> b_;
+  const std::string& name_;
+  int processor_ = kIntel;
+};
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\0' || s[a] == '\t')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\0' || s[b - 1] == '\t')) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+// The parameters of one file with typed accessors that never fail (defaults instead).
+class Params {
+ public:
+  explicit Params(const C3dParameters& p) : p_(p) {}
+  [[nodiscard]] const C3dParameter* find(std::string_view g, std::string_view n) const { return p_.find(g, n); }
+  [[nodiscard]] bool has(std::string_view g, std::string_view n) const { return find(g, n) != nullptr; }
+  [[nodiscard]] std::optional<double> number(std::string_view g, std::string_view n, std::size_t i = 0) const {
+    const C3dParameter* q = find(g, n);
+    if (!q || i >= q->numbers.size()) return std::nullopt;
+    return q->numbers[i];
+  }
+  // An int16 count that writers store unsigned when it exceeds 32767.
+  [[nodiscard]] std::optional<std::int64_t> count(std::string_view g, std::string_view n) const {
+    const C3dParameter* q = find(g, n);
+    if (!q || q->numbers.empty() || !std::isfinite(q->numbers[0])) return std::nullopt;
+    double v = q->numbers[0];
+    if (q->type == 2 && v < 0) v += 65536.0;
+    if (v < 0 || v > 4.0e9) return std::nullopt;
+    return static_cast<std::int64_t>(v);
+  }
+  [[nodiscard]] std::string string(std::string_view g, std::string_view n) const {
+    const C3dParameter* q = find(g, n);
+    if (!q || q->strings.empty()) return {};
+    return q->strings[0];
+  }
+  // base, base2, base3, ... concatenated (LABELS, LABELS2, ...).
+  [[nodiscard]] std::vector<std::string> strings(std::string_view g, std::string_view base) const {
+    std::vector<std::string> out;
+    for (int k = 1; k < 1000; ++k) {
+      const std::string n = k == 1 ? std::string(base) : fmt::format("{}{}", base, k);
+      const C3dParameter* q = find(g, n);
+      if (!q) break;
+      out.insert(out.end(), q->strings.begin(), q->strings.end());
+    }
+    return out;
+  }
+  [[nodiscard]] std::vector<double> numbers(std::string_view g, std::string_view base) const {
+    std::vector<double> out;
+    for (int k = 1; k < 1000; ++k) {
+      const std::string n = k == 1 ? std::string(base) : fmt::format("{}{}", base, k);
+      const C3dParameter* q = find(g, n);
+      if (!q) break;
+      out.insert(out.end(), q->numbers.begin(), q->numbers.end());
+    }
+    return out;
+  }
+  [[nodiscard]] std::string where(std::string_view g, std::string_view n) const {
+    const C3dParameter* q = find(g, n);
+    if (!q) return fmt::format("{}:{} (absent)", g, n);
+    return fmt::format("{}:{} (parameter at byte {})", g, n, q->byte_offset);
+  }
+
+ private:
+  const C3dParameters& p_;
+};
+
+struct UnitFactor {
+  double factor = 1.0;
+  std::string si_name;
+  bool known = false;
+};
+
+UnitFactor unit_factor(const std::string& unit) {
+  if (auto u = parse_unit(unit)) return {u->to_si, u->si_name, true};
+  return {1.0, unit, false};
+}
+
+}  // namespace
+
+const C3dParameter* C3dParameters::find(std::string_view group, std::string_view name) const {
+  for (const auto& p : parameters)
+    if (p.group == group && p.name == name) return &p;
+  return nullptr;
+}
+
+C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std::string& name) {
+  ByteView v(bytes, name);
+  if (v.size() < kBlock)
+    fail("{}: byte 0: the file has {} bytes, fewer than the 512-byte C3D header; it is empty, truncated or not a C3D file", name, v.size());
+  if (v.u8(1) != 0x50) fail("{}: byte 1: 0x{:02x} is not the C3D key 0x50; this is not a C3D file", name, v.u8(1));
+  const int pblock = v.u8(0);
+  if (pblock < 1) fail("{}: byte 0: the parameter section is said to start in block 0; the header is corrupt", name);
+  const std::uint64_t poff = static_cast<std::uint64_t>(pblock - 1) * kBlock;
+  v.need(poff, 4, fmt::format("the parameter section header (block {})", pblock));
+
+  C3dParameters out;
+  out.processor = v.u8(poff + 3);
+  if (out.processor != kIntel && out.processor != kDec && out.processor != kMips)
+    fail("{}: byte {}: processor type {} is not 84 (Intel), 85 (DEC) or 86 (SGI/MIPS); the parameter section is corrupt", name, poff + 3,
+         out.processor);
+  v.set_processor(out.processor);
+
+  out.header_points = v.u16(2);
+  out.header_analog_per_frame_total = v.u16(4);
+  out.header_first_frame = v.u16(6);
+  out.header_last_frame = v.u16(8);
+  out.header_scale = v.f32(12);
+  out.header_data_block = v.u16(16);
+  out.header_analog_samples_per_frame = v.u16(18);
+  out.header_rate_hz = v.f32(20);
+
+  // Records run until a zero name length or a zero "next" offset, and never into the data section.
+  std::uint64_t limit = v.size();
+  if (out.header_data_block > pblock) limit = std::min<std::uint64_t>(limit, static_cast<std::uint64_t>(out.header_data_block - 1) * kBlock);
+  std::map<int, std::string> group_names;
+  std::vector<std::pair<int, C3dParameter>> pending;
+  std::uint64_t pos = poff + 4;
+  while (pos + 2 <= limit) {
+    const int nchar = v.i8(pos);
+    const int id = v.i8(pos + 1);
+    if (nchar == 0) break;
+    const std::uint64_t len = static_cast<std::uint64_t>(std::abs(nchar));
+    v.need(pos + 2, len + 2, "a parameter record's name");
+    std::string pname;
+    for (std::uint64_t i = 0; i < len; ++i) pname += static_cast<char>(v.u8(pos + 2 + i));
+    pname = upper(trim(pname));
+    const std::uint64_t off_pos = pos + 2 + len;
+    const std::uint16_t next = v.u16(off_pos);
+    std::uint64_t q = off_pos + 2;
+    if (id == 0) fail("{}: byte {}: parameter record '{}' has group id 0; the parameter section is corrupt", name, pos, pname);
+    if (id < 0) {
+      v.need(q, 1, fmt::format("the description of group '{}'", pname));
+      const std::uint64_t dlen = v.u8(q);
+      v.need(q + 1, dlen, fmt::format("the description of group '{}'", pname));
+      group_names[-id] = pname;
+    } else {
+      C3dParameter p;
+      p.name = pname;
+      p.locked = nchar < 0;
+      p.byte_offset = static_cast<std::int64_t>(pos);
+      v.need(q, 2, fmt::format("the type of parameter '{}'", pname));
+      p.type = v.i8(q);
+      const int ndims = v.u8(q + 1);
+      if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4)
+        fail("{}: byte {}: parameter '{}' has type {}, not -1 (char), 1 (byte), 2 (int16) or 4 (float); the parameter section is corrupt",
+             name, q, pname, p.type);
+      q += 2;
+      v.need(q, static_cast<std::uint64_t>(ndims), fmt::format("the dimensions of parameter '{}'", pname));
+      std::uint64_t count = 1;
+      for (int d = 0; d < ndims; ++d) {
+        p.dims.push_back(v.u8(q + static_cast<std::uint64_t>(d)));
+        count *= static_cast<std::uint64_t>(p.dims.back());
+      }
+      q += static_cast<std::uint64_t>(ndims);
+      const std::uint64_t esize = static_cast<std::uint64_t>(std::abs(p.type));
+      v.need(q, count * esize, fmt::format("the data of parameter '{}'", pname));
+      if (p.type == -1) {
+        const std::uint64_t slen = p.dims.empty() ? 1 : static_cast<std::uint64_t>(p.dims[0]);
+        const std::uint64_t nstr = slen == 0 ? 0 : count / slen;
+        for (std::uint64_t s = 0; s < nstr; ++s) {
+          std::string str;
+          for (std::uint64_t c = 0; c < slen; ++c) str += static_cast<char>(v.u8(q + s * slen + c));
+          p.strings.push_back(trim(str));
+        }
+      } else {
+        p.numbers.reserve(count);
+        for (std::uint64_t i = 0; i < count; ++i) {
+          const std::uint64_t o = q + i * esize;
+          if (p.type == 1) p.numbers.push_back(v.u8(o));
+          else if (p.type == 2) p.numbers.push_back(v.i16(o));
+          else p.numbers.push_back(v.f32(o));
+        }
+      }
+      q += count * esize;
+      v.need(q, 1, fmt::format("the description of parameter '{}'", pname));
+      const std::uint64_t dlen = v.u8(q);
+      v.need(q + 1, dlen, fmt::format("the description of parameter '{}'", pname));
+      for (std::uint64_t i = 0; i < dlen; ++i) p.description += static_cast<char>(v.u8(q + 1 + i));
+      p.description = trim(p.description);
+      pending.emplace_back(id, std::move(p));
+    }
+    if (next == 0) break;
+    pos = off_pos + next;
+  }
+  for (auto& [gid, p] : pending) {
+    auto it = group_names.find(gid);
+    p.group = it != group_names.end() ? it->second : fmt::format("GROUP{}", gid);
+    out.parameters.push_back(std::move(p));
+  }
+  return out;
+}
+
+Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& name, const ReadOptions& options) {
+  const C3dParameters raw = read_c3d_parameters(bytes, name);
+  const Params P(raw);
+  ByteView v(bytes, name);
+  v.set_processor(raw.processor);
+
+  Trial t;
+  t.source_path = name;
+  t.diagnostics.set_strict(options.strict);
+  t.metadata["format"] = "c3d";
+  t.metadata["processor"] = processor_name(raw.processor);
+
+  // Layout: points and analog words per frame come from the header (they define the byte layout).
+  const std::int64_t points = raw.header_points;
+  std::int64_t analog_total = raw.header_analog_per_frame_total;
+  if (auto used = P.count("POINT", "USED"); used && *used != points)
+    t.diagnostics.warn("c3d_point_count", fmt::format("{}: header says {} points per frame but {} says {}; using the header", name, points,
+                                                      P.where("POINT", "USED"), *used));
+  std::int64_t channels = P.count("ANALOG", "USED").value_or(0);
+  if (channels == 0 && analog_total > 0 && raw.header_analog_samples_per_frame > 0)
+    channels = analog_total / raw.header_analog_samples_per_frame;
+  std::int64_t analog_per_frame = 0;
+  if (channels > 0 && analog_total > 0) {
+    if (analog_total % channels != 0)
+      fail("{}: byte 4: the header's {} analog values per frame are not a whole number of samples of the {} channels in {}; the file is "
+           "corrupt",
+           name, analog_total, channels, P.where("ANALOG", "USED"));
+    analog_per_frame = analog_total / channels;
+  } else {
+    if (analog_total > 0)
+      t.diagnostics.warn("c3d_analog_layout", fmt::format("{}: header reserves {} analog values per frame but no analog channels are "
+                                                          "declared; they are skipped",
+                                                          name, analog_total));
+    channels = 0;
+  }
+
+  double scale = P.number("POINT", "SCALE").value_or(raw.header_scale);
+  if (!std::isfinite(scale) || scale == 0.0) scale = raw.header_scale;
+  if (!std::isfinite(scale) || scale == 0.0)
+    fail("{}: byte 12: POINT:SCALE is {} (the header and the parameter agree it is unusable); the file is corrupt", name, scale);
+  const bool is_float = scale < 0;
+  t.metadata["storage"] = is_float ? "float" : "integer";
+  if ((raw.header_scale < 0) != is_float && std::isfinite(raw.header_scale) && raw.header_scale != 0)
+    t.diagnostics.warn("c3d_scale_sign", fmt::format("{}: header scale {} and {} {} disagree on float storage; using the parameter", name,
+                                                     raw.header_scale, P.where("POINT", "SCALE"), scale));
+
+  double rate = P.number("POINT", "RATE").value_or(raw.header_rate_hz);
+  if (!(rate > 0) || !std::isfinite(rate)) rate = raw.header_rate_hz;
+  if (!(rate > 0) || !std::isfinite(rate) || rate > 1e7)
+    fail("{}: byte 20: the frame rate is {} Hz (header and POINT:RATE); it must be a positive number", name, rate);
+
+  // Frames: header words 4-5, or TRIAL:ACTUAL_START_FIELD/END_FIELD (32 bits in two words) for long trials.
+  std::int64_t first = raw.header_first_frame;
+  std::int64_t last = raw.header_last_frame;
+  const C3dParameter* ts = P.find("TRIAL", "ACTUAL_START_FIELD");
+  const C3dParameter* te = P.find("TRIAL", "ACTUAL_END_FIELD");
+  if (ts && te && ts->numbers.size() >= 2 && te->numbers.size() >= 2) {
+    auto word16 = [](double d) -> std::int64_t {
+      if (!(d > -32769.0 && d < 65536.0)) return -1;
+      return static_cast<std::int64_t>(d < 0 ? d + 65536.0 : d);
+    };
+    auto field = [&](const C3dParameter* p) -> std::int64_t {
+      const std::int64_t lo = word16(p->numbers[0]), hi = word16(p->numbers[1]);
+      return lo < 0 || hi < 0 ? -1 : lo + 65536 * hi;
+    };
+    const std::int64_t s = field(ts), e = field(te);
+    if (e >= s && s >= 0) {
+      first = s;
+      last = e;
+    }
+  }
+  std::int64_t frames = last >= first ? last - first + 1 : 0;
+  if (auto pf = P.count("POINT", "FRAMES"); pf && *pf != frames) {
+    if (frames == 65535 - first + 1 || raw.header_last_frame == 65535) frames = *pf;
+    else
+      t.diagnostics.warn("c3d_frame_count", fmt::format("{}: header frames {}-{} ({}) disagree with {} = {}; using the header", name, first,
+                                                        last, frames, P.where("POINT", "FRAMES"), *pf));
+  }
+
+  std::int64_t data_block = raw.header_data_block;
+  if (data_block == 0) data_block = P.count("POINT", "DATA_START").value_or(0);
+  if (data_block < 1) fail("{}: byte 16: the data section is said to start in block 0; the header is corrupt", name);
+  const std::uint64_t data_start = static_cast<std::uint64_t>(data_block - 1) * kBlock;
+  const std::uint64_t word = is_float ? 4 : 2;
+  const std::uint64_t frame_bytes = static_cast<std::uint64_t>(points * 4 + analog_total) * word;
+  if (frame_bytes == 0) frames = 0;
+  if (frames > 0) {
+    if (data_start > v.size())
+      fail("{}: byte 16: the data section starts at byte {}, past the end of the file ({} bytes); the file is truncated", name, data_start,
+           v.size());
+    const std::uint64_t available = (v.size() - data_start) / frame_bytes;
+    if (available < static_cast<std::uint64_t>(frames))
+      fail("{}: byte {}: the file ends inside frame {} of {} (data start at byte {}, {} bytes per frame); the file is truncated", name,
+           data_start + available * frame_bytes, available + 1, frames, data_start, frame_bytes);
+  }
+  if (frames > std::numeric_limits<int>::max())
+    fail("{}: byte 8: {} frames are more than this reader handles ({})", name, frames, std::numeric_limits<int>::max());
+  const int nframes = static_cast<int>(frames);
+
+  // Units and labels.
+  std::string units = P.string("POINT", "UNITS");
+  double to_m = 1e-3;
+  if (auto f = length_to_m(units)) {
+    to_m = *f;
+  } else {
+    t.diagnostics.warn("c3d_point_units", fmt::format("{}: {} is '{}', not a length unit; assuming mm", name, P.where("POINT", "UNITS"), units));
+    units = "mm";
+  }
+  t.metadata["point_units"] = units;
+  std::vector<std::string> labels = P.strings("POINT", "LABELS");
+  if (static_cast<std::int64_t>(labels.size()) < points) {
+    if (points > 0 && labels.size() < static_cast<std::size_t>(points))
+      t.diagnostics.warn("c3d_labels", fmt::format("{}: {} names {} of the {} points; the rest are called point_<n>", name,
+                                                   P.where("POINT", "LABELS"), labels.size(), points));
+    for (auto i = static_cast<std::int64_t>(labels.size()); i < points; ++i) labels.push_back(fmt::format("point_{}", i + 1));
+  }
+  labels.resize(static_cast<std::size_t>(points));
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i].empty()) labels[i] = fmt::format("point_{}", i + 1);
+
+  // Which points are a vendor model's outputs rather than markers.
+  struct Kind {
+    const char* group_key;
+    const char* units_key;
+    const char* kind;
+    const char* default_unit;
+  };
+  constexpr std::array<Kind, 6> kKinds{{{"ANGLES", "ANGLE_UNITS", "angle", "deg"},
+                                        {"FORCES", "FORCE_UNITS", "force", "N"},
+                                        {"MOMENTS", "MOMENT_UNITS", "moment", "Nmm"},
+                                        {"POWERS", "POWER_UNITS", "power", "W"},
+                                        {"SCALARS", "SCALAR_UNITS", "scalar", ""},
+                                        {"REACTIONS", "REACTION_UNITS", "reaction", "N"}}};
+  std::map<std::string, std::size_t> kind_of;
+  for (std::size_t k = 0; k < kKinds.size(); ++k)
+    for (const auto& l : P.strings("POINT", kKinds[k].group_key))
+      if (!l.empty()) kind_of.emplace(l, k);
+
+  // Subject prefix: SUBJECTS:LABEL_PREFIXES, else a "Name:" shared by every label.
+  std::string prefix;
+  for (const auto& pf : P.strings("SUBJECTS", "LABEL_PREFIXES")) {
+    if (pf.empty()) continue;
+    if (std::any_of(labels.begin(), labels.end(), [&](const std::string& l) { return l.starts_with(pf) && l.size() > pf.size(); })) {
+      prefix = pf;
+      break;
+    }
+  }
+  if (prefix.empty() && !labels.empty()) {
+    const auto colon = labels[0].find(':');
+    if (colon != std::string::npos && colon > 0) {
+      const std::string cand = labels[0].substr(0, colon + 1);
+      if (std::all_of(labels.begin(), labels.end(), [&](const std::string& l) { return l.starts_with(cand) && l.size() > cand.size(); }))
+        prefix = cand;
+    }
+  }
+  auto strip = [&](const std::string& l) { return !prefix.empty() && l.starts_with(prefix) ? l.substr(prefix.size()) : l; };
+
+  std::vector<int> marker_index, derived_index;  // point -> marker/derived slot, -1 if not
+  marker_index.assign(labels.size(), -1);
+  derived_index.assign(labels.size(), -1);
+  std::vector<double> derived_factor;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    auto it = kind_of.find(labels[i]);
+    if (it == kind_of.end()) it = kind_of.find(strip(labels[i]));
+    if (it == kind_of.end()) {
+      marker_index[i] = static_cast<int>(t.markers.labels.size());
+      t.markers.labels.push_back(strip(labels[i]));
+      continue;
+    }
+    const Kind& k = kKinds[it->second];
+    std::string unit = P.has("POINT", k.units_key) ? P.string("POINT", k.units_key) : std::string(k.default_unit);
+    if (std::string_view(k.kind) == "scalar" && unit.empty()) unit = units;
+    const UnitFactor uf = unit_factor(unit);
+    derived_index[i] = t.derived_points.points();
+    t.derived_points.labels.push_back(strip(labels[i]));
+    t.derived_points.kinds.emplace_back(k.kind);
+    t.derived_points.units.push_back(uf.si_name);
+    derived_factor.push_back(uf.factor);
+  }
+  t.markers.subject_prefix = prefix;
+  t.markers.rate_hz = rate;
+  t.markers.first_frame = first;
+  const int nmarkers = t.markers.markers();
+  t.markers.resize(nframes, nmarkers, true);
+  t.derived_points.values.assign(static_cast<std::size_t>(nframes) * derived_factor.size(), Vec3::Constant(kNaN));
+
+  // Analog channel conversion: value = (raw - offset) * scale * gen_scale, in the file's unit.
+  const std::vector<double> ascale = P.numbers("ANALOG", "SCALE");
+  const std::vector<double> aoffset = P.numbers("ANALOG", "OFFSET");
+  double gen_scale = P.number("ANALOG", "GEN_SCALE").value_or(1.0);
+  if (!std::isfinite(gen_scale)) gen_scale = 1.0;
+  const bool unsigned_analog = upper(P.string("ANALOG", "FORMAT")) == "UNSIGNED";
+  std::vector<std::string> alabels = P.strings("ANALOG", "LABELS");
+  std::vector<std::string> aunits = P.strings("ANALOG", "UNITS");
+  std::vector<std::string> adesc = P.strings("ANALOG", "DESCRIPTIONS");
+  if (channels > 0 && (static_cast<std::int64_t>(ascale.size()) < channels))
+    t.diagnostics.warn("c3d_analog_scale", fmt::format("{}: {} has {} values for {} channels; the rest use scale 1", name,
+                                                       P.where("ANALOG", "SCALE"), ascale.size(), channels));
+  std::vector<double> ch_scale(static_cast<std::size_t>(channels)), ch_offset(static_cast<std::size_t>(channels));
+  for (std::size_t c = 0; c < ch_scale.size(); ++c) {
+    ch_scale[c] = (c < ascale.size() && std::isfinite(ascale[c]) ? ascale[c] : 1.0) * gen_scale;
+    double o = c < aoffset.size() && std::isfinite(aoffset[c]) ? aoffset[c] : 0.0;
+    if (unsigned_analog && o < 0) o += 65536.0;
+    ch_offset[c] = o;
+  }
+  alabels.resize(static_cast<std::size_t>(channels));
+  aunits.resize(static_cast<std::size_t>(channels));
+  adesc.resize(static_cast<std::size_t>(channels));
+  for (std::size_t c = 0; c < alabels.size(); ++c)
+    if (alabels[c].empty()) alabels[c] = fmt::format("channel_{}", c + 1);
+  double arate = rate * static_cast<double>(analog_per_frame);
+  if (auto ar = P.number("ANALOG", "RATE"); channels > 0 && ar && std::abs(*ar - arate) > 1e-6 * arate)
+    t.diagnostics.warn("c3d_analog_rate", fmt::format("{}: {} is {} Hz but the layout gives {} samples per frame at {} Hz; using {} Hz", name,
+                                                      P.where("ANALOG", "RATE"), *ar, analog_per_frame, rate, arate));
+  const std::int64_t nsamples = static_cast<std::int64_t>(nframes) * analog_per_frame;
+  Eigen::MatrixXd analog_file(nsamples, channels);
+
+  // The data section.
+  const double res_scale = std::abs(scale);
+  for (int f = 0; f < nframes; ++f) {
+    const std::uint64_t base = data_start + static_cast<std::uint64_t>(f) * frame_bytes;
+    for (std::int64_t p = 0; p < points; ++p) {
+      const std::uint64_t o = base + static_cast<std::uint64_t>(p) * 4 * word;
+      double x, y, z, w;
+      if (is_float) {
+        x = v.f32(o);
+        y = v.f32(o + 4);
+        z = v.f32(o + 8);
+        w = v.f32(o + 12);
+      } else {
+        x = v.i16(o) * scale;
+        y = v.i16(o + 2) * scale;
+        z = v.i16(o + 4) * scale;
+        w = v.i16(o + 6);
+      }
+      // Residual word: negative = invalid; low byte x |scale| = residual; high byte = camera mask.
+      const bool invalid = !(w >= 0) || (x == 0 && y == 0 && z == 0) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z);
+      const double residual = w >= 0 && w < 65536.0 ? static_cast<double>(static_cast<int>(w) & 0xff) * res_scale : kNaN;
+      const auto pi = static_cast<std::size_t>(p);
+      if (marker_index[pi] >= 0) {
+        if (invalid) continue;
+        t.markers.at(f, marker_index[pi]) = Vec3(x, y, z) * to_m;
+        t.markers.residuals[static_cast<std::size_t>(f) * static_cast<std::size_t>(nmarkers) + static_cast<std::size_t>(marker_index[pi])] =
+            residual * to_m;
+      } else if (!(w < 0) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) {
+        const auto d = static_cast<std::size_t>(derived_index[pi]);
+        t.derived_points.values[static_cast<std::size_t>(f) * derived_factor.size() + d] = Vec3(x, y, z) * derived_factor[d];
+      }
+    }
+    const std::uint64_t abase = base + static_cast<std::uint64_t>(points) * 4 * word;
+    for (std::int64_t s = 0; s < analog_per_frame; ++s) {
+      const std::int64_t row = static_cast<std::int64_t>(f) * analog_per_frame + s;
+      for (std::int64_t c = 0; c < channels; ++c) {
+        const std::uint64_t o = abase + static_cast<std::uint64_t>(s * channels + c) * word;
+        double rawv;
+        if (is_float) rawv = v.f32(o);
+        else rawv = unsigned_analog ? static_cast<double>(v.u16(o)) : static_cast<double>(v.i16(o));
+        const auto ci = static_cast<std::size_t>(c);
+        analog_file(row, c) = (rawv - ch_offset[ci]) * ch_scale[ci];
+      }
+    }
+  }
+
+  // Force plates, from the analog channels in the file's units.
+  const std::int64_t nplates = channels > 0 ? P.count("FORCE_PLATFORM", "USED").value_or(0) : 0;
+  const std::vector<double> ptype = P.numbers("FORCE_PLATFORM", "TYPE");
+  const std::vector<double> pcorners = P.numbers("FORCE_PLATFORM", "CORNERS");
+  const std::vector<double> porigin = P.numbers("FORCE_PLATFORM", "ORIGIN");
+  const C3dParameter* pchannel = P.find("FORCE_PLATFORM", "CHANNEL");
+  const C3dParameter* pcal = P.find("FORCE_PLATFORM", "CAL_MATRIX");
+  for (std::int64_t i = 0; i < nplates; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    auto skip = [&](const std::string& why) {
+      t.diagnostics.warn("c3d_force_plate", fmt::format("{}: force plate {} skipped: {}", name, i + 1, why), -1, fmt::format("plate {}", i + 1));
+    };
+    if (ii >= ptype.size()) {
+      skip(fmt::format("{} has no entry for it", P.where("FORCE_PLATFORM", "TYPE")));
+      continue;
+    }
+    const double type_d = ptype[ii];
+    if (!(type_d >= 1 && type_d <= 4)) {
+      skip(fmt::format("type {} is not supported (types 1, 2, 3 and 4 are)", type_d));
+      continue;
+    }
+    ForcePlate fp;
+    fp.type = static_cast<int>(type_d);
+    fp.rate_hz = arate;
+    if (pcorners.size() < 12 * (ii + 1)) {
+      skip(fmt::format("{} has no corners for it", P.where("FORCE_PLATFORM", "CORNERS")));
+      continue;
+    }
+    for (std::size_t c = 0; c < 4; ++c)
+      fp.corners_W[c] = Vec3(pcorners[12 * ii + 3 * c], pcorners[12 * ii + 3 * c + 1], pcorners[12 * ii + 3 * c + 2]) * to_m;
+    if (porigin.size() >= 3 * (ii + 1)) fp.origin_P = Vec3(porigin[3 * ii], porigin[3 * ii + 1], porigin[3 * ii + 2]) * to_m;
+    if (!fp.origin_P.allFinite() || !std::all_of(fp.corners_W.begin(), fp.corners_W.end(), [](const Vec3& c) { return c.allFinite(); })) {
+      skip("its CORNERS or ORIGIN are not finite numbers");
+      continue;
+    }
+    const int nch = fp.type == 3 ? 8 : 6;
+    const int stride = pchannel && !pchannel->dims.empty() ? pchannel->dims[0] : nch;
+    if (!pchannel || stride < nch || pchannel->numbers.size() < static_cast<std::size_t>(stride) * (ii + 1)) {
+      skip(fmt::format("{} does not list {} channels for it", P.where("FORCE_PLATFORM", "CHANNEL"), nch));
+      continue;
+    }
+    bool ok = true;
+    for (int k = 0; k < nch; ++k) {
+      const double c = pchannel->numbers[static_cast<std::size_t>(stride) * ii + static_cast<std::size_t>(k)];
+      if (!(c >= 1 && c <= static_cast<double>(channels))) {
+        skip(fmt::format("{} entry {} is {}, not an analog channel 1..{}", P.where("FORCE_PLATFORM", "CHANNEL"), k + 1, c, channels));
+        ok = false;
+        break;
+      }
+      fp.channels.push_back(static_cast<int>(c) - 1);
+    }
+    if (!ok) continue;
+    if (fp.type == 4) {
+      const bool has = pcal && pcal->dims.size() >= 2 && pcal->dims[0] >= 6 && pcal->dims[1] >= 6 &&
+                       pcal->numbers.size() >= static_cast<std::size_t>(pcal->dims[0] * pcal->dims[1]) * (ii + 1);
+      if (!has) {
+        skip(fmt::format("type 4 needs a 6x6 {} entry", P.where("FORCE_PLATFORM", "CAL_MATRIX")));
+        continue;
+      }
+      const std::size_t ld = static_cast<std::size_t>(pcal->dims[0]);
+      const std::size_t skip_n = ld * static_cast<std::size_t>(pcal->dims[1]);
+      fp.cal_matrix.resize(6, 6);
+      for (std::size_t r = 0; r < 6; ++r)
+        for (std::size_t c = 0; c < 6; ++c) fp.cal_matrix(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = pcal->numbers[skip_n * ii + c * ld + r];
+      if (!fp.cal_matrix.allFinite()) {
+        skip("its CAL_MATRIX has non-finite entries");
+        continue;
+      }
+    }
+    // Per-channel factors to SI. Moments whose unit is not stated are in N x POINT:UNITS.
+    std::array<double, 8> factor{};
+    for (int k = 0; k < nch; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      const std::optional<UnitInfo> u = parse_unit(aunits[static_cast<std::size_t>(fp.channels[ks])]);
+      const bool moment_slot = (fp.type == 2 && k >= 3) || (fp.type == 1 && k == 5);
+      const bool length_slot = fp.type == 1 && (k == 3 || k == 4);
+      const UnitKind want = moment_slot ? UnitKind::kTorque : (length_slot ? UnitKind::kLength : UnitKind::kForce);
+      const double fallback = (moment_slot || length_slot) ? to_m : 1.0;
+      factor[ks] = fp.type == 4 ? 1.0 : (u && u->kind == want ? u->to_si : fallback);
+    }
+    set_plate_geometry(fp);
+    if (!fp.R_WP.allFinite()) {
+      skip("its corners do not span a plane");
+      continue;
+    }
+    std::vector<Vec3> F(static_cast<std::size_t>(nsamples)), M(static_cast<std::size_t>(nsamples));
+    std::array<double, 8> ch{};
+    for (std::int64_t s = 0; s < nsamples; ++s) {
+      for (int k = 0; k < nch; ++k)
+        ch[static_cast<std::size_t>(k)] = analog_file(s, fp.channels[static_cast<std::size_t>(k)]) * factor[static_cast<std::size_t>(k)];
+      wrench_from_channels(fp.type, ch.data(), fp.origin_P, fp.cal_matrix, F[static_cast<std::size_t>(s)], M[static_cast<std::size_t>(s)]);
+      if (fp.type == 4) M[static_cast<std::size_t>(s)] *= to_m;  // the calibrated moments are in N x POINT:UNITS
+    }
+    set_plate_wrench(fp, F, M);
+    t.force_plates.push_back(std::move(fp));
+  }
+
+  // Analog channels in SI.
+  t.analog.rate_hz = channels > 0 ? arate : 0.0;
+  t.analog.labels = alabels;
+  t.analog.descriptions = adesc;
+  t.analog.units.resize(static_cast<std::size_t>(channels));
+  t.analog.values = std::move(analog_file);
+  for (std::int64_t c = 0; c < channels; ++c) {
+    const auto ci = static_cast<std::size_t>(c);
+    const UnitFactor uf = unit_factor(aunits[ci]);
+    t.analog.units[ci] = uf.si_name;
+    if (uf.factor != 1.0) t.analog.values.col(c) *= uf.factor;
+  }
+
+  // Events: EVENT:TIMES holds (minutes, seconds) pairs of capture time.
+  if (auto used = P.count("EVENT", "USED"); used && *used > 0) {
+    const std::vector<std::string> el = P.strings("EVENT", "LABELS"), ec = P.strings("EVENT", "CONTEXTS"), ed = P.strings("EVENT", "DESCRIPTIONS"),
+                                   es = P.strings("EVENT", "SUBJECTS");
+    const std::vector<double> times = P.numbers("EVENT", "TIMES"), icons = P.numbers("EVENT", "ICON_IDS");
+    const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(*used), times.size() / 2);
+    if (n < static_cast<std::size_t>(*used))
+      t.diagnostics.warn("c3d_events", fmt::format("{}: {} says {} events but {} holds {}; reading {}", name, P.where("EVENT", "USED"), *used,
+                                                   P.where("EVENT", "TIMES"), times.size() / 2, n));
+    for (std::size_t i = 0; i < n; ++i) {
+      Event e;
+      e.label = i < el.size() ? el[i] : "";
+      e.context = i < ec.size() ? ec[i] : "";
+      e.description = i < ed.size() ? ed[i] : "";
+      e.subject = i < es.size() ? es[i] : "";
+      e.icon_id = i < icons.size() && std::isfinite(icons[i]) && std::abs(icons[i]) < 1e6 ? static_cast<int>(icons[i]) : 0;
+      e.time_s = 60.0 * times[2 * i] + times[2 * i + 1] - t.markers.start_time_s();
+      t.events.push_back(std::move(e));
+    }
+  }
+
+  // Vertical axis: POINT:Y_SCREEN names the axis drawn upwards on screen.
+  std::optional<UpAxis> meta_up;
+  const std::string yscreen = upper(P.string("POINT", "Y_SCREEN"));
+  if (yscreen == "+Z") meta_up = UpAxis::kZ;
+  else if (yscreen == "+Y") meta_up = UpAxis::kY;
+  else if (!yscreen.empty())
+    t.diagnostics.info("c3d_screen_axes", fmt::format("{}: {} is '{}'; only +Y and +Z are understood as up", name, P.where("POINT", "Y_SCREEN"),
+                                                      yscreen));
+  std::string reason;
+  const UpAxis up = resolve_up_axis(options.up, meta_up, nullptr, UpAxis::kZ, reason);
+  t.metadata["up_axis"] = reason;
+  if (up == UpAxis::kY) {
+    const Mat3 R = R_world_from_file(up);
+    rotate_markers(t.markers, R);
+    for (auto& fp : t.force_plates) rotate_force_plate(fp, R);
+  }
+
+  if (auto s = P.string("MANUFACTURER", "COMPANY"); !s.empty()) t.metadata["manufacturer"] = s;
+  if (auto s = P.string("MANUFACTURER", "SOFTWARE"); !s.empty()) t.metadata["software"] = s;
+  if (auto names = P.strings("SUBJECTS", "NAMES"); !names.empty() && !names[0].empty()) t.metadata["subject"] = names[0];
+  return t;
+}
+
+Trial read_c3d(const std::string& path, const ReadOptions& options) {
+  const std::string content = read_text_file(path);
+  return read_c3d_bytes(std::span(reinterpret_cast<const std::uint8_t*>(content.data()), content.size()), path, options);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Writer
+
+namespace {
+
+class Out {
+ public:
+  void u8(std::uint8_t v) { b_.push_back(v); }
+  void i8(int v) { b_.push_back(static_cast<std::uint8_t>(static_cast<std::int8_t>(v))); }
+  void u16(std::uint16_t v) {
+    b_.push_back(static_cast<std::uint8_t>(v & 0xff));
+    b_.push_back(static_cast<std::uint8_t>(v >> 8));
+  }
+  void i16(std::int16_t v) { u16(static_cast<std::uint16_t>(v)); }
+  void f32(float f) {
+    const auto u = std::bit_cast<std::uint32_t>(f);
+    for (int k = 0; k < 4; ++k) b_.push_back(static_cast<std::uint8_t>((u >> (8 * k)) & 0xff));
+  }
+  void bytes(std::string_view s) { b_.insert(b_.end(), s.begin(), s.end()); }
+  void pad_to_block() { b_.resize((b_.size() + kBlock - 1) / kBlock * kBlock, 0); }
+  void append(const Out& other) { b_.insert(b_.end(), other.b_.begin(), other.b_.end()); }
+  [[nodiscard]] std::size_t size() const { return b_.size(); }
+  std::vector<std::uint8_t>& data() { return b_; }
+  void put_u16_at(std::size_t o, std::uint16_t v) {
+    b_[o] = static_cast<std::uint8_t>(v & 0xff);
+    b_[o + 1] = static_cast<std::uint8_t>(v >> 8);
+  }
+
+ private:
+  std::vector<std::uint8_t> b_;
+};
+
+struct OutParam {
+  std::string name;
+  int type = 2;
+  std::vector<int> dims;
+  Out data;
+  std::string description;
+};
+
+struct OutGroup {
+  std::string name, description;
+  std::vector<OutParam> params;
+
+  void ints(const std::string& n, const std::vector<int>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
+    OutParam p{n, 2, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims, {}, desc};
+    for (int x : values) p.data.i16(static_cast<std::int16_t>(x));
+    params.push_back(std::move(p));
+  }
+  void int_scalar(const std::string& n, int value, const std::string& desc = {}) {
+    OutParam p{n, 2, {}, {}, desc};
+    p.data.i16(static_cast<std::int16_t>(value));
+    params.push_back(std::move(p));
+  }
+  void floats(const std::string& n, const std::vector<float>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
+    OutParam p{n, 4, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims, {}, desc};
+    for (float x : values) p.data.f32(x);
+    params.push_back(std::move(p));
+  }
+  void float_scalar(const std::string& n, float value, const std::string& desc = {}) {
+    OutParam p{n, 4, {}, {}, desc};
+    p.data.f32(value);
+    params.push_back(std::move(p));
+  }
+  void string(const std::string& n, const std::string& value, const std::string& desc = {}) {
+    OutParam p{n, -1, {static_cast<int>(value.size())}, {}, desc};
+    p.data.bytes(value);
+    params.push_back(std::move(p));
+  }
+  // A string list, split into n, n2, n3, ... of at most 255 strings each (C3D dimensions are bytes).
+  void strings(const std::string& n, const std::vector<std::string>& values, const std::string& desc = {}) {
+    std::size_t width = 1;
+    for (const auto& s : values) width = std::max(width, s.size());
+    if (width > 255) fail("C3D writer: the string '{}...' in {}:{} is longer than 255 characters", values[0].substr(0, 20), name, n);
+    for (std::size_t start = 0, k = 1; start < values.size() || k == 1; start += 255, ++k) {
+      const std::size_t count = std::min<std::size_t>(255, values.size() - std::min(start, values.size()));
+      OutParam p{k == 1 ? n : fmt::format("{}{}", n, k), -1, {static_cast<int>(width), static_cast<int>(count)}, {}, desc};
+      for (std::size_t i = 0; i < count; ++i) {
+        std::string s = values[start + i];
+        s.resize(width, ' ');
+        p.data.bytes(s);
+      }
+      params.push_back(std::move(p));
+      if (start + 255 >= values.size()) break;
+    }
+  }
+  void float_list(const std::string& n, const std::vector<float>& values, const std::string& desc = {}) {
+    for (std::size_t start = 0, k = 1; start < values.size() || k == 1; start += 255, ++k) {
+      const std::size_t count = std::min<std::size_t>(255, values.size() - std::min(start, values.size()));
+      floats(k == 1 ? n : fmt::format("{}{}", n, k), std::vector<float>(values.begin() + static_cast<std::ptrdiff_t>(start),
+                                                                      values.begin() + static_cast<std::ptrdiff_t>(start + count)),
+             {static_cast<int>(count)}, desc);
+      if (start + 255 >= values.size()) break;
+    }
+  }
+  void int_list(const std::string& n, const std::vector<int>& values, const std::string& desc = {}) {
+    for (std::size_t start = 0, k = 1; start < values.size() || k == 1; start += 255, ++k) {
+      const std::size_t count = std::min<std::size_t>(255, values.size() - std::min(start, values.size()));
+      ints(k == 1 ? n : fmt::format("{}{}", n, k), std::vector<int>(values.begin() + static_cast<std::ptrdiff_t>(start),
+                                                                  values.begin() + static_cast<std::ptrdiff_t>(start + count)),
+           {static_cast<int>(count)}, desc);
+      if (start + 255 >= values.size()) break;
+    }
+  }
+};
+
+void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
+  std::vector<std::size_t> next_fields;  // positions of the "next" words, filled in as records end
+  auto record_end = [&]() {
+    if (!next_fields.empty()) {
+      const std::size_t at = next_fields.back();
+      out.put_u16_at(at, static_cast<std::uint16_t>(out.size() - at));
+    }
+  };
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const int gid = static_cast<int>(g) + 1;
+    record_end();
+    out.i8(static_cast<int>(groups[g].name.size()));
+    out.i8(-gid);
+    out.bytes(groups[g].name);
+    next_fields.push_back(out.size());
+    out.u16(0);
+    out.u8(static_cast<std::uint8_t>(std::min<std::size_t>(255, groups[g].description.size())));
+    out.bytes(groups[g].description.substr(0, 255));
+  }
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const int gid = static_cast<int>(g) + 1;
+    for (const OutParam& p : groups[g].params) {
+      for (int d : p.dims)
+        if (d > 255 || d < 0) fail("C3D writer: {}:{} has a dimension of {}; C3D dimensions are at most 255", groups[g].name, p.name, d);
+      record_end();
+      out.i8(static_cast<int>(p.name.size()));
+      out.i8(gid);
+      out.bytes(p.name);
+      next_fields.push_back(out.size());
+      out.u16(0);
+      out.i8(p.type);
+      out.u8(static_cast<std::uint8_t>(p.dims.size()));
+      for (int d : p.dims) out.u8(static_cast<std::uint8_t>(d));
+      out.append(p.data);
+      out.u8(static_cast<std::uint8_t>(std::min<std::size_t>(255, p.description.size())));
+      out.bytes(p.description.substr(0, 255));
+    }
+  }
+  // The last record's "next" stays 0; a zero name length follows as an end marker.
+  out.u8(0);
+  out.u8(0);
+}
+
+std::vector<int> split_field(std::int64_t v) { return {static_cast<int>(static_cast<std::int16_t>(v & 0xffff)), static_cast<int>(static_cast<std::int16_t>((v >> 16) & 0xffff))}; }
+
+bool reusable_type2(const ForcePlate& fp, const AnalogData& a) {
+  if (fp.type != 2 || fp.channels.size() != 6) return false;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const int c = fp.channels[k];
+    if (c < 0 || c >= a.channels()) return false;
+    const auto u = parse_unit(a.units[static_cast<std::size_t>(c)]);
+    const UnitKind want = k < 3 ? UnitKind::kForce : UnitKind::kTorque;
+    if (!u || u->kind != want || u->to_si != 1.0 || u->si_name.ends_with("/kg")) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
+  const MarkerData& m = trial.markers;
+  const DerivedPoints& d = trial.derived_points;
+  const int frames = m.markers() > 0 ? m.frames() : (d.points() > 0 ? static_cast<int>(d.values.size() / static_cast<std::size_t>(d.points())) : 0);
+  double rate = m.rate_hz;
+
+  // Analog channels: the trial's own, then 6 new ones per force plate that cannot reuse its channels.
+  std::vector<std::string> alabels = trial.analog.labels, aunits = trial.analog.units, adesc = trial.analog.descriptions;
+  alabels.resize(static_cast<std::size_t>(trial.analog.channels()));
+  aunits.resize(alabels.size());
+  adesc.resize(alabels.size());
+  std::vector<Eigen::MatrixXd> extra_blocks;
+  struct PlateOut {
+    const ForcePlate* fp;
+    std::vector<int> channels;
+    Vec3 origin_P;
+  };
+  std::vector<PlateOut> plates;
+  std::int64_t nsamples = trial.analog.channels() > 0 ? trial.analog.samples() : -1;
+  double arate = trial.analog.channels() > 0 ? trial.analog.rate_hz : 0.0;
+  int next_channel = trial.analog.channels();
+  for (std::size_t i = 0; i < trial.force_plates.size(); ++i) {
+    const ForcePlate& fp = trial.force_plates[i];
+    if (fp.type == 0 || !std::all_of(fp.corners_W.begin(), fp.corners_W.end(), [](const Vec3& c) { return c.allFinite(); }))
+      fail("C3D writer: force plate {} has no corners (it was read from a GRF table); C3D needs the plate's geometry; write a .mot "
+           "instead",
+           i + 1);
+    if (nsamples >= 0 && fp.samples() != nsamples)
+      fail("C3D writer: force plate {} has {} samples but the analog data have {}; they must match", i + 1, fp.samples(), nsamples);
+    nsamples = fp.samples();
+    if (arate == 0.0) arate = fp.rate_hz;
+    if (reusable_type2(fp, trial.analog)) {
+      plates.push_back({&fp, fp.channels, fp.origin_P});
+      continue;
+    }
+    // New type-2 channels with the sensor at the surface centre (ORIGIN 0).
+    ForcePlate g = fp;
+    g.type = 2;
+    g.origin_P = Vec3::Zero();
+    set_plate_geometry(g);
+    std::vector<Vec3> F, M;
+    plate_frame_wrench(g, F, M);
+    Eigen::MatrixXd block(static_cast<Eigen::Index>(F.size()), 6);
+    for (std::size_t s = 0; s < F.size(); ++s) {
+      block.row(static_cast<Eigen::Index>(s)).head<3>() = F[s].transpose();
+      block.row(static_cast<Eigen::Index>(s)).tail<3>() = M[s].transpose();
+    }
+    extra_blocks.push_back(std::move(block));
+    std::vector<int> ch;
+    for (int k = 0; k < 6; ++k) {
+      static constexpr std::array<const char*, 6> kNames{"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+      alabels.push_back(fmt::format("{}{}", kNames[static_cast<std::size_t>(k)], i + 1));
+      aunits.emplace_back(k < 3 ? "N" : "N.m");
+      adesc.push_back(fmt::format("force plate {} (hdm)", i + 1));
+      ch.push_back(next_channel++);
+    }
+    plates.push_back({&fp, ch, Vec3::Zero()});
+  }
+  const int channels = static_cast<int>(alabels.size());
+  if (channels > 0 && nsamples < 0) nsamples = 0;
+  int per_frame = 0;
+  if (channels > 0) {
+    if (!(arate > 0)) fail("C3D writer: the analog rate is {} Hz; it must be positive", arate);
+    if (!(rate > 0)) rate = arate;
+    const double ratio = arate / rate;
+    per_frame = static_cast<int>(std::lround(ratio));
+    if (per_frame < 1 || std::abs(ratio - per_frame) > 1e-9 * ratio)
+      fail("C3D writer: the analog rate {} Hz is not a whole multiple of the marker rate {} Hz; resample first", arate, rate);
+    if (frames > 0 && nsamples != static_cast<std::int64_t>(frames) * per_frame)
+      fail("C3D writer: {} analog samples do not fill {} frames at {} samples per frame", nsamples, frames, per_frame);
+  }
+  const int out_frames = frames > 0 ? frames : (per_frame > 0 ? static_cast<int>(nsamples / per_frame) : 0);
+  if (!(rate > 0)) fail("C3D writer: the marker rate is {} Hz; it must be positive", rate);
+  const int points = m.markers() + d.points();
+  if (points > 65535) fail("C3D writer: {} points; C3D holds at most 65535", points);
+  if (static_cast<std::int64_t>(channels) * per_frame > 65535)
+    fail("C3D writer: {} channels x {} samples per frame exceed the 65535 analog values a C3D frame can hold", channels, per_frame);
+
+  // Residual resolution: |POINT:SCALE| mm per residual step; at least 0.01 mm, large enough for 255 steps.
+  double max_res_mm = 0;
+  for (double r : m.residuals)
+    if (std::isfinite(r)) max_res_mm = std::max(max_res_mm, r * 1000.0);
+  const float res_step = static_cast<float>(std::max(0.01, max_res_mm / 255.0));
+
+  std::vector<OutGroup> groups;
+  const std::string& pre = m.subject_prefix;
+  {
+    OutGroup g{"POINT", "3-D point parameters", {}};
+    g.int_scalar("USED", points, "number of points");
+    g.float_scalar("SCALE", -res_step, "negative: float storage; |scale| is the residual step (mm)");
+    g.float_scalar("RATE", static_cast<float>(rate), "frame rate (Hz)");
+    g.int_scalar("DATA_START", 0);  // patched below
+    g.int_scalar("FRAMES", out_frames > 32767 ? out_frames - 65536 : out_frames, "number of frames (unsigned)");
+    g.string("UNITS", "mm", "point units");
+    std::vector<std::string> labels, descriptions;
+    for (const auto& l : m.labels) labels.push_back(pre + l);
+    for (const auto& l : d.labels) labels.push_back(pre + l);
+    descriptions.assign(labels.size(), "");
+    if (!labels.empty()) {
+      g.strings("LABELS", labels);
+      g.strings("DESCRIPTIONS", descriptions);
+    }
+    g.string("X_SCREEN", "+X");
+    g.string("Y_SCREEN", "+Z");
+    struct KindOut {
+      const char* kind;
+      const char* list;
+      const char* unit_key;
+    };
+    for (const KindOut k : {KindOut{"angle", "ANGLES", "ANGLE_UNITS"}, KindOut{"force", "FORCES", "FORCE_UNITS"},
+                            KindOut{"moment", "MOMENTS", "MOMENT_UNITS"}, KindOut{"power", "POWERS", "POWER_UNITS"},
+                            KindOut{"scalar", "SCALARS", "SCALAR_UNITS"}, KindOut{"reaction", "REACTIONS", "REACTION_UNITS"}}) {
+      std::vector<std::string> list;
+      std::string unit;
+      for (int i = 0; i < d.points(); ++i) {
+        if (d.kinds[static_cast<std::size_t>(i)] != k.kind) continue;
+        list.push_back(pre + d.labels[static_cast<std::size_t>(i)]);
+        if (unit.empty() && static_cast<std::size_t>(i) < d.units.size()) unit = d.units[static_cast<std::size_t>(i)];
+      }
+      if (list.empty()) continue;
+      g.strings(k.list, list);
+      g.string(k.unit_key, unit.empty() ? " " : unit);
+    }
+    groups.push_back(std::move(g));
+  }
+  {
+    OutGroup g{"ANALOG", "analog data parameters", {}};
+    g.int_scalar("USED", channels, "number of analog channels");
+    g.float_scalar("RATE", static_cast<float>(channels > 0 ? arate : 0.0), "analog sample rate (Hz)");
+    g.float_scalar("GEN_SCALE", 1.0f);
+    if (channels > 0) {
+      g.float_list("SCALE", std::vector<float>(static_cast<std::size_t>(channels), 1.0f));
+      g.int_list("OFFSET", std::vector<int>(static_cast<std::size_t>(channels), 0));
+      g.strings("LABELS", alabels);
+      g.strings("DESCRIPTIONS", adesc);
+      std::vector<std::string> units = aunits;
+      for (auto& u : units)
+        if (u.empty()) u = " ";
+      g.strings("UNITS", units);
+    }
+    g.string("FORMAT", "SIGNED");
+    groups.push_back(std::move(g));
+  }
+  {
+    OutGroup g{"FORCE_PLATFORM", "force platform parameters", {}};
+    g.int_scalar("USED", static_cast<int>(plates.size()));
+    if (!plates.empty()) {
+      std::vector<int> types, zero, chan;
+      std::vector<float> corners, origin;
+      for (const PlateOut& p : plates) {
+        types.push_back(2);
+        zero.push_back(0);
+        zero.push_back(0);
+        for (const Vec3& c : p.fp->corners_W)
+          for (int k = 0; k < 3; ++k) corners.push_back(static_cast<float>(c[k] * 1000.0));
+        for (int k = 0; k < 3; ++k) origin.push_back(static_cast<float>(p.origin_P[k] * 1000.0));
+        for (int c : p.channels) chan.push_back(c + 1);
+      }
+      const int n = static_cast<int>(plates.size());
+      g.ints("TYPE", types, {n});
+      g.ints("ZERO", {0, 0}, {2});
+      g.floats("CORNERS", corners, {3, 4, n}, "mm, lab frame");
+      g.floats("ORIGIN", origin, {3, n}, "mm, plate frame");
+      g.ints("CHANNEL", chan, {6, n});
+    }
+    groups.push_back(std::move(g));
+  }
+  if (!trial.events.empty()) {
+    if (trial.events.size() > 255) fail("C3D writer: {} events; the EVENT group holds at most 255", trial.events.size());
+    OutGroup g{"EVENT", "events", {}};
+    const int n = static_cast<int>(trial.events.size());
+    std::vector<std::string> labels, contexts, descriptions, subjects;
+    std::vector<float> times;
+    std::vector<int> icons, flags;
+    for (const Event& e : trial.events) {
+      labels.push_back(e.label.empty() ? " " : e.label);
+      contexts.push_back(e.context.empty() ? " " : e.context);
+      descriptions.push_back(e.description.empty() ? " " : e.description);
+      subjects.push_back(e.subject.empty() ? " " : e.subject);
+      const double tf = e.time_s + m.start_time_s();
+      const double minutes = std::floor(tf / 60.0);
+      times.push_back(static_cast<float>(minutes));
+      times.push_back(static_cast<float>(tf - 60.0 * minutes));
+      icons.push_back(e.icon_id);
+      flags.push_back(0);
+    }
+    g.int_scalar("USED", n);
+    g.strings("CONTEXTS", contexts);
+    g.strings("LABELS", labels);
+    g.strings("DESCRIPTIONS", descriptions);
+    g.strings("SUBJECTS", subjects);
+    g.floats("TIMES", times, {2, n}, "minutes, seconds of capture time");
+    g.ints("ICON_IDS", icons, {n});
+    g.ints("GENERIC_FLAGS", flags, {n});
+    groups.push_back(std::move(g));
+  }
+  const std::int64_t first = std::max<std::int64_t>(1, m.first_frame);
+  const std::int64_t last = first + std::max(out_frames, 1) - 1;
+  {
+    OutGroup g{"TRIAL", "trial parameters", {}};
+    g.ints("ACTUAL_START_FIELD", split_field(first), {2});
+    g.ints("ACTUAL_END_FIELD", split_field(last), {2});
+    g.float_scalar("CAMERA_RATE", static_cast<float>(rate));
+    groups.push_back(std::move(g));
+  }
+  if (!pre.empty()) {
+    OutGroup g{"SUBJECTS", "subjects", {}};
+    g.int_scalar("USED", 1);
+    g.int_scalar("USES_PREFIXES", 1);
+    g.strings("NAMES", {pre.ends_with(':') ? pre.substr(0, pre.size() - 1) : pre});
+    g.strings("LABEL_PREFIXES", {pre});
+    groups.push_back(std::move(g));
+  }
+  {
+    OutGroup g{"MANUFACTURER", "the program that wrote this file", {}};
+    g.string("COMPANY", "hdm");
+    g.string("SOFTWARE", "hdm");
+    g.string("VERSION_LABEL", kVersion);
+    groups.push_back(std::move(g));
+  }
+
+  // Parameter section (block 2 onwards), encoded twice: the second time with POINT:DATA_START known.
+  auto encode = [&groups]() {
+    Out params;
+    params.u8(1);
+    params.u8(0x50);
+    params.u8(0);
+    params.u8(kIntel);
+    encode_parameters(params, groups);
+    params.pad_to_block();
+    return params;
+  };
+  const std::size_t param_blocks = encode().size() / kBlock;
+  if (param_blocks > 255) fail("C3D writer: the parameters need {} blocks; C3D allows 255 (too many labels?)", param_blocks);
+  const std::size_t data_block = 2 + param_blocks;
+  if (data_block > 32767) fail("C3D writer: the data would start in block {}; C3D allows 32767", data_block);
+  for (OutParam& p : groups[0].params) {
+    if (p.name != "DATA_START") continue;
+    p.data = Out();
+    p.data.i16(static_cast<std::int16_t>(data_block));
+  }
+  Out params = encode();
+  params.data()[2] = static_cast<std::uint8_t>(param_blocks);
+
+  Out out;
+  out.u8(2);
+  out.u8(0x50);
+  out.u16(static_cast<std::uint16_t>(points));
+  out.u16(static_cast<std::uint16_t>(channels * per_frame));
+  out.u16(static_cast<std::uint16_t>(std::min<std::int64_t>(first, 65535)));
+  out.u16(static_cast<std::uint16_t>(std::min<std::int64_t>(last, 65535)));
+  out.u16(10);
+  out.f32(-res_step);
+  out.u16(static_cast<std::uint16_t>(data_block));
+  out.u16(static_cast<std::uint16_t>(per_frame));
+  out.f32(static_cast<float>(rate));
+  out.pad_to_block();
+  out.append(params);
+
+  const int nm = m.markers();
+  for (int f = 0; f < out_frames; ++f) {
+    for (int k = 0; k < nm; ++k) {
+      const Vec3& p = m.at(f, k);
+      if (!p.allFinite()) {
+        out.f32(0.0f);
+        out.f32(0.0f);
+        out.f32(0.0f);
+        out.f32(-1.0f);
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) out.f32(static_cast<float>(p[c] * 1000.0));
+      const double r = m.residual(f, k);
+      const double steps = std::isfinite(r) ? std::clamp(std::round(r * 1000.0 / static_cast<double>(res_step)), 0.0, 255.0) : 0.0;
+      out.f32(static_cast<float>(steps));
+    }
+    for (int k = 0; k < d.points(); ++k) {
+      const Vec3& p = d.values[static_cast<std::size_t>(f) * static_cast<std::size_t>(d.points()) + static_cast<std::size_t>(k)];
+      if (!p.allFinite()) {
+        for (int c = 0; c < 3; ++c) out.f32(0.0f);
+        out.f32(-1.0f);
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) out.f32(static_cast<float>(p[c]));
+      out.f32(0.0f);
+    }
+    for (int s = 0; s < per_frame; ++s) {
+      const Eigen::Index row = static_cast<Eigen::Index>(f) * per_frame + s;
+      for (int c = 0; c < trial.analog.channels(); ++c) out.f32(static_cast<float>(trial.analog.values(row, c)));
+      for (const auto& block : extra_blocks)
+        for (int c = 0; c < 6; ++c) out.f32(static_cast<float>(block(row, c)));
+    }
+  }
+  out.pad_to_block();
+  return std::move(out.data());
+}
+
+void write_c3d(const std::string& path, const Trial& trial) {
+  const std::vector<std::uint8_t> b = c3d_bytes(trial);
+  write_text_file(path, std::string_view(reinterpret_cast<const char*>(b.data()), b.size()));
+}
+
+}  // namespace hdm

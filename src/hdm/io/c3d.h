@@ -1,0 +1,62 @@
+#pragma once
+// C3D reader and writer (https://www.c3d.org/; docs/io.md, "C3D").
+//
+// Reads the header and the whole parameter section (every parameter type, multi-dimensional arrays,
+// label lists continued in LABELS2, LABELS3, ...), Intel, DEC and SGI/MIPS processor formats, integer
+// and float storage, POINT:SCALE/UNITS/RATE, TRIAL:ACTUAL_START_FIELD/END_FIELD for long trials,
+// ANALOG:RATE/SCALE/OFFSET/GEN_SCALE/FORMAT/USED/LABELS/UNITS, FORCE_PLATFORM types 1-4
+// (CORNERS, ORIGIN, CHANNEL, CAL_MATRIX) and the EVENT group.
+//
+// Bad input never crashes or hangs and never allocates what a header claims without the bytes to back
+// it: every count is checked against the file's size first. Errors are hdm::Error naming the file and
+// the byte offset.
+//
+// The writer produces Intel-format float C3D (POINT:UNITS "mm", analog in SI with scale 1 and offset 0),
+// readable by Vicon Nexus, Mokka, BTK, ezc3d and OpenSim.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hdm/io/motion_data.h"
+#include "hdm/io/trial_io.h"
+
+namespace hdm {
+
+// One parameter as stored in the file. Arrays are in C3D (Fortran) order: the first dimension varies
+// fastest. Char arrays hold one string per column (dims[0] characters each, trailing blanks removed).
+struct C3dParameter {
+  std::string group, name, description;
+  int type = 0;                      // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<int> dims;             // empty for a scalar
+  std::vector<double> numbers;       // numeric types: every element
+  std::vector<std::string> strings;  // char type: every string
+  std::int64_t byte_offset = 0;      // where the record starts in the file
+  bool locked = false;
+};
+
+// The header and parameter section of a C3D file, decoded but not interpreted.
+struct C3dParameters {
+  int processor = 84;  // 84 Intel, 85 DEC, 86 SGI/MIPS
+  int header_points = 0, header_analog_per_frame_total = 0, header_first_frame = 0, header_last_frame = 0;
+  int header_data_block = 0, header_analog_samples_per_frame = 0;
+  double header_scale = 0, header_rate_hz = 0;
+  std::vector<C3dParameter> parameters;
+
+  [[nodiscard]] const C3dParameter* find(std::string_view group, std::string_view name) const;
+};
+
+// Decodes the header and parameters only (for `hdm info --parameters`). Throws hdm::Error naming
+// `name` and the byte offset on malformed input.
+C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std::string& name);
+
+// Reads a whole trial from C3D bytes; `name` is used in messages and Trial::source_path.
+Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& name, const ReadOptions& options = {});
+Trial read_c3d(const std::string& path, const ReadOptions& options = {});
+
+// Encodes a trial as C3D (Intel float). Throws hdm::Error when the trial cannot be represented (analog
+// rate not a whole multiple of the marker rate, force plates without geometry, ...).
+std::vector<std::uint8_t> c3d_bytes(const Trial& trial);
+void write_c3d(const std::string& path, const Trial& trial);
+
+}  // namespace hdm
