@@ -8,5 +8,8 @@ namespace hdm::cli {
 void register_model_command(CLI::App& app);
 void register_params_command(CLI::App& app);
 void register_demo_command(CLI::App& app);
+void register_ik_command(CLI::App& app);
+void register_synth_command(CLI::App& app);
+void register_bench_command(CLI::App& app);
 
 }  // namespace hdm::cli

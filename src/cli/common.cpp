@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "hdm/core/error.h"
@@ -47,7 +48,60 @@ Params load_params(const ParamOptions& o) {
   return p;
 }
 
+void add_trial_options(CLI::App* app, TrialOptions& o) {
+  app->add_option("--up", o.up, "vertical axis of the file: auto (from its metadata or the markers), y or z")
+      ->check(CLI::IsMember({"auto", "y", "z"}))
+      ->capture_default_str();
+  app->add_flag("--strict", o.strict, "treat data warnings (gaps, jumps, unmarked segments, odd headers) as errors");
+}
+
+ReadOptions read_options(const TrialOptions& o) {
+  ReadOptions r;
+  r.up = parse_up_axis(o.up);
+  r.strict = o.strict;
+  return r;
+}
+
+void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
+  app->add_option("--markers", fit.markers,
+                  "markers to use: names or groups (head, neck, torso, pelvis, trunk, arms, hands, legs, feet, left, right, all), comma "
+                  "separated; default: every model marker the trial has")
+      ->delimiter(',');
+  app->add_flag("!--no-contact", fit.contacts, "switch foot-ground contact off (treadmill trials, where the stance foot moves with the belt)");
+  app->add_option("--substeps", fit.substeps, "world steps per frame")->check(CLI::Range(1, 100))->capture_default_str();
+  app->add_option("--solver", solver, "ODE solver: quick (dWorldQuickStep, the shipped default) or dense (dWorldStep, the paper's plain set-up)")
+      ->check(CLI::IsMember({"quick", "dense"}))
+      ->capture_default_str();
+  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver")->check(CLI::Range(1, 10000))->capture_default_str();
+  app->add_option("--first", fit.first_frame, "first frame to fit (0-based)")->check(CLI::NonNegativeNumber);
+  app->add_option("--last", fit.last_frame, "last frame to fit (0-based, inclusive; default: the last)");
+  app->add_option("--jump-speed", fit.jump_speed_m_s, "marker speed (m/s) above which a frame is flagged as a jump and the marker released")
+      ->capture_default_str();
+}
+
+void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict) {
+  if (solver == "dense") fit.solver_iterations = 0;
+  fit.strict = strict;
+}
+
 void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+std::string find_shared_file(const std::string& relative) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> roots;
+  if (const char* e = std::getenv("HDM_SHARED_DATA")) roots.emplace_back(e);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path()) roots.push_back(p / ".." / "shared" / "data");
+  }
+  roots.emplace_back(fs::current_path(ec) / ".." / "shared" / "data");
+  for (const auto& r : roots) {
+    const fs::path f = r / relative;
+    if (fs::exists(f, ec)) return fs::weakly_canonical(f, ec).string();
+  }
+  return {};
+}
 
 namespace {
 bool progress_wanted() {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "hdm/fit/pose_fitter.h"
+#include "hdm/io/trial_io.h"
 #include "hdm/model/body_model.h"
 #include "hdm/sim/params.h"
 
@@ -32,7 +34,23 @@ struct ParamOptions {
 void add_param_options(CLI::App* app, ParamOptions& options);
 Params load_params(const ParamOptions& options);
 
+struct TrialOptions {
+  std::string up = "auto";  // auto | y | z
+  bool strict = false;
+};
+void add_trial_options(CLI::App* app, TrialOptions& options);
+ReadOptions read_options(const TrialOptions& options);
+
+// Pose-fitting options shared by ik, calibrate and analyze; finish_fit_options applies --solver and
+// --strict after parsing.
+void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver);
+void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict);
+
 void print_json(const nlohmann::json& j);
+
+// The CMU 02_01 walk in the shared data folder ($HDM_SHARED_DATA, or ../shared/data beside the
+// checkout the executable was built in), or "" when it is absent.
+std::string find_shared_file(const std::string& relative);
 
 // A one-line progress bar on stderr (only when stderr is a terminal, or HDM_PROGRESS=1), with frames
 // per second when the caller counts frames.

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   hdm::cli::register_model_command(app);
   hdm::cli::register_params_command(app);
   hdm::cli::register_demo_command(app);
+  hdm::cli::register_ik_command(app);
+  hdm::cli::register_synth_command(app);
+  hdm::cli::register_bench_command(app);
 
   try {
     app.parse(argc, argv);

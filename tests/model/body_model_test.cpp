@@ -49,7 +49,7 @@ TEST(BodyModel, DefaultModelHasThePaperTopology) {
 TEST(BodyModel, DefaultModelMassFromShapesIsAbout88Kg) {
   const BodyModel m = default_model();
   EXPECT_NEAR(m.total_mass_kg(), 88.0, 1.0);  // brief §2: "about 88 kg" at 1000 kg/m^3
-  EXPECT_NEAR(m.reference_root_position_W().z(), 0.99, 1e-12);
+  EXPECT_NEAR(m.reference_root_position_W().z(), 0.97, 1e-12);  // hip joint centres 0.92 m high
   EXPECT_GT(m.reference_height_m(), 1.7);
   EXPECT_LT(m.reference_height_m(), 1.95);
 }

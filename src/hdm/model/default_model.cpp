@@ -143,34 +143,37 @@ ModelSpec default_model_spec() {
   b.segment_pair("heel", heel, foot * v_heel / (v_heel + v_toes), true);
   b.segment_pair("toes", toes, foot * v_toes / (v_heel + v_toes), true);
 
+  // Joint centres place a standing adult of about 1.77 m with the proportions of Winter's (2009)
+  // anthropometric table (ankle 0.075 m, knee 0.50 m, hip 0.92 m, shoulder 1.41 m, C7 1.45 m high);
+  // the shapes overlap where the trunk is shorter than their stack.
   // Joints. DOF axes carry the sign that makes the named motion positive (docs/model.md): flexion,
   // adduction (hip), abduction (shoulder), internal rotation, dorsiflexion, inversion, pronation,
   // radial deviation, elevation and protraction are positive; spine bending is positive to the right
   // and spine rotation positive to the left. Ranges are the original HDM's, mapped to these signs.
   using JT = JointType;
-  b.joint("sacral", JT::kBall, "pelvis", "lower_torso", {0, 0, 0.07}, {0, 0, -0.13},
+  b.joint("sacral", JT::kBall, "pelvis", "lower_torso", {0, 0, 0.06}, {0, 0, -0.10},
           {{"sacral_flexion", -X, -30, 45}, {"sacral_bending", Y, -30, 30}, {"sacral_rotation", Z, -60, 60}});
-  b.joint("lumbar", JT::kBall, "lower_torso", "upper_torso", {0, 0, 0.13}, {0, 0, -0.12},
+  b.joint("lumbar", JT::kBall, "lower_torso", "upper_torso", {0, 0, 0.10}, {0, 0, -0.10},
           {{"lumbar_flexion", -X, -30, 45}, {"lumbar_bending", Y, -30, 30}, {"lumbar_rotation", Z, -45, 45}});
-  b.joint("thoracic", JT::kBall, "upper_torso", "neck", {0, 0, 0.12}, {0, 0, -0.05},
+  b.joint("thoracic", JT::kBall, "upper_torso", "neck", {0, 0, 0.12}, {0, 0, -0.04},
           {{"thoracic_flexion", -X, -20, 45}, {"thoracic_bending", Y, -20, 20}, {"thoracic_rotation", Z, -45, 45}});
-  b.joint("cervical", JT::kBall, "neck", "head", {0, 0, 0.05}, {0, 0, -0.09},
+  b.joint("cervical", JT::kBall, "neck", "head", {0, 0, 0.05}, {0, 0, -0.10},
           {{"cervical_flexion", -X, -45, 60}, {"cervical_bending", Y, -36, 36}, {"cervical_rotation", Z, -45, 45}});
 
-  b.joint_pair("clavicle", JT::kBall, "upper_torso", false, "collar", {0.02, 0.03, 0.09}, {-0.09, 0, 0},
+  b.joint_pair("clavicle", JT::kBall, "upper_torso", false, "collar", {0.02, 0.03, 0.08}, {-0.09, 0, 0},
                {{"clavicle_elevation", -Y, -30, 45}, {"clavicle_protraction", Z, -45, 45}, {"clavicle_rotation", X, -30, 30}});
-  b.joint_pair("shoulder", JT::kBall, "collar", true, "upper_arm", {0.09, -0.03, 0}, {0, 0, 0.145},
+  b.joint_pair("shoulder", JT::kBall, "collar", true, "upper_arm", {0.09, -0.03, 0}, {0, 0, 0.1625},
                {{"shoulder_flexion", X, -100, 100}, {"shoulder_abduction", -Y, -45, 120}, {"shoulder_rotation", Z, -60, 60}});
-  b.joint_pair("elbow", JT::kUniversal, "upper_arm", true, "forearm", {0, 0, -0.145}, {0, 0, 0.14},
+  b.joint_pair("elbow", JT::kUniversal, "upper_arm", true, "forearm", {0, 0, -0.1625}, {0, 0, 0.1275},
                {{"elbow_flexion", X, 0, 144}, {"elbow_pronation", Z, -90, 90}});
-  b.joint_pair("wrist", JT::kUniversal, "forearm", true, "hand", {0, 0, -0.14}, {0, 0, 0.05},
+  b.joint_pair("wrist", JT::kUniversal, "forearm", true, "hand", {0, 0, -0.1275}, {0, 0, 0.05},
                {{"wrist_flexion", Y, -90, 90}, {"wrist_deviation", X, -36, 36}});
 
-  b.joint_pair("hip", JT::kBall, "pelvis", false, "thigh", {0.09, 0, -0.06}, {0, 0, 0.21},
+  b.joint_pair("hip", JT::kBall, "pelvis", false, "thigh", {0.09, 0, -0.05}, {0, 0, 0.21},
                {{"hip_flexion", X, -60, 120}, {"hip_adduction", Y, -120, 30}, {"hip_rotation", Z, -60, 60}});
-  b.joint_pair("knee", JT::kUniversal, "thigh", true, "shank", {0, 0, -0.21}, {0, 0, 0.21},
+  b.joint_pair("knee", JT::kUniversal, "thigh", true, "shank", {0, 0, -0.21}, {0, 0, 0.2125},
                {{"knee_flexion", -X, 0, 144}, {"knee_rotation", Z, -36, 36}});
-  b.joint_pair("ankle", JT::kUniversal, "shank", true, "heel", {0, 0, -0.21}, {0, 0.05, 0.03},
+  b.joint_pair("ankle", JT::kUniversal, "shank", true, "heel", {0, 0, -0.2125}, {0, 0.05, 0.015},
                {{"ankle_dorsiflexion", X, -60, 60}, {"ankle_inversion", Y, -60, 60}});
   b.joint_pair("tarsal", JT::kHinge, "heel", true, "toes", {0, 0.14, -0.03}, {0, -0.04, 0},
                {{"tarsal_dorsiflexion", X, -11.25, 11.25}});

@@ -1,0 +1,99 @@
+// hdm bench: frames per second of each stage, shipped configuration against the paper's plain one,
+// measured in the same run on one thread.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+
+#include "cli/commands.h"
+#include "cli/common.h"
+#include "hdm/fit/pose_fitter.h"
+#include "hdm/io/trial_io.h"
+#include "hdm/model/default_model.h"
+#include "hdm/synth/synthetic_trial.h"
+
+namespace hdm::cli {
+
+namespace {
+
+double mean_angle_error(const FitResult& fit, const std::vector<Pose>& truth) {
+  double sum = 0.0;
+  long n = 0;
+  for (int f = 0; f < fit.frames(); ++f)
+    for (int i = 0; i < fit.poses[static_cast<std::size_t>(f)].q.size(); ++i) {
+      sum += std::abs(fit.poses[static_cast<std::size_t>(f)].q[i] - truth[static_cast<std::size_t>(f)].q[i]);
+      ++n;
+    }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+}  // namespace
+
+void register_bench_command(CLI::App& app) {
+  struct Opts {
+    std::string trial;
+    int repeats = 3;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* bench = app.add_subcommand("bench",
+                                   "measure frames per second of pose fitting with the shipped configuration and with the paper's plain one "
+                                   "(dense dWorldStep) in the same run, on one thread, and what the shipped one trades in accuracy");
+  bench->add_option("--trial", o->trial, "marker trial to fit (default: the CMU 02_01 walk from ../shared/data, else a synthetic walk)");
+  bench->add_option("--repeats", o->repeats, "runs of each configuration; the fastest counts")->check(CLI::Range(1, 20))->capture_default_str();
+  bench->add_flag("--json", o->json, "print JSON: ik_fps, ik_fps_plain, ik_speedup, ...");
+  bench->callback([o] {
+    const BodyModel model = BodyModel::compile(default_model_spec());
+    const Params params;
+    std::string trial_name = o->trial.empty() ? find_shared_file("cmu-02_01-walk/examples/cooper-motion.c3d") : o->trial;
+    MarkerData markers;
+    if (trial_name.empty()) {
+      trial_name = "synthetic walk (shared data absent)";
+      markers = synthesize_walk(model, WalkOptions{}).markers;
+    } else {
+      markers = read_trial(trial_name).markers;
+    }
+    FitOptions shipped;
+    FitOptions plain;
+    plain.solver_iterations = 0;
+    auto best_fps = [&](const FitOptions& fo, FitResult& last) {
+      double best = 0.0;
+      for (int i = 0; i < o->repeats; ++i) {
+        last = fit_poses(model, markers, params, fo);
+        best = std::max(best, last.fps);
+      }
+      return best;
+    };
+    FitResult fs, fp;
+    const double fps = best_fps(shipped, fs);
+    const double fps_plain = best_fps(plain, fp);
+    // What the shipped solver trades: accuracy on the synthetic walk with known angles.
+    const SyntheticTrial synth = synthesize_walk(model, WalkOptions{});
+    const double err = mean_angle_error(fit_poses(model, synth.markers, params, shipped), synth.poses);
+    const double err_plain = mean_angle_error(fit_poses(model, synth.markers, params, plain), synth.poses);
+    const nlohmann::json j{{"trial", trial_name},
+                           {"frames", markers.frames()},
+                           {"threads", 1},
+                           {"ik_fps", fps},
+                           {"ik_fps_plain", fps_plain},
+                           {"ik_speedup", fps / fps_plain},
+                           {"ik_solver", fmt::format("dWorldQuickStep, {} iterations", shipped.solver_iterations)},
+                           {"ik_solver_plain", "dWorldStep (dense)"},
+                           {"ik_marker_rms_m", fs.marker_rms_m},
+                           {"ik_marker_rms_m_plain", fp.marker_rms_m},
+                           {"ik_synthetic_angle_error_rad", err},
+                           {"ik_synthetic_angle_error_rad_plain", err_plain}};
+    if (o->json) {
+      print_json(j);
+      return;
+    }
+    fmt::print("pose fitting on {} ({} frames), one thread, best of {}:\n", trial_name, markers.frames(), o->repeats);
+    fmt::print("  shipped (QuickStep, {} iterations): {:8.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+               shipped.solver_iterations, fps, fs.marker_rms_m * 1e3, err);
+    fmt::print("  plain   (dense dWorldStep):        {:8.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n", fps_plain,
+               fp.marker_rms_m * 1e3, err_plain);
+    fmt::print("  speed-up {:.2f}x\n", fps / fps_plain);
+  });
+}
+
+}  // namespace hdm::cli

@@ -1,0 +1,192 @@
+#include "hdm/fit/fit_output.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "hdm/core/error.h"
+#include "hdm/core/file_util.h"
+#include "hdm/core/version.h"
+#include "hdm/io/sto.h"
+#include "hdm/io/table_csv.h"
+#include "hdm/io/trc.h"
+
+namespace hdm {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const char* kPelvisColumns[6] = {"pelvis_tx", "pelvis_ty", "pelvis_tz", "pelvis_tilt", "pelvis_list", "pelvis_rotation"};
+}  // namespace
+
+Vec3 pelvis_angles(const Quat& q) {
+  const Mat3 R = q.normalized().toRotationMatrix();
+  const double tilt = std::asin(std::clamp(R(2, 1), -1.0, 1.0));
+  const double list = std::atan2(-R(2, 0), R(2, 2));
+  const double rotation = std::atan2(-R(0, 1), R(1, 1));
+  return {tilt, list, rotation};
+}
+
+Quat pelvis_orientation(const Vec3& a) {
+  return Quat(Eigen::AngleAxisd(a.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(a.x(), Vec3::UnitX()) * Eigen::AngleAxisd(a.y(), Vec3::UnitY()));
+}
+
+TimeSeriesTable joint_angle_table(const BodyModel& model, const std::vector<Pose>& poses, const std::vector<double>& time_s, bool degrees) {
+  TimeSeriesTable t;
+  const double k = degrees ? kRadToDeg : 1.0;
+  const char* angle_unit = degrees ? "deg" : "rad";
+  for (int i = 0; i < 6; ++i) {
+    t.columns.emplace_back(kPelvisColumns[i]);
+    t.units.emplace_back(i < 3 ? "m" : angle_unit);
+  }
+  for (const Dof& d : model.dofs()) {
+    t.columns.push_back(d.name);
+    t.units.emplace_back(angle_unit);
+  }
+  t.in_degrees = degrees;
+  t.time_s = time_s;
+  t.values.resize(static_cast<Eigen::Index>(poses.size()), static_cast<Eigen::Index>(t.columns.size()));
+  double previous_rotation = 0.0;
+  for (std::size_t f = 0; f < poses.size(); ++f) {
+    const Pose& p = poses[f];
+    const auto r = static_cast<Eigen::Index>(f);
+    for (int i = 0; i < 3; ++i) t.values(r, i) = p.root_position_W[i];
+    Vec3 a = pelvis_angles(p.root_orientation_W);
+    if (f > 0) a.z() = previous_rotation + std::remainder(a.z() - previous_rotation, 2.0 * std::numbers::pi);
+    previous_rotation = a.z();
+    for (int i = 0; i < 3; ++i) t.values(r, 3 + i) = a[i] * k;
+    for (int i = 0; i < model.dof_count(); ++i) t.values(r, 6 + i) = p.q[i] * k;
+  }
+  t.metadata["frame"] = "world, z up, SI; pelvis angles R = Rz(rotation) Rx(tilt) Ry(list); hdm docs/model.md";
+  t.metadata["model"] = model.name();
+  return t;
+}
+
+std::vector<Pose> poses_from_angle_table(const BodyModel& model, const TimeSeriesTable& table, Diagnostics& diagnostics) {
+  const double k = table.in_degrees ? std::numbers::pi / 180.0 : 1.0;
+  std::vector<int> dof_col(static_cast<std::size_t>(model.dof_count()), -1);
+  std::vector<std::string> missing;
+  for (int i = 0; i < model.dof_count(); ++i) {
+    if (auto c = table.find(model.dofs()[static_cast<std::size_t>(i)].name)) dof_col[static_cast<std::size_t>(i)] = *c;
+    else missing.push_back(model.dofs()[static_cast<std::size_t>(i)].name);
+  }
+  if (missing.size() == static_cast<std::size_t>(model.dof_count()))
+    fail("the angle table has no column named after a DOF of model '{}' (such as {}); write columns like hdm ik's angles.mot", model.name(),
+         model.dofs()[0].name);
+  if (!missing.empty())
+    diagnostics.warn("dof_absent", fmt::format("{} DOF have no column in the angle table and are held at 0: {}", missing.size(), fmt::format("{}", fmt::join(missing, ", "))));
+  int pelvis[6];
+  bool has_pelvis = true;
+  for (int i = 0; i < 6; ++i) {
+    auto c = table.find(kPelvisColumns[i]);
+    pelvis[i] = c ? *c : -1;
+    has_pelvis &= c.has_value();
+  }
+  std::vector<Pose> out;
+  for (int r = 0; r < table.rows(); ++r) {
+    Pose p = reference_pose(model);
+    for (int i = 0; i < model.dof_count(); ++i) {
+      const int c = dof_col[static_cast<std::size_t>(i)];
+      if (c >= 0) p.q[i] = table.values(r, c) * k;
+    }
+    if (has_pelvis) {
+      p.root_position_W = Vec3(table.values(r, pelvis[0]), table.values(r, pelvis[1]), table.values(r, pelvis[2]));
+      p.root_orientation_W = pelvis_orientation(Vec3(table.values(r, pelvis[3]), table.values(r, pelvis[4]), table.values(r, pelvis[5])) * k);
+    }
+    if (!p.q.allFinite() || !p.root_position_W.allFinite())
+      fail("angle table row {} (t = {} s) holds a NaN or infinite value; fill or trim the gap", r + 1, table.time_s[static_cast<std::size_t>(r)]);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+TimeSeriesTable root_pose_table(const FitResult& fit) {
+  TimeSeriesTable t;
+  t.columns = {"pelvis_x", "pelvis_y", "pelvis_z", "pelvis_qw", "pelvis_qx", "pelvis_qy", "pelvis_qz"};
+  t.units = {"m", "m", "m", "", "", "", ""};
+  t.time_s = fit.time_s;
+  t.values.resize(fit.frames(), 7);
+  for (int f = 0; f < fit.frames(); ++f) {
+    const Pose& p = fit.poses[static_cast<std::size_t>(f)];
+    const Quat q = canonical(p.root_orientation_W);
+    t.values.row(f) << p.root_position_W.x(), p.root_position_W.y(), p.root_position_W.z(), q.w(), q.x(), q.y(), q.z();
+  }
+  return t;
+}
+
+MarkerData model_marker_data(const FitResult& fit, std::int64_t first_frame) {
+  MarkerData md;
+  md.labels = fit.marker_names;
+  md.rate_hz = fit.rate_hz;
+  md.first_frame = first_frame;
+  md.positions_W = fit.model_markers_W;
+  return md;
+}
+
+TimeSeriesTable marker_distance_table(const FitResult& fit) {
+  TimeSeriesTable t;
+  for (const auto& n : fit.marker_names) {
+    t.columns.push_back(n + "_distance");
+    t.units.emplace_back("m");
+  }
+  t.time_s = fit.time_s;
+  t.values = fit.marker_distance_m;
+  return t;
+}
+
+nlohmann::json fit_summary_json(const BodyModel& model, const FitResult& fit, const std::string& trial_path) {
+  nlohmann::json per_marker = nlohmann::json::object();
+  for (int i = 0; i < fit.markers(); ++i) {
+    const double v = fit.per_marker_rms_m[static_cast<std::size_t>(i)];
+    per_marker[fit.marker_names[static_cast<std::size_t>(i)]] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  }
+  nlohmann::json flags = nlohmann::json::object();
+  int jump = 0, unmarked = 0, missing = 0;
+  for (auto f : fit.frame_flags) {
+    jump += (f & kFrameMarkerJump) != 0;
+    unmarked += (f & kFrameSegmentUnmarked) != 0;
+    missing += (f & kFrameMarkerMissing) != 0;
+  }
+  return {{"hdm_version", kVersion},
+          {"trial", trial_path},
+          {"model", model.name()},
+          {"frames", fit.frames()},
+          {"rate_hz", fit.rate_hz},
+          {"first_frame", fit.first_frame},
+          {"markers_used", fit.markers()},
+          {"frames_flagged", fit.frames_flagged},
+          {"frames_with_marker_jump", jump},
+          {"frames_with_unmarked_segment", unmarked},
+          {"frames_with_missing_marker", missing},
+          {"marker_rms_m", std::isfinite(fit.marker_rms_m) ? nlohmann::json(fit.marker_rms_m) : nlohmann::json(nullptr)},
+          {"marker_max_m", fit.marker_max_m},
+          {"per_marker_rms_m", per_marker},
+          {"settle_steps", fit.settle_steps},
+          {"settled", fit.settled},
+          {"settle_seconds", fit.settle_seconds},
+          {"fit_seconds", fit.fit_seconds},
+          {"fps", fit.fps},
+          {"diagnostics", to_json(fit.diagnostics)}};
+}
+
+void write_fit_outputs(const std::string& dir, const BodyModel& model, const FitResult& fit, const std::string& trial_path,
+                       std::int64_t first_frame) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
+  const std::string d = dir + "/";
+  TimeSeriesTable deg = joint_angle_table(model, fit.poses, fit.time_s, true);
+  deg.metadata["source"] = trial_path;
+  write_sto(d + "angles.mot", deg);
+  write_table_csv(d + "angles.csv", joint_angle_table(model, fit.poses, fit.time_s, false));
+  write_table_csv(d + "root_pose.csv", root_pose_table(fit));
+  write_trc(d + "model_markers.trc", model_marker_data(fit, first_frame));
+  write_table_csv(d + "marker_distances.csv", marker_distance_table(fit));
+  write_text_file(d + "ik_summary.json", fit_summary_json(model, fit, trial_path).dump(2) + "\n");
+}
+
+}  // namespace hdm

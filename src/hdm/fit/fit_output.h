@@ -1,0 +1,44 @@
+#pragma once
+// What `hdm ik` writes, as tables the library can also hand to other stages:
+//   angles.mot / angles.csv   pelvis_tx/ty/tz (m), pelvis_tilt/list/rotation and the 48 DOF (degrees
+//                             in the .mot, which says inDegrees=yes; radians in the CSV)
+//   root_pose.csv             pelvis position (m) and orientation quaternion per frame
+//   model_markers.trc         the model's marker points (OpenSim TRC, y up, mm)
+//   marker_distances.csv      per marker and frame, model-to-measured distance (m), blank when released
+//   ik_summary.json           the figures and the diagnostics
+//
+// Pelvis angles: R_W_pelvis = Rz(rotation) * Rx(tilt) * Ry(list) in the world frame (z up): rotation
+// turns the pelvis to the left, tilt is posterior tilt (front up) and list lowers the right side; the
+// rotation is unwrapped over time. The decomposition only breaks for a pelvis tilted 90 deg.
+#include <nlohmann/json_fwd.hpp>
+
+#include <string>
+
+#include "hdm/fit/pose_fitter.h"
+#include "hdm/io/motion_data.h"
+
+namespace hdm {
+
+// (tilt, list, rotation) in rad of one pelvis orientation, as documented above.
+Vec3 pelvis_angles(const Quat& q_W_pelvis);
+Quat pelvis_orientation(const Vec3& tilt_list_rotation);
+
+// Angles of a pose sequence: 6 pelvis columns then the model's DOF.
+TimeSeriesTable joint_angle_table(const BodyModel& model, const std::vector<Pose>& poses, const std::vector<double>& time_s, bool degrees);
+// Back from such a table (degrees when table.in_degrees) to poses; absent DOF columns are zero and a
+// table without pelvis columns leaves the root at the origin.
+std::vector<Pose> poses_from_angle_table(const BodyModel& model, const TimeSeriesTable& table, Diagnostics& diagnostics);
+
+TimeSeriesTable root_pose_table(const FitResult& fit);
+MarkerData model_marker_data(const FitResult& fit, std::int64_t first_frame);
+TimeSeriesTable marker_distance_table(const FitResult& fit);
+
+// ik_summary.json: frames, frames_flagged, marker_rms_m, marker_max_m, per_marker_rms_m, settle_steps,
+// fps and more, with the diagnostics.
+nlohmann::json fit_summary_json(const BodyModel& model, const FitResult& fit, const std::string& trial_path);
+
+// Writes every file listed above into `dir` (created if needed).
+void write_fit_outputs(const std::string& dir, const BodyModel& model, const FitResult& fit, const std::string& trial_path,
+                       std::int64_t first_frame);
+
+}  // namespace hdm
