@@ -11,5 +11,6 @@ void register_demo_command(CLI::App& app);
 void register_ik_command(CLI::App& app);
 void register_synth_command(CLI::App& app);
 void register_bench_command(CLI::App& app);
+void register_calibrate_command(CLI::App& app);
 
 }  // namespace hdm::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   hdm::cli::register_ik_command(app);
   hdm::cli::register_synth_command(app);
   hdm::cli::register_bench_command(app);
+  hdm::cli::register_calibrate_command(app);
 
   try {
     app.parse(argc, argv);

@@ -17,6 +17,25 @@ Vec3 perpendicular(const Vec3& a) {
   return a.cross(t).normalized();
 }
 
+// Forward kinematics with the joint centres given by two functions of the joint index.
+template <typename ParentAnchor, typename ChildAnchor>
+void place_segments(const BodyModel& model, const Pose& pose, SegmentPoses& out, ParentAnchor parent_anchor, ChildAnchor child_anchor) {
+  assert(pose.q.size() == model.dof_count());
+  const std::size_t n = model.segments().size();
+  out.p_W.resize(n);
+  out.R_W.resize(n);
+  const auto root = static_cast<std::size_t>(model.root_segment());
+  out.p_W[root] = pose.root_position_W;
+  out.R_W[root] = pose.root_orientation_W.normalized().toRotationMatrix();
+  for (int j : model.joints_in_tree_order()) {
+    const Joint& joint = model.joints()[static_cast<std::size_t>(j)];
+    const auto p = static_cast<std::size_t>(joint.parent);
+    const auto c = static_cast<std::size_t>(joint.child);
+    out.R_W[c] = out.R_W[p] * joint_rotation(model, joint, pose.q.data() + joint.first_dof);
+    out.p_W[c] = out.p_W[p] + out.R_W[p] * parent_anchor(j) - out.R_W[c] * child_anchor(j);
+  }
+}
+
 }  // namespace
 
 Pose reference_pose(const BodyModel& model) {
@@ -99,21 +118,23 @@ Mat3 joint_rate_axes(const BodyModel& model, const Joint& joint, const double* q
   return A;
 }
 
-void forward_kinematics(const BodyModel& model, const Pose& pose, SegmentPoses& out) {
-  assert(pose.q.size() == model.dof_count());
-  const std::size_t n = model.segments().size();
-  out.p_W.resize(n);
-  out.R_W.resize(n);
-  const auto root = static_cast<std::size_t>(model.root_segment());
-  out.p_W[root] = pose.root_position_W;
-  out.R_W[root] = pose.root_orientation_W.normalized().toRotationMatrix();
-  for (int j : model.joints_in_tree_order()) {
-    const Joint& joint = model.joints()[static_cast<std::size_t>(j)];
-    const auto p = static_cast<std::size_t>(joint.parent);
-    const auto c = static_cast<std::size_t>(joint.child);
-    out.R_W[c] = out.R_W[p] * joint_rotation(model, joint, pose.q.data() + joint.first_dof);
-    out.p_W[c] = out.p_W[p] + out.R_W[p] * joint.anchor_parent_S - out.R_W[c] * joint.anchor_child_S;
+JointAnchors model_anchors(const BodyModel& model) {
+  JointAnchors a;
+  for (const Joint& j : model.joints()) {
+    a.parent_S.push_back(j.anchor_parent_S);
+    a.child_S.push_back(j.anchor_child_S);
   }
+  return a;
+}
+
+void forward_kinematics(const BodyModel& model, const Pose& pose, SegmentPoses& out) {
+  place_segments(model, pose, out, [&](int j) -> const Vec3& { return model.joints()[static_cast<std::size_t>(j)].anchor_parent_S; },
+                 [&](int j) -> const Vec3& { return model.joints()[static_cast<std::size_t>(j)].anchor_child_S; });
+}
+
+void forward_kinematics(const BodyModel& model, const JointAnchors& anchors, const Pose& pose, SegmentPoses& out) {
+  place_segments(model, pose, out, [&](int j) -> const Vec3& { return anchors.parent_S[static_cast<std::size_t>(j)]; },
+                 [&](int j) -> const Vec3& { return anchors.child_S[static_cast<std::size_t>(j)]; });
 }
 
 SegmentPoses forward_kinematics(const BodyModel& model, const Pose& pose) {

@@ -52,6 +52,16 @@ Mat3 joint_rate_axes(const BodyModel& model, const Joint& joint, const double* q
 
 // Place every segment from a pose.
 void forward_kinematics(const BodyModel& model, const Pose& pose, SegmentPoses& out);
+
+// Joint centres per joint, in the parent's and the child's frame (BodyModel::joints() order): the
+// model's own, or trial values while a calibration varies segment sizes.
+struct JointAnchors {
+  std::vector<Vec3> parent_S;
+  std::vector<Vec3> child_S;
+};
+JointAnchors model_anchors(const BodyModel& model);
+// Forward kinematics with the given joint centres instead of the model's.
+void forward_kinematics(const BodyModel& model, const JointAnchors& anchors, const Pose& pose, SegmentPoses& out);
 SegmentPoses forward_kinematics(const BodyModel& model, const Pose& pose);
 
 // Read a pose back from segment orientations (the root from the root segment's frame).

@@ -336,7 +336,12 @@ void World::step(double dt) {
 void World::set_solver(int quick_iterations) {
   if (quick_iterations < 0 || quick_iterations > 100000) fail("solver iterations must be 0 (dense) or a positive count, got {}", quick_iterations);
   quick_iterations_ = quick_iterations;
-  if (quick_iterations_ > 0) dWorldSetQuickStepNumIterations(world_, quick_iterations_);
+  if (quick_iterations_ > 0) {
+    dWorldSetQuickStepNumIterations(world_, quick_iterations_);
+    // QuickStep shuffles its constraints with ODE's process-wide random generator: seed it so the
+    // same input gives the same result (when worlds step in parallel the shuffles interleave).
+    dRandSetSeed(0);
+  }
 }
 
 Vec3 World::total_contact_force_W() const {

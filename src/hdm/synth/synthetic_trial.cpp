@@ -38,3 +38,14 @@ SyntheticTrial synthesize_walk(const BodyModel& model, const WalkOptions& option
 }
 
 }  // namespace hdm
+
+namespace hdm {
+
+SyntheticTrial synthesize_rom(const BodyModel& model, const RomOptions& options, double noise_sigma_m, std::uint64_t seed) {
+  SyntheticTrial t;
+  t.poses = place_on_ground(model, rom_plan(model, options), &t.placement);
+  t.markers = markers_from_poses(model, t.poses, options.rate_hz, noise_sigma_m, seed);
+  return t;
+}
+
+}  // namespace hdm

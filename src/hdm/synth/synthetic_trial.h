@@ -8,6 +8,7 @@
 #include "hdm/model/body_model.h"
 #include "hdm/model/kinematics.h"
 #include "hdm/synth/ground_placement.h"
+#include "hdm/synth/rom_plan.h"
 #include "hdm/synth/walk_plan.h"
 
 namespace hdm {
@@ -25,5 +26,7 @@ struct SyntheticTrial {
 
 // The built-in walk, placed on the floor, with its markers.
 SyntheticTrial synthesize_walk(const BodyModel& model, const WalkOptions& options, double noise_sigma_m = 0.0, std::uint64_t seed = 1);
+// The built-in range-of-motion plan, placed on the floor, with its markers.
+SyntheticTrial synthesize_rom(const BodyModel& model, const RomOptions& options, double noise_sigma_m = 0.0, std::uint64_t seed = 1);
 
 }  // namespace hdm

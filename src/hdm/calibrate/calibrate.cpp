@@ -1,0 +1,466 @@
+#include "hdm/calibrate/calibrate.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "hdm/calibrate/segment_scaling.h"
+#include "hdm/core/error.h"
+#include "hdm/model/body_model.h"
+#include "hdm/model/kinematics.h"
+
+namespace hdm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kPoseDim = 6;  // root position and rotation increment, before the DOF
+constexpr double kLimitMargin = 0.1;  // rad beyond a joint's range before the size update penalises it
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Vertical extent of the markers, median over frames: a size measure that needs no model.
+double marker_height_extent(const MarkerData& md) {
+  std::vector<double> extents;
+  const int step = std::max(1, md.frames() / 50);
+  for (int f = 0; f < md.frames(); f += step) {
+    double lo = 1e300, hi = -1e300;
+    int n = 0;
+    for (int m = 0; m < md.markers(); ++m) {
+      if (!md.valid(f, m)) continue;
+      lo = std::min(lo, md.at(f, m).z());
+      hi = std::max(hi, md.at(f, m).z());
+      ++n;
+    }
+    if (n >= md.markers() / 2 && n >= 3) extents.push_back(hi - lo);
+  }
+  return median(extents);
+}
+
+// One frame of the joint least-squares problem.
+struct Frame {
+  const MarkerData* trial = nullptr;
+  int trial_frame = 0;
+  Pose pose;
+  std::vector<int> markers;  // model markers tied in this frame
+  std::vector<int> columns;  // their trial columns
+  double pose_prior_rad = 0.0;  // > 0: the angles are pulled toward the preferred pose (static trials)
+};
+
+class SizeFit {
+ public:
+  // `overall` is the body's overall size factor: each segment's factors are pulled toward it and kept
+  // within [proportion_min, proportion_max] times it.
+  SizeFit(const BodyModel& model, const SegmentScaling& scaling, std::vector<Frame>& frames, Eigen::VectorXd& scales,
+          std::vector<Vec3>& offsets, const std::vector<Vec3>& template_offsets, double overall, const CalibrationOptions& o)
+      : model_(model), scaling_(scaling), frames_(frames), s_(scales), offsets_(offsets), template_(template_offsets), o_(o),
+        overall_(overall), lo_(overall * o.proportion_min), hi_(overall * o.proportion_max) {
+    ns_ = scaling.size();
+    nm_ = static_cast<int>(model.markers().size());
+    nsh_ = ns_ + 3 * nm_;
+    nq_ = kPoseDim + model.dof_count();
+  }
+
+  struct Outcome {
+    int iterations = 0;
+    double cost_start = 0.0;
+    double cost = 0.0;
+    bool converged = false;
+  };
+
+  // Runs Levenberg-Marquardt on poses, sizes and offsets together.
+  Outcome run() {
+    double lambda = 1e-3;
+    double cost = total_cost(s_, offsets_, nullptr);
+    Outcome out;
+    out.cost_start = cost;
+    for (int it = 0; it < o_.max_lm_iterations; ++it) {
+      out.iterations = it + 1;
+      // Normal equations, frames eliminated (Schur complement on the shared parameters).
+      Eigen::MatrixXd Hss = Eigen::MatrixXd::Zero(nsh_, nsh_);
+      Eigen::VectorXd gs = Eigen::VectorXd::Zero(nsh_);
+      std::vector<Eigen::MatrixXd> Hpp(frames_.size()), Hps(frames_.size());
+      std::vector<Eigen::VectorXd> gp(frames_.size());
+      JointAnchors anchors;
+      scaling_.anchors(s_, anchors);
+      for (std::size_t f = 0; f < frames_.size(); ++f) linearize(frames_[f], anchors, Hpp[f], Hps[f], gp[f], Hss, gs);
+      add_priors(Hss, gs);
+
+      bool improved = false;
+      for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
+        Eigen::MatrixXd S = Hss;
+        Eigen::VectorXd b = -gs;
+        S.diagonal() += lambda * (Hss.diagonal().array() + 1e-9).matrix();
+        std::vector<Eigen::LDLT<Eigen::MatrixXd>> inv(frames_.size());
+        for (std::size_t f = 0; f < frames_.size(); ++f) {
+          Eigen::MatrixXd A = Hpp[f];
+          A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
+          inv[f].compute(A);
+          S -= Hps[f].transpose() * inv[f].solve(Hps[f]);
+          b += Hps[f].transpose() * inv[f].solve(gp[f]);
+        }
+        const Eigen::VectorXd ds = S.ldlt().solve(b);
+        if (!ds.allFinite()) {
+          lambda *= 10;
+          continue;
+        }
+        // Trial parameters.
+        Eigen::VectorXd s_new = s_ + ds.head(ns_);
+        for (int k = 0; k < ns_; ++k) s_new[k] = std::clamp(s_new[k], lo_, hi_);
+        std::vector<Vec3> off_new = offsets_;
+        for (int m = 0; m < nm_; ++m) off_new[static_cast<std::size_t>(m)] += ds.segment<3>(ns_ + 3 * m);
+        std::vector<Pose> poses_new(frames_.size());
+        for (std::size_t f = 0; f < frames_.size(); ++f) {
+          const Eigen::VectorXd dp = -inv[f].solve(gp[f] + Hps[f] * ds);
+          poses_new[f] = perturbed(frames_[f].pose, dp);
+        }
+        const double new_cost = total_cost(s_new, off_new, &poses_new);
+        if (new_cost < cost) {
+          improved = true;
+          const double rel = (cost - new_cost) / std::max(cost, 1e-300);
+          cost = new_cost;
+          s_ = s_new;
+          offsets_ = off_new;
+          for (std::size_t f = 0; f < frames_.size(); ++f) frames_[f].pose = poses_new[f];
+          lambda = std::max(lambda / 3, 1e-9);
+          out.cost = cost;
+          if (rel < 1e-6) {
+            out.converged = true;
+            return out;
+          }
+        } else {
+          lambda *= 5;
+        }
+      }
+      if (!improved) {
+        out.converged = true;  // no step lowers the cost: a minimum
+        break;
+      }
+    }
+    out.cost = cost;
+    return out;
+  }
+
+  double marker_rms() const {
+    JointAnchors anchors;
+    scaling_.anchors(s_, anchors);
+    double s2 = 0.0;
+    long n = 0;
+    SegmentPoses sp;
+    for (const Frame& fr : frames_) {
+      forward_kinematics(model_, anchors, fr.pose, sp);
+      for (std::size_t i = 0; i < fr.markers.size(); ++i) {
+        s2 += (marker_point(sp, fr.markers[i], offsets_) - fr.trial->at(fr.trial_frame, fr.columns[i])).squaredNorm();
+        ++n;
+      }
+    }
+    return n ? std::sqrt(s2 / n) : 0.0;
+  }
+
+ private:
+  Vec3 marker_point(const SegmentPoses& sp, int marker, const std::vector<Vec3>& offsets) const {
+    const auto seg = static_cast<std::size_t>(model_.markers()[static_cast<std::size_t>(marker)].segment);
+    return sp.p_W[seg] + sp.R_W[seg] * offsets[static_cast<std::size_t>(marker)];
+  }
+
+  Pose perturbed(const Pose& p, const Eigen::VectorXd& d) const {
+    Pose out = p;
+    out.root_position_W += d.segment<3>(0);
+    out.root_orientation_W = Quat(exp_so3(d.segment<3>(3)) * p.root_orientation_W.toRotationMatrix()).normalized();
+    out.q += d.tail(model_.dof_count());
+    return out;
+  }
+
+  // Residuals of one frame: markers (3 each, weighted) then limit penalties (one per DOF).
+  void residuals(const Frame& fr, const JointAnchors& anchors, const Pose& pose, const std::vector<Vec3>& offsets, Eigen::VectorXd& r,
+                 SegmentPoses& sp) const {
+    forward_kinematics(model_, anchors, pose, sp);
+    const int nmk = static_cast<int>(fr.markers.size());
+    const int nd = model_.dof_count();
+    r.resize(3 * nmk + nd + (fr.pose_prior_rad > 0 ? nd : 0));
+    const double w = 1.0 / o_.marker_sigma_m;
+    for (int i = 0; i < nmk; ++i)
+      r.segment<3>(3 * i) = w * (marker_point(sp, fr.markers[static_cast<std::size_t>(i)], offsets) -
+                                  fr.trial->at(fr.trial_frame, fr.columns[static_cast<std::size_t>(i)]));
+    for (int d = 0; d < model_.dof_count(); ++d) {
+      const Dof& dof = model_.dofs()[static_cast<std::size_t>(d)];
+      const double q = pose.q[d];
+      // Only clearly impossible angles cost: a pose sitting at its stop (a straight knee) must not meet a
+      // kink in the cost at every step.
+      const double lo = dof.lo_rad - kLimitMargin, hi = dof.hi_rad + kLimitMargin;
+      const double excess = q < lo ? q - lo : (q > hi ? q - hi : 0.0);
+      r[3 * nmk + d] = excess / o_.limit_sigma_rad;
+      // A static trial stands in the neutral pose: that settles how each segment's frame is turned,
+      // which the markers alone leave open (a turn of the frame and the opposite joint angle look alike).
+      if (fr.pose_prior_rad > 0) r[3 * nmk + nd + d] = (q - dof.preferred_rad) / fr.pose_prior_rad;
+    }
+  }
+
+  void linearize(const Frame& fr, const JointAnchors& anchors, Eigen::MatrixXd& Hpp, Eigen::MatrixXd& Hps, Eigen::VectorXd& gp,
+                 Eigen::MatrixXd& Hss, Eigen::VectorXd& gs) const {
+    SegmentPoses sp, sp2;
+    Eigen::VectorXd r0, r1;
+    residuals(fr, anchors, fr.pose, offsets_, r0, sp);
+    const auto nr = r0.size();
+    Eigen::MatrixXd Jp(nr, nq_);
+    const double h = 1e-6;
+    for (int k = 0; k < nq_; ++k) {
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(nq_);
+      d[k] = h;
+      residuals(fr, anchors, perturbed(fr.pose, d), offsets_, r1, sp2);
+      Jp.col(k) = (r1 - r0) / h;
+    }
+    Eigen::MatrixXd Js = Eigen::MatrixXd::Zero(nr, nsh_);
+    JointAnchors a2;
+    for (int k = 0; k < ns_; ++k) {
+      Eigen::VectorXd s2 = s_;
+      s2[k] += h;
+      scaling_.anchors(s2, a2);
+      residuals(fr, a2, fr.pose, offsets_, r1, sp2);
+      Js.col(k) = (r1 - r0) / h;
+    }
+    const double w = 1.0 / o_.marker_sigma_m;
+    for (std::size_t i = 0; i < fr.markers.size(); ++i) {
+      const int m = fr.markers[i];
+      const auto seg = static_cast<std::size_t>(model_.markers()[static_cast<std::size_t>(m)].segment);
+      Js.block<3, 3>(static_cast<Eigen::Index>(3 * i), ns_ + 3 * m) = w * sp.R_W[seg];
+    }
+    Hpp = Jp.transpose() * Jp;
+    Hps = Jp.transpose() * Js;
+    gp = Jp.transpose() * r0;
+    Hss.noalias() += Js.transpose() * Js;
+    gs.noalias() += Js.transpose() * r0;
+  }
+
+  // Priors: size factors near 1, and each marker offset near its template scaled with its segment, so
+  // that growing a segment carries its template markers along (hip centres widen with the pelvis
+  // markers, as regression rules for joint centres have it).
+  Vec3 scaled_template(int m, const Eigen::VectorXd& s) const {
+    const int seg = model_.markers()[static_cast<std::size_t>(m)].segment;
+    return template_[static_cast<std::size_t>(m)].cwiseProduct(scaling_.segment_factors(seg, s));
+  }
+
+  void add_priors(Eigen::MatrixXd& Hss, Eigen::VectorXd& gs) const {
+    const double ws = 1.0 / (o_.scale_prior * o_.scale_prior);
+    for (int k = 0; k < ns_; ++k) {
+      Hss(k, k) += ws;
+      gs[k] += ws * (s_[k] - overall_);
+    }
+    const double w = 1.0 / o_.offset_prior_m;
+    for (int m = 0; m < nm_; ++m) {
+      const int seg = model_.markers()[static_cast<std::size_t>(m)].segment;
+      const Vec3 r = w * (offsets_[static_cast<std::size_t>(m)] - scaled_template(m, s_));
+      // Jacobian rows (3) over the shared parameters: +w on the offset, -w * template on its scales.
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, nsh_);
+      J.block<3, 3>(0, ns_ + 3 * m) = w * Mat3::Identity();
+      for (int a = 0; a < 3; ++a) {
+        const int k = scaling_.parameter_index(seg, a);
+        if (k >= 0) J(a, k) = -w * template_[static_cast<std::size_t>(m)][a];
+      }
+      Hss.noalias() += J.transpose() * J;
+      gs.noalias() += J.transpose() * r;
+    }
+  }
+
+  double total_cost(const Eigen::VectorXd& s, const std::vector<Vec3>& offsets, const std::vector<Pose>* poses) const {
+    JointAnchors anchors;
+    scaling_.anchors(s, anchors);
+    double c = 0.0;
+    SegmentPoses sp;
+    Eigen::VectorXd r;
+    for (std::size_t f = 0; f < frames_.size(); ++f) {
+      residuals(frames_[f], anchors, poses ? (*poses)[f] : frames_[f].pose, offsets, r, sp);
+      c += r.squaredNorm();
+    }
+    for (int k = 0; k < ns_; ++k) c += std::pow((s[k] - overall_) / o_.scale_prior, 2);
+    for (int m = 0; m < nm_; ++m)
+      c += (offsets[static_cast<std::size_t>(m)] - scaled_template(m, s)).squaredNorm() / (o_.offset_prior_m * o_.offset_prior_m);
+    return c;
+  }
+
+  const BodyModel& model_;
+  const SegmentScaling& scaling_;
+  std::vector<Frame>& frames_;
+  Eigen::VectorXd& s_;
+  std::vector<Vec3>& offsets_;
+  const std::vector<Vec3>& template_;
+  const CalibrationOptions& o_;
+  double overall_ = 1.0, lo_ = 0.0, hi_ = 0.0;
+  int ns_ = 0, nm_ = 0, nsh_ = 0, nq_ = 0;
+};
+
+// Frames spread evenly over a fit, with their fitted poses and tied markers.
+void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerData& trial, int count, double pose_prior_rad,
+                    std::vector<Frame>& out) {
+  if (fit.frames() == 0 || count <= 0) return;
+  const int n = std::min(count, fit.frames());
+  for (int k = 0; k < n; ++k) {
+    const int f = n == 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(k) * (fit.frames() - 1) / (n - 1)));
+    Frame fr;
+    fr.trial = &trial;
+    fr.trial_frame = fit.first_frame + f;
+    fr.pose = fit.poses[static_cast<std::size_t>(f)];
+    fr.pose_prior_rad = pose_prior_rad;
+    for (int i = 0; i < fit.markers(); ++i) {
+      if (std::isnan(fit.marker_distance_m(f, i))) continue;  // released in this frame
+      fr.markers.push_back(fit.model_marker[static_cast<std::size_t>(i)]);
+      fr.columns.push_back(fit.trial_marker[static_cast<std::size_t>(i)]);
+    }
+    (void)model;
+    if (fr.markers.size() >= 3) out.push_back(std::move(fr));
+  }
+}
+
+}  // namespace
+
+std::vector<Vec3> update_marker_offsets(const BodyModel& model, const FitResult& fit, const MarkerData& trial) {
+  std::vector<Vec3> offsets;
+  for (const Marker& m : model.markers()) offsets.push_back(m.offset_S);
+  SegmentPoses sp;
+  std::vector<std::array<std::vector<double>, 3>> samples(model.markers().size());
+  for (int f = 0; f < fit.frames(); ++f) {
+    forward_kinematics(model, fit.poses[static_cast<std::size_t>(f)], sp);
+    for (int i = 0; i < fit.markers(); ++i) {
+      if (std::isnan(fit.marker_distance_m(f, i))) continue;
+      const int mi = fit.model_marker[static_cast<std::size_t>(i)];
+      const auto seg = static_cast<std::size_t>(model.markers()[static_cast<std::size_t>(mi)].segment);
+      const Vec3 local = sp.R_W[seg].transpose() * (trial.at(fit.first_frame + f, fit.trial_marker[static_cast<std::size_t>(i)]) - sp.p_W[seg]);
+      for (int a = 0; a < 3; ++a) samples[static_cast<std::size_t>(mi)][static_cast<std::size_t>(a)].push_back(local[a]);
+    }
+  }
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (!samples[i][0].empty()) offsets[i] = Vec3(median(samples[i][0]), median(samples[i][1]), median(samples[i][2]));
+  return offsets;
+}
+
+CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& motion, const MarkerData* static_trial, const Params& params,
+                                    const CalibrationOptions& o, const std::function<void(int, int, const std::string&)>& progress) {
+  const auto t0 = Clock::now();
+  CalibrationResult r;
+  r.diagnostics.set_strict(o.fit.strict);
+  if (o.frames < 3) fail("calibration: use at least 3 movement frames per update, got {}", o.frames);
+  if (!(o.scale_min > 0.0 && o.scale_min < 1.0 && o.scale_max > 1.0)) fail("calibration: scale range [{}, {}] must contain 1", o.scale_min, o.scale_max);
+  if (!(o.proportion_min > 0.0 && o.proportion_min < 1.0 && o.proportion_max > 1.0))
+    fail("calibration: proportion range [{}, {}] must contain 1", o.proportion_min, o.proportion_max);
+  ModelSpec base_spec = start;
+  base_spec.subject.mass_kg.reset();  // sizes first; the mass is applied at the end
+  const BodyModel base = BodyModel::compile(base_spec);
+  const SegmentScaling scaling(base, o.symmetric);
+
+  // Starting point: the start model as given, fitted once for the "before" figure.
+  if (progress) progress(0, o.max_rounds, "fitting the starting model");
+  const FitResult start_fit = fit_poses(base, motion, params, o.fit);
+  r.marker_rms_m_start = start_fit.marker_rms_m;
+  r.segment_lengths_m_start = segment_lengths_m(base);
+
+  // Uniform first guess of the size from the markers' vertical extent (or the given height).
+  const auto model_markers = marker_positions(base, forward_kinematics(base, reference_pose(base)));
+  double model_extent = 0.0;
+  {
+    double lo = 1e300, hi = -1e300;
+    for (const Vec3& p : model_markers) {
+      lo = std::min(lo, p.z());
+      hi = std::max(hi, p.z());
+    }
+    model_extent = hi - lo;
+  }
+  double s0 = 1.0;
+  if (o.height_m) {
+    s0 = *o.height_m / base.reference_height_m();
+  } else {
+    const double extent = marker_height_extent(static_trial ? *static_trial : motion);
+    if (std::isfinite(extent) && model_extent > 0) s0 = extent / model_extent;
+  }
+  s0 = std::clamp(s0, o.scale_min, o.scale_max);
+  Eigen::VectorXd s = Eigen::VectorXd::Constant(scaling.size(), s0);
+  std::vector<Vec3> templ, offsets;
+  for (const Marker& m : base.markers()) {
+    templ.push_back(m.offset_S);
+    offsets.push_back(m.offset_S.cwiseProduct(scaling.segment_factors(m.segment, s)));
+  }
+
+  // Rounds: update from the current pose fit, then fit again with the updated model; keep the best.
+  if (progress) progress(0, o.max_rounds, "pose fitting with the first size guess");
+  BodyModel model = BodyModel::compile(scaling.apply(s, offsets));
+  FitResult fit = fit_poses(model, motion, params, o.fit);
+  double best = fit.marker_rms_m;
+  r.rms_by_round_m.push_back(best);
+  Eigen::VectorXd best_s = s;
+  std::vector<Vec3> best_offsets = offsets;
+  for (int round = 1; round <= o.max_rounds; ++round) {
+    // Anchor update, then the joint size/offset/pose update.
+    offsets = update_marker_offsets(model, fit, motion);
+    model = BodyModel::compile(scaling.apply(s, offsets));
+    std::vector<Frame> frames;
+    collect_frames(model, fit, motion, o.frames, 0.0, frames);
+    FitResult static_fit;
+    if (static_trial) {
+      static_fit = fit_poses(model, *static_trial, params, o.fit);
+      collect_frames(model, static_fit, *static_trial, o.static_frames, o.static_pose_sigma_rad, frames);
+    }
+    if (progress) progress(round, o.max_rounds, fmt::format("round {}: sizes and offsets from {} frames", round, frames.size()));
+    SizeFit size_fit(base, scaling, frames, s, offsets, templ, s0, o);
+    const SizeFit::Outcome lm = size_fit.run();
+    r.diagnostics.info("size_update", fmt::format("round {}: size and offset update over {} frames, {} iterations, cost {:.4g} -> {:.4g}{}, "
+                                                  "marker RMS there {:.2f} mm",
+                                                  round, frames.size(), lm.iterations, lm.cost_start, lm.cost,
+                                                  lm.converged ? "" : " (iteration limit)", size_fit.marker_rms() * 1e3));
+    if (progress) progress(round, o.max_rounds, fmt::format("round {}: pose fitting", round));
+    model = BodyModel::compile(scaling.apply(s, offsets));
+    fit = fit_poses(model, motion, params, o.fit);
+    r.rms_by_round_m.push_back(fit.marker_rms_m);
+    r.iterations = round;
+    if (!(fit.marker_rms_m < best)) break;  // no better: keep the previous round
+    const bool small_gain = (best - fit.marker_rms_m) < o.improvement * best;
+    best = fit.marker_rms_m;
+    best_s = s;
+    best_offsets = offsets;
+    if (small_gain) break;
+  }
+  // The final model: the best round, with the subject's mass.
+  ModelSpec out = scaling.apply(best_s, best_offsets);
+  out.subject = start.subject;
+  if (o.mass_kg) out.subject.mass_kg = o.mass_kg;
+  if (o.height_m) out.subject.height_m = o.height_m;
+  if (!out.subject.mass_kg)
+    r.diagnostics.warn("mass_from_volume", "no body mass given (--mass KG): segment masses follow the fitted shapes at their densities");
+  const BodyModel final_model = BodyModel::compile(out);
+  r.final_fit = fit_poses(final_model, motion, params, o.fit);
+  r.marker_rms_m = r.final_fit.marker_rms_m;
+  r.spec = std::move(out);
+  r.segment_lengths_m = segment_lengths_m(final_model);
+  for (int k = 0; k < scaling.size(); ++k) r.scale_factors[scaling.parameters()[static_cast<std::size_t>(k)].name] = best_s[k];
+  for (int i = 0; i < r.final_fit.markers(); ++i)
+    r.per_marker_rms_m[r.final_fit.marker_names[static_cast<std::size_t>(i)]] = r.final_fit.per_marker_rms_m[static_cast<std::size_t>(i)];
+  for (const Marker& m : final_model.markers()) {
+    const auto it = r.per_marker_rms_m.find(m.name);
+    if (it == r.per_marker_rms_m.end() || !std::isfinite(it->second)) r.unplaced_markers.push_back(m.name);
+  }
+  if (!r.unplaced_markers.empty())
+    r.diagnostics.warn("marker_unplaced", fmt::format("{} marker(s) never seen in the trial kept their template offsets: {}", r.unplaced_markers.size(),
+                                                      fmt::join(r.unplaced_markers, ", ")));
+  for (const auto& [name, f] : r.scale_factors)
+    if (f <= s0 * o.proportion_min + 1e-9 || f >= s0 * o.proportion_max - 1e-9)
+      r.diagnostics.warn("scale_at_bound",
+                         fmt::format("size factor {} = {:.3f} reached the edge of human proportions ({:.2f}..{:.2f} times the overall size "
+                                     "{:.3f}); check the marker-set mapping or give a functional (range-of-motion) trial",
+                                     name, f, o.proportion_min, o.proportion_max, s0),
+                         -1, name);
+  r.diagnostics.append(r.final_fit.diagnostics);
+  r.mass_kg = final_model.total_mass_kg();
+  r.height_m = final_model.reference_height_m();
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace hdm

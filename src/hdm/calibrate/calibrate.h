@@ -1,0 +1,80 @@
+#pragma once
+// Subject calibration (the paper's "Update Anchor", automated): fits segment sizes and marker offsets
+// to the person. Rounds alternate
+//   1. physics pose fitting of the trial with the current model (soft marker links, pose_fitter.h),
+//   2. an anchor update (each marker's offset moved to where the marker sits on its segment),
+//   3. a joint least-squares update of segment sizes, marker offsets and the poses of a spread of
+//      frames (Levenberg-Marquardt; joint centres come out where the markers' motion puts them),
+// until the marker RMS of the pose fit stops improving. Sizes are scale factors of the starting model
+// (segment_scaling.h), shared left/right by default: the overall size comes from the markers' height
+// (or the given height) and each segment may then differ from it by the spread of adult proportions
+// ([proportion_min, proportion_max], a prior scale_prior wide); offsets are pulled weakly toward their
+// template, which grows with its segment. A static trial's frames are taken as standing in the neutral
+// (preferred) pose within static_pose_sigma_rad: markers alone cannot tell a turned segment frame from
+// a turned joint, and the static pose settles that. Mass follows the fitted shapes and is rescaled to
+// the body mass.
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hdm/core/diagnostics.h"
+#include "hdm/fit/pose_fitter.h"
+#include "hdm/io/motion_data.h"
+#include "hdm/model/model_spec.h"
+#include "hdm/sim/params.h"
+
+namespace hdm {
+
+struct CalibrationOptions {
+  bool symmetric = true;
+  std::optional<double> mass_kg;    // subject mass; without it the mass follows the fitted volumes
+  std::optional<double> height_m;   // subject height, used for the starting size
+  int frames = 60;                  // movement frames in each size/offset update
+  int static_frames = 10;           // static-trial frames in each update
+  int max_rounds = 4;
+  int max_lm_iterations = 25;
+  double improvement = 0.01;        // stop when a round improves the marker RMS by less than this fraction
+  double marker_sigma_m = 0.002;    // weight of a marker residual
+  double offset_prior_m = 0.03;     // how far offsets may wander from their template before it costs
+  double scale_prior = 0.15;        // likewise for size factors
+  double limit_sigma_rad = 0.02;    // penalty on angles outside their range during the update
+  double static_pose_sigma_rad = 0.1;  // static-trial frames: how far angles may sit from the neutral pose
+  double scale_min = 0.6;            // bounds of the overall size factor against the starting model
+  double scale_max = 1.5;
+  double proportion_min = 0.8;       // each segment's factors stay within these multiples of the overall
+  double proportion_max = 1.2;       // size factor (the spread of adult body proportions)
+  FitOptions fit;                   // pose fitting used in each round
+};
+
+struct CalibrationResult {
+  ModelSpec spec;                      // the calibrated subject model
+  int iterations = 0;                  // rounds run
+  double marker_rms_m_start = 0.0;     // pose fit of the movement trial with the starting model
+  double marker_rms_m = 0.0;           // with the calibrated model
+  std::vector<double> rms_by_round_m;  // after each round
+  std::map<std::string, double> per_marker_rms_m;
+  std::map<std::string, double> segment_lengths_m;        // calibrated (segment_scaling.h)
+  std::map<std::string, double> segment_lengths_m_start;
+  std::map<std::string, double> scale_factors;            // per size parameter
+  double mass_kg = 0.0;
+  double height_m = 0.0;               // reference-pose height of the calibrated model
+  std::vector<std::string> unplaced_markers;  // never seen: kept at their template offsets
+  double seconds = 0.0;
+  FitResult final_fit;                 // the movement trial fitted with the calibrated model
+  Diagnostics diagnostics;
+};
+
+// `start` is the model to adapt (usually the default model with the lab's marker set). `static_trial`
+// may be null. `progress` gets (round, rounds at most, text).
+CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& motion, const MarkerData* static_trial, const Params& params,
+                                    const CalibrationOptions& options,
+                                    const std::function<void(int, int, const std::string&)>& progress = {});
+
+// One anchor update: every marker's offset becomes the median, over the tied frames of `fit`, of the
+// measured marker position in its segment's frame (fit.poses placed with `model`). Markers never tied
+// keep their offsets. Returns the new offsets in model.markers() order.
+std::vector<Vec3> update_marker_offsets(const BodyModel& model, const FitResult& fit, const MarkerData& trial);
+
+}  // namespace hdm
