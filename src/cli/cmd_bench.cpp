@@ -53,9 +53,12 @@ void register_bench_command(CLI::App& app) {
     } else {
       markers = read_trial(trial_name).markers;
     }
-    FitOptions shipped;
-    FitOptions plain;
+    FitOptions shipped;  // dense solver, pose springs only where markers leave DOF open
+    FitOptions plain;    // the paper: dense solver, force-limited pose motors on every DOF
     plain.solver_iterations = 0;
+    plain.prior = PosePrior::kMotors;
+    FitOptions quick;    // the iterative solver, for what it trades
+    quick.solver_iterations = 50;
     auto best_fps = [&](const FitOptions& fo, FitResult& last) {
       double best = 0.0;
       for (int i = 0; i < o->repeats; ++i) {
@@ -64,21 +67,27 @@ void register_bench_command(CLI::App& app) {
       }
       return best;
     };
-    FitResult fs, fp;
+    FitResult fs, fp, fq;
     const double fps = best_fps(shipped, fs);
     const double fps_plain = best_fps(plain, fp);
+    const double fps_quick = best_fps(quick, fq);
     // What the shipped solver trades: accuracy on the synthetic walk with known angles.
     const SyntheticTrial synth = synthesize_walk(model, WalkOptions{});
     const double err = mean_angle_error(fit_poses(model, synth.markers, params, shipped), synth.poses);
     const double err_plain = mean_angle_error(fit_poses(model, synth.markers, params, plain), synth.poses);
+    const double err_quick = mean_angle_error(fit_poses(model, synth.markers, params, quick), synth.poses);
     const nlohmann::json j{{"trial", trial_name},
                            {"frames", markers.frames()},
                            {"threads", 1},
                            {"ik_fps", fps},
                            {"ik_fps_plain", fps_plain},
                            {"ik_speedup", fps / fps_plain},
-                           {"ik_solver", fmt::format("dWorldQuickStep, {} iterations", shipped.solver_iterations)},
-                           {"ik_solver_plain", "dWorldStep (dense)"},
+                           {"ik_configuration", "dense dWorldStep, pose springs on unmarked segments' joints"},
+                           {"ik_configuration_plain", "dense dWorldStep, force-limited pose motors on all 48 DOF (the paper)"},
+                           {"ik_fps_quick", fps_quick},
+                           {"ik_configuration_quick", fmt::format("dWorldQuickStep, {} iterations, pose springs", quick.solver_iterations)},
+                           {"ik_marker_rms_m_quick", fq.marker_rms_m},
+                           {"ik_synthetic_angle_error_rad_quick", err_quick},
                            {"ik_marker_rms_m", fs.marker_rms_m},
                            {"ik_marker_rms_m_plain", fp.marker_rms_m},
                            {"ik_synthetic_angle_error_rad", err},
@@ -88,11 +97,13 @@ void register_bench_command(CLI::App& app) {
       return;
     }
     fmt::print("pose fitting on {} ({} frames), one thread, best of {}:\n", trial_name, markers.frames(), o->repeats);
-    fmt::print("  shipped (QuickStep, {} iterations): {:8.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-               shipped.solver_iterations, fps, fs.marker_rms_m * 1e3, err);
-    fmt::print("  plain   (dense dWorldStep):        {:8.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n", fps_plain,
-               fp.marker_rms_m * 1e3, err_plain);
-    fmt::print("  speed-up {:.2f}x\n", fps / fps_plain);
+    fmt::print("  shipped (dense, pose springs where unmarked): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n", fps,
+               fs.marker_rms_m * 1e3, err);
+    fmt::print("  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+               fps_plain, fp.marker_rms_m * 1e3, err_plain);
+    fmt::print("  quick   (QuickStep {} iterations):            {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+               quick.solver_iterations, fps_quick, fq.marker_rms_m * 1e3, err_quick);
+    fmt::print("  speed-up of the shipped configuration {:.2f}x\n", fps / fps_plain);
   });
 }
 

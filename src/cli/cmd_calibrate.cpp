@@ -23,7 +23,7 @@ void register_calibrate_command(CLI::App& app) {
     ParamOptions params;
     TrialOptions trial_options;
     CalibrationOptions calibration;
-    std::string solver = "quick";
+    std::string solver = "dense";
     bool no_symmetry = false;
     bool json = false;
   };

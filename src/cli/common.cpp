@@ -69,10 +69,14 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
       ->delimiter(',');
   app->add_flag("!--no-contact", fit.contacts, "switch foot-ground contact off (treadmill trials, where the stance foot moves with the belt)");
   app->add_option("--substeps", fit.substeps, "world steps per frame")->check(CLI::Range(1, 100))->capture_default_str();
-  app->add_option("--solver", solver, "ODE solver: quick (dWorldQuickStep, the shipped default) or dense (dWorldStep, the paper's plain set-up)")
+  app->add_option("--solver", solver,
+                  "ODE solver: dense (dWorldStep, the default) or quick (dWorldQuickStep: faster, but its answers for the feet vary from run "
+                  "to run by centimetres; see hdm bench)")
       ->check(CLI::IsMember({"quick", "dense"}))
       ->capture_default_str();
-  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver")->check(CLI::Range(1, 10000))->capture_default_str();
+  app->add_flag("--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },
+                "use the paper's force-limited pose motors on every DOF instead of pose springs on unmarked joints only");
+  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (default 50)")->check(CLI::Range(1, 10000));
   app->add_option("--first", fit.first_frame, "first frame to fit (0-based)")->check(CLI::NonNegativeNumber);
   app->add_option("--last", fit.last_frame, "last frame to fit (0-based, inclusive; default: the last)");
   app->add_option("--jump-speed", fit.jump_speed_m_s, "marker speed (m/s) above which a frame is flagged as a jump and the marker released")
@@ -81,6 +85,7 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
 
 void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict) {
   if (solver == "dense") fit.solver_iterations = 0;
+  if (solver == "quick" && fit.solver_iterations == 0) fit.solver_iterations = 50;
   fit.strict = strict;
 }
 

@@ -222,6 +222,21 @@ FitResult fit_poses(const BodyModel& model, const MarkerData& trial, const Param
   // Initial placement: the reference pose moved rigidly onto the first frame's markers.
   World world(model, params, SimMode::kFit);
   world.set_contacts_enabled(options.contacts);
+  if (options.prior == PosePrior::kUnmarkedSprings) {
+    std::vector<bool> marked(model.segments().size(), false);
+    for (int mi : r.model_marker) marked[static_cast<std::size_t>(model.markers()[static_cast<std::size_t>(mi)].segment)] = true;
+    Eigen::VectorXd k = Eigen::VectorXd::Zero(model.dof_count());
+    std::vector<std::string> sprung;
+    for (const Joint& j : model.joints()) {
+      if (marked[static_cast<std::size_t>(j.child)]) continue;
+      k.segment(j.first_dof, j.dof_count).setConstant(params.fit.pose_spring_nm_per_rad);
+      sprung.push_back(j.name);
+    }
+    world.set_pose_springs(k);
+    if (!sprung.empty())
+      r.diagnostics.info("pose_prior", fmt::format("pose springs ({} N m/rad) hold the joints whose child segment has no marker: {}",
+                                                   params.fit.pose_spring_nm_per_rad, fmt::join(sprung, ", ")));
+  }
   {
     const SegmentPoses ref = forward_kinematics(model, reference_pose(model));
     const std::vector<Vec3> ref_markers = marker_positions(model, ref);
@@ -273,7 +288,7 @@ FitResult fit_poses(const BodyModel& model, const MarkerData& trial, const Param
                        first);
 
   // The frame loop.
-  world.set_solver(options.solver_iterations);
+  world.set_solver(options.solver_iterations, options.over_relaxation);
   r.rate_hz = trial.rate_hz;
   r.first_frame = first;
   r.poses.reserve(static_cast<std::size_t>(nf));

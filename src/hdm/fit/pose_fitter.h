@@ -23,11 +23,21 @@
 
 namespace hdm {
 
+// How the pose prior pulls each DOF toward its preferred angle.
+enum class PosePrior {
+  kMotors,           // the paper's force-limited motors on every DOF (fit.pose_motor_fmax_nm)
+  kUnmarkedSprings,  // implicit linear springs (fit.pose_spring_nm_per_rad) only on the joints whose child
+                     // segment carries no selected marker (a collar between torso and arm markers): the
+                     // markers fix every other DOF, and the solver saves the motor rows
+};
+
 struct FitOptions {
   bool contacts = true;              // foot-ground contact (off for treadmill trials)
   int substeps = 1;                  // world steps per frame
   std::vector<std::string> markers;  // names or groups (marker_selection.h); empty = all the trial has
-  int solver_iterations = 50;        // 0: dense dWorldStep; n > 0: dWorldQuickStep with n iterations
+  int solver_iterations = 0;         // 0: dense dWorldStep; n > 0: dWorldQuickStep with n iterations
+  double over_relaxation = 1.3;      // the quick solver's SOR factor
+  PosePrior prior = PosePrior::kUnmarkedSprings;
   double settle_speed_m_s = 1e-3;    // settled when no segment point moves faster than this
   int settle_max_steps = 4000;
   double jump_speed_m_s = 20.0;      // a marker faster than this between two frames is flagged

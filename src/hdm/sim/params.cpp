@@ -45,6 +45,7 @@ const std::vector<Entry>& entries() {
         HDM_PARAM("fit.pose_motor_cfm", "", "pose fitting: softness of the motors pulling to the preferred pose", Kind::kNumber, p.fit.pose_motor_cfm),
         HDM_PARAM("fit.pose_motor_fmax_nm", "N m", "pose fitting: force limit of those motors", Kind::kNumber, p.fit.pose_motor_fmax_nm),
         HDM_PARAM("fit.pose_motor_time_s", "s", "pose fitting: time constant of the pose motors' pull (they damp faster motion)", Kind::kNumber, p.fit.pose_motor_time_s),
+        HDM_PARAM("fit.pose_spring_nm_per_rad", "N m/rad", "pose fitting: stiffness of the pose springs (the shipped prior)", Kind::kNumber, p.fit.pose_spring_nm_per_rad),
         HDM_PARAM("fit.stop_cfm", "", "pose fitting: range-of-motion stop softness", Kind::kNumber, p.fit.stop_cfm),
         HDM_PARAM("dynamics.joint_cfm", "", "dynamics: internal joint softness", Kind::kNumber, p.dynamics.joint_cfm),
         HDM_PARAM("dynamics.motor_cfm", "", "dynamics: joint motor softness", Kind::kNumber, p.dynamics.motor_cfm),
@@ -266,6 +267,7 @@ void validate(const Params& p) {
   cfm(p.fit.pose_motor_cfm, "fit.pose_motor_cfm");
   nonneg(p.fit.pose_motor_fmax_nm, "fit.pose_motor_fmax_nm");
   cfm(p.fit.stop_cfm, "fit.stop_cfm");
+  nonneg(p.fit.pose_spring_nm_per_rad, "fit.pose_spring_nm_per_rad");
   if (!(p.fit.pose_motor_time_s >= 0.0 && p.fit.pose_motor_time_s <= 100.0))
     fail("parameter fit.pose_motor_time_s = {}: must be in [0, 100] s", p.fit.pose_motor_time_s);
   cfm(p.dynamics.joint_cfm, "dynamics.joint_cfm");

@@ -38,6 +38,8 @@ struct Params {
     double pose_motor_cfm = 1e-4;     // motors pulling each DOF towards its preferred angle
     double pose_motor_fmax_nm = 5.0;  // their force limit
     double pose_motor_time_s = 0.0;   // time constant of their pull (0: within one step)
+    double pose_spring_nm_per_rad = 20.0;  // stiffness of the pose springs that replace those motors in the
+                                           // shipped configuration (FitOptions::prior)
     double stop_cfm = 1e-5;           // joint range-of-motion stops
   } fit;
 

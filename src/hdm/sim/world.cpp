@@ -219,6 +219,21 @@ void World::set_motor_limits(const Eigen::VectorXd& fmax_nm) {
   motor_fmax_ = fmax_nm;
 }
 
+void World::set_pose_springs(const Eigen::VectorXd& stiffness_nm_per_rad) {
+  if (stiffness_nm_per_rad.size() != model_.dof_count())
+    fail("pose springs: got {} stiffnesses for {} DOF", stiffness_nm_per_rad.size(), model_.dof_count());
+  if ((stiffness_nm_per_rad.array() < 0.0).any() || !stiffness_nm_per_rad.allFinite())
+    fail("pose spring stiffness must be finite and >= 0 N m/rad");
+  spring_nm_per_rad_ = stiffness_nm_per_rad;
+  springs_ = true;
+}
+
+void World::use_pose_motors() {
+  springs_ = false;
+  for (std::size_t j = 0; j < motors_.size(); ++j)
+    for (int k = 0; k < model_.joints()[j].dof_count; ++k) dJointSetAMotorParam(motors_[j], param_id(dParamCFM, k), motor_cfm_);
+}
+
 void World::set_all_motor_limits(double fmax_nm) { set_motor_limits(Eigen::VectorXd::Constant(model_.dof_count(), fmax_nm)); }
 
 void World::update_joint_motors(double dt) {
@@ -250,8 +265,17 @@ void World::update_joint_motors(double dt) {
       dJointSetAMotorAngle(stop, k, q[k] / s);
       dJointSetAMotorParam(stop, param_id(dParamLoStop, k), dof.lo_rad / s);
       dJointSetAMotorParam(stop, param_id(dParamHiStop, k), dof.hi_rad / s);
-      const double fmax = motor_fmax_[jt.first_dof + k];
       const double target = motor_target_[jt.first_dof + k];
+      if (springs_) {
+        // Implicit linear spring: an unbounded motor row whose force is (target rate - rate) / CFM, so
+        // tau = k (target - q) for CFM = 1 / (k dt s^2) (plus a damping of k dt). k = 0: no row at all.
+        const double k_spring = spring_nm_per_rad_[jt.first_dof + k];
+        dJointSetAMotorParam(motor, param_id(dParamVel, k), (target - q[k]) / dt / s);
+        if (k_spring > 0.0) dJointSetAMotorParam(motor, param_id(dParamCFM, k), 1.0 / (k_spring * dt * s * s));
+        dJointSetAMotorParam(motor, param_id(dParamFMax, k), k_spring > 0.0 ? dInfinity : 0.0);
+        continue;
+      }
+      const double fmax = motor_fmax_[jt.first_dof + k];
       const double reach_s = std::max(dt, motor_time_constant_s_);
       dJointSetAMotorParam(motor, param_id(dParamVel, k), fmax > 0.0 ? (target - q[k]) / reach_s / s : 0.0);
       // A torque lambda along u is a generalized torque lambda / s on DOF k.
@@ -333,11 +357,13 @@ void World::step(double dt) {
   check_finite();
 }
 
-void World::set_solver(int quick_iterations) {
+void World::set_solver(int quick_iterations, double over_relaxation) {
   if (quick_iterations < 0 || quick_iterations > 100000) fail("solver iterations must be 0 (dense) or a positive count, got {}", quick_iterations);
+  if (!(over_relaxation > 0.0 && over_relaxation < 2.0)) fail("solver over-relaxation must be in (0, 2), got {}", over_relaxation);
   quick_iterations_ = quick_iterations;
   if (quick_iterations_ > 0) {
     dWorldSetQuickStepNumIterations(world_, quick_iterations_);
+    dWorldSetQuickStepW(world_, over_relaxation);
     // QuickStep shuffles its constraints with ODE's process-wide random generator: seed it so the
     // same input gives the same result (when worlds step in parallel the shuffles interleave).
     dRandSetSeed(0);

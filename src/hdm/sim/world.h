@@ -72,6 +72,11 @@ class World {
   // Per-DOF motor torque limits (N m); a limit of 0 switches that motor off.
   void set_motor_limits(const Eigen::VectorXd& fmax_nm);
   void set_all_motor_limits(double fmax_nm);
+  // Replaces the force-limited pose motors by implicit linear springs toward the targets, one
+  // stiffness per DOF (N m/rad); a DOF with 0 gets no row at all, so a prior only where the markers
+  // leave a DOF open costs the solver almost nothing. use_pose_motors() switches back.
+  void set_pose_springs(const Eigen::VectorXd& stiffness_nm_per_rad);
+  void use_pose_motors();
   // Time constant tau (s) of the approach to the motor targets; 0 means within one step.
   void set_motor_time_constant(double tau_s) { motor_time_constant_s_ = tau_s; }
 
@@ -83,8 +88,9 @@ class World {
   void step(double dt);
 
   // Solver for step(): 0 (the default) is ODE's dense dWorldStep; n > 0 is the iterative
-  // dWorldQuickStep with n iterations, cheaper but approximate (never used for reported torques).
-  void set_solver(int quick_iterations);
+  // dWorldQuickStep with n iterations and successive over-relaxation factor w, cheaper but approximate
+  // (never used for reported torques).
+  void set_solver(int quick_iterations, double over_relaxation = 1.3);
   [[nodiscard]] int solver_iterations() const { return quick_iterations_; }
 
   // Contacts used by the last step, with the forces they applied.
@@ -135,6 +141,8 @@ class World {
   Eigen::VectorXd motor_fmax_;
   double motor_cfm_ = 0.0;
   double motor_time_constant_s_ = 0.0;
+  bool springs_ = false;
+  Eigen::VectorXd spring_nm_per_rad_;
   double stop_cfm_ = 0.0;
 
   std::vector<ContactPoint> contacts_;
