@@ -1,6 +1,7 @@
 // hdm synth: synthetic trials with known ground truth.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -20,6 +21,7 @@ void register_synth_command(CLI::App& app) {
     std::string motion = "walk";
     std::string out;
     double noise_mm = 0.0;
+    double static_seconds = 2.0;
     std::uint64_t seed = 1;
     WalkOptions walk;
     ModelOptions model;
@@ -30,15 +32,17 @@ void register_synth_command(CLI::App& app) {
                                    "make a synthetic marker trial by forward kinematics from a joint-angle sequence, with the true angles "
                                    "written beside it (<out>_true.mot in deg, <out>_true.csv in rad)");
   synth->add_option("--motion", o->motion,
-                    "'walk' (the built-in plan of normal walking, stance foot kept on the floor) or an angle table (.mot/.sto with hdm DOF "
-                    "names, as hdm ik writes; without pelvis columns it is placed on the floor)")
+                    "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'rom' (a range-of-motion calibration trial: "
+                    "each joint group in turn), 'static' (standing still in the neutral pose) or an angle table (.mot/.sto with hdm DOF names, "
+                    "as hdm ik writes; without pelvis columns it is placed on the floor)")
       ->capture_default_str();
   synth->add_option("-o,--out", o->out, "output trial (.c3d, .trc or .csv)")->required();
   synth->add_option("--noise-mm", o->noise_mm, "Gaussian marker noise, standard deviation per coordinate (mm)")->check(CLI::Range(0.0, 100.0));
   synth->add_option("--seed", o->seed, "noise seed (the same seed gives the same noise)")->capture_default_str();
   synth->add_option("--strides", o->walk.strides, "walk: gait cycles")->check(CLI::Range(1, 100))->capture_default_str();
   synth->add_option("--stride-time", o->walk.stride_time_s, "walk: duration of one gait cycle (s)")->check(CLI::Range(0.4, 4.0))->capture_default_str();
-  synth->add_option("--rate", o->walk.rate_hz, "walk: frame rate (Hz)")->check(CLI::Range(10.0, 2000.0))->capture_default_str();
+  synth->add_option("--rate", o->walk.rate_hz, "frame rate (Hz)")->check(CLI::Range(10.0, 2000.0))->capture_default_str();
+  synth->add_option("--seconds", o->static_seconds, "static: duration (s)")->check(CLI::Range(0.05, 600.0))->capture_default_str();
   add_model_options(synth, o->model);
   synth->add_flag("--json", o->json, "print a JSON summary");
   synth->callback([o] {
@@ -49,6 +53,20 @@ void register_synth_command(CLI::App& app) {
     Diagnostics diagnostics;
     if (o->motion == "walk") {
       poses = place_on_ground(model, walk_plan(model, o->walk), &placement);
+    } else if (o->motion == "rom") {
+      RomOptions ro;
+      ro.rate_hz = o->walk.rate_hz;
+      poses = place_on_ground(model, rom_plan(model, ro), &placement);
+    } else if (o->motion == "static") {
+      JointAngleSequence seq;
+      seq.rate_hz = o->walk.rate_hz;
+      const int n = std::max(2, static_cast<int>(std::lround(o->static_seconds * seq.rate_hz)));
+      for (int i = 0; i < n; ++i) {
+        seq.time_s.push_back(i / seq.rate_hz);
+        seq.q.push_back(preferred_pose(model).q);
+        seq.root_orientation_W.push_back(Quat::Identity());
+      }
+      poses = place_on_ground(model, seq, &placement);
     } else {
       const TimeSeriesTable table = read_sto(o->motion);
       if (table.rows() < 2) fail("{}: the motion needs at least two rows", o->motion);

@@ -21,6 +21,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kPoseDim = 6;  // root position and rotation increment, before the DOF
 constexpr double kLimitMargin = 0.1;  // rad beyond a joint's range before the size update penalises it
+constexpr double kUnseenDofSigma = 1.0;  // rad: how loosely each frame's angles are tied to the pose fit's
 
 double median(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -55,6 +56,7 @@ struct Frame {
   std::vector<int> markers;  // model markers tied in this frame
   std::vector<int> columns;  // their trial columns
   double pose_prior_rad = 0.0;  // > 0: the angles are pulled toward the preferred pose (static trials)
+  Eigen::VectorXd start_q;      // the pose fit's angles: DOF no marker sees stay near them
 };
 
 class SizeFit {
@@ -101,13 +103,16 @@ class SizeFit {
         Eigen::MatrixXd S = Hss;
         Eigen::VectorXd b = -gs;
         S.diagonal() += lambda * (Hss.diagonal().array() + 1e-9).matrix();
-        std::vector<Eigen::LDLT<Eigen::MatrixXd>> inv(frames_.size());
+        std::vector<Eigen::MatrixXd> X(frames_.size());  // (Hpp + damping)^-1 Hps
+        std::vector<Eigen::VectorXd> y(frames_.size());  // (Hpp + damping)^-1 gp
         for (std::size_t f = 0; f < frames_.size(); ++f) {
           Eigen::MatrixXd A = Hpp[f];
           A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
-          inv[f].compute(A);
-          S -= Hps[f].transpose() * inv[f].solve(Hps[f]);
-          b += Hps[f].transpose() * inv[f].solve(gp[f]);
+          const Eigen::LLT<Eigen::MatrixXd> inv(A);
+          X[f] = inv.solve(Hps[f]);
+          y[f] = inv.solve(gp[f]);
+          S.noalias() -= Hps[f].transpose() * X[f];
+          b.noalias() += Hps[f].transpose() * y[f];
         }
         const Eigen::VectorXd ds = S.ldlt().solve(b);
         if (!ds.allFinite()) {
@@ -121,7 +126,7 @@ class SizeFit {
         for (int m = 0; m < nm_; ++m) off_new[static_cast<std::size_t>(m)] += ds.segment<3>(ns_ + 3 * m);
         std::vector<Pose> poses_new(frames_.size());
         for (std::size_t f = 0; f < frames_.size(); ++f) {
-          const Eigen::VectorXd dp = -inv[f].solve(gp[f] + Hps[f] * ds);
+          const Eigen::VectorXd dp = -(y[f] + X[f] * ds);
           poses_new[f] = perturbed(frames_[f].pose, dp);
         }
         const double new_cost = total_cost(s_new, off_new, &poses_new);
@@ -187,7 +192,7 @@ class SizeFit {
     forward_kinematics(model_, anchors, pose, sp);
     const int nmk = static_cast<int>(fr.markers.size());
     const int nd = model_.dof_count();
-    r.resize(3 * nmk + nd + (fr.pose_prior_rad > 0 ? nd : 0));
+    r.resize(3 * nmk + 2 * nd + (fr.pose_prior_rad > 0 ? nd : 0));
     const double w = 1.0 / o_.marker_sigma_m;
     for (int i = 0; i < nmk; ++i)
       r.segment<3>(3 * i) = w * (marker_point(sp, fr.markers[static_cast<std::size_t>(i)], offsets) -
@@ -202,38 +207,40 @@ class SizeFit {
       r[3 * nmk + d] = excess / o_.limit_sigma_rad;
       // A static trial stands in the neutral pose: that settles how each segment's frame is turned,
       // which the markers alone leave open (a turn of the frame and the opposite joint angle look alike).
-      if (fr.pose_prior_rad > 0) r[3 * nmk + nd + d] = (q - dof.preferred_rad) / fr.pose_prior_rad;
+      // A DOF that no marker sees in this frame (a wrist without hand markers) would leave the frame's
+      // system singular: a weak pull to where the pose fit put it keeps it defined.
+      r[3 * nmk + nd + d] = (q - fr.start_q[d]) / kUnseenDofSigma;
+      if (fr.pose_prior_rad > 0) r[3 * nmk + 2 * nd + d] = (q - dof.preferred_rad) / fr.pose_prior_rad;
     }
   }
 
   void linearize(const Frame& fr, const JointAnchors& anchors, Eigen::MatrixXd& Hpp, Eigen::MatrixXd& Hps, Eigen::VectorXd& gp,
                  Eigen::MatrixXd& Hss, Eigen::VectorXd& gs) const {
-    SegmentPoses sp, sp2;
-    Eigen::VectorXd r0, r1;
+    SegmentPoses sp;
+    Eigen::VectorXd r0;
     residuals(fr, anchors, fr.pose, offsets_, r0, sp);
     const auto nr = r0.size();
-    Eigen::MatrixXd Jp(nr, nq_);
-    const double h = 1e-6;
-    for (int k = 0; k < nq_; ++k) {
-      Eigen::VectorXd d = Eigen::VectorXd::Zero(nq_);
-      d[k] = h;
-      residuals(fr, anchors, perturbed(fr.pose, d), offsets_, r1, sp2);
-      Jp.col(k) = (r1 - r0) / h;
-    }
+    const int nmk = static_cast<int>(fr.markers.size());
+    const int nd = model_.dof_count();
+    Eigen::MatrixXd Jp = Eigen::MatrixXd::Zero(nr, nq_);
     Eigen::MatrixXd Js = Eigen::MatrixXd::Zero(nr, nsh_);
-    JointAnchors a2;
-    for (int k = 0; k < ns_; ++k) {
-      Eigen::VectorXd s2 = s_;
-      s2[k] += h;
-      scaling_.anchors(s2, a2);
-      residuals(fr, a2, fr.pose, offsets_, r1, sp2);
-      Js.col(k) = (r1 - r0) / h;
-    }
     const double w = 1.0 / o_.marker_sigma_m;
-    for (std::size_t i = 0; i < fr.markers.size(); ++i) {
-      const int m = fr.markers[i];
+    Eigen::MatrixXd Jm;
+    for (int i = 0; i < nmk; ++i) {
+      const int m = fr.markers[static_cast<std::size_t>(i)];
+      marker_jacobian(model_, scaling_, anchors, sp, fr.pose, m, offsets_[static_cast<std::size_t>(m)], Jm);
+      Jp.middleRows(3 * i, 3) = w * Jm.leftCols(nq_);
+      Js.block(3 * i, 0, 3, ns_) = w * Jm.rightCols(ns_);
       const auto seg = static_cast<std::size_t>(model_.markers()[static_cast<std::size_t>(m)].segment);
-      Js.block<3, 3>(static_cast<Eigen::Index>(3 * i), ns_ + 3 * m) = w * sp.R_W[seg];
+      Js.block<3, 3>(3 * i, ns_ + 3 * m) = w * sp.R_W[seg];
+    }
+    // Penalty rows are diagonal in the angles.
+    for (int d = 0; d < nd; ++d) {
+      const Dof& dof = model_.dofs()[static_cast<std::size_t>(d)];
+      const double q = fr.pose.q[d];
+      if (q < dof.lo_rad - kLimitMargin || q > dof.hi_rad + kLimitMargin) Jp(3 * nmk + d, kPoseDim + d) = 1.0 / o_.limit_sigma_rad;
+      Jp(3 * nmk + nd + d, kPoseDim + d) = 1.0 / kUnseenDofSigma;
+      if (fr.pose_prior_rad > 0) Jp(3 * nmk + 2 * nd + d, kPoseDim + d) = 1.0 / fr.pose_prior_rad;
     }
     Hpp = Jp.transpose() * Jp;
     Hps = Jp.transpose() * Js;
@@ -310,6 +317,7 @@ void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerDa
     fr.trial = &trial;
     fr.trial_frame = fit.first_frame + f;
     fr.pose = fit.poses[static_cast<std::size_t>(f)];
+    fr.start_q = fr.pose.q;
     fr.pose_prior_rad = pose_prior_rad;
     for (int i = 0; i < fit.markers(); ++i) {
       if (std::isnan(fit.marker_distance_m(f, i))) continue;  // released in this frame
@@ -322,6 +330,36 @@ void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerDa
 }
 
 }  // namespace
+
+void marker_jacobian(const BodyModel& model, const SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
+                     const Pose& pose, int marker, const Vec3& offset_S, Eigen::MatrixXd& J) {
+  const int nq = kPoseDim + model.dof_count();
+  J.setZero(3, nq + scaling.size());
+  const Marker& mk = model.markers()[static_cast<std::size_t>(marker)];
+  const auto seg = static_cast<std::size_t>(mk.segment);
+  const Vec3 p = sp.p_W[seg] + sp.R_W[seg] * offset_S;
+  const auto root = static_cast<std::size_t>(model.root_segment());
+  J.block<3, 3>(0, 0) = Mat3::Identity();
+  J.block<3, 3>(0, 3) = -skew(p - sp.p_W[root]);  // d/d(delta) of exp([delta]) R_root: delta x (p - p_root)
+  // Walk from the marker's segment up to the root.
+  for (int j = model.segments()[seg].parent_joint; j >= 0;) {
+    const Joint& jt = model.joints()[static_cast<std::size_t>(j)];
+    const auto parent = static_cast<std::size_t>(jt.parent), child = static_cast<std::size_t>(jt.child);
+    const Vec3 centre = sp.p_W[child] + sp.R_W[child] * anchors.child_S[static_cast<std::size_t>(j)];
+    const Mat3 A = joint_rate_axes(model, jt, pose.q.data() + jt.first_dof);
+    for (int k = 0; k < jt.dof_count; ++k) J.col(kPoseDim + jt.first_dof + k) = (sp.R_W[parent] * A.col(k)).cross(p - centre);
+    // Size factors: p depends on R_P a_parent - R_C a_child of every joint on the way.
+    const Vec3& a0p = model.joints()[static_cast<std::size_t>(j)].anchor_parent_S;
+    const Vec3& a0c = model.joints()[static_cast<std::size_t>(j)].anchor_child_S;
+    for (int a = 0; a < 3; ++a) {
+      const int kp = scaling.parameter_index(jt.parent, a);
+      if (kp >= 0) J.col(nq + kp) += sp.R_W[parent].col(a) * a0p[a];
+      const int kc = scaling.parameter_index(jt.child, a);
+      if (kc >= 0) J.col(nq + kc) -= sp.R_W[child].col(a) * a0c[a];
+    }
+    j = model.segments()[parent].parent_joint;
+  }
+}
 
 std::vector<Vec3> update_marker_offsets(const BodyModel& model, const FitResult& fit, const MarkerData& trial) {
   std::vector<Vec3> offsets;

@@ -22,6 +22,7 @@
 #include "hdm/core/diagnostics.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
+#include "hdm/model/kinematics.h"
 #include "hdm/model/model_spec.h"
 #include "hdm/sim/params.h"
 
@@ -71,6 +72,13 @@ struct CalibrationResult {
 CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& motion, const MarkerData* static_trial, const Params& params,
                                     const CalibrationOptions& options,
                                     const std::function<void(int, int, const std::string&)>& progress = {});
+
+// Derivatives of a model marker's world position (3 rows) with respect to the pose (6 root columns:
+// position, then a world-frame rotation increment exp([delta]) R_root; then every DOF) and to the size
+// factors of `scaling` (last columns), at segment poses `sp` placed from `pose` with `anchors`. The
+// analytic Jacobian the size update uses; exposed for its test.
+void marker_jacobian(const BodyModel& model, const class SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
+                     const Pose& pose, int marker, const Vec3& offset_S, Eigen::MatrixXd& J);
 
 // One anchor update: every marker's offset becomes the median, over the tied frames of `fit`, of the
 // measured marker position in its segment's frame (fit.poses placed with `model`). Markers never tied
