@@ -8,5 +8,7 @@ namespace hdm::cli {
 void register_model_command(CLI::App& app);
 void register_params_command(CLI::App& app);
 void register_demo_command(CLI::App& app);
+void register_info_command(CLI::App& app);
+void register_convert_command(CLI::App& app);
 
 }  // namespace hdm::cli

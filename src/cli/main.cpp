@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   hdm::cli::register_model_command(app);
   hdm::cli::register_params_command(app);
   hdm::cli::register_demo_command(app);
+  hdm::cli::register_info_command(app);
+  hdm::cli::register_convert_command(app);
 
   try {
     app.parse(argc, argv);

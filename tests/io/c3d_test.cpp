@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <numbers>
 #include <random>
 
@@ -13,6 +14,7 @@
 #include "hdm/core/file_util.h"
 #include "hdm/io/text_fields.h"
 #include "hdm/io/trc.h"
+#include "io_test_util.h"
 #include "support/test_support.h"
 
 namespace hdm {
@@ -233,6 +235,372 @@ TEST(C3dOpenSim, Walking2LayoutAndUnits) {
   EXPECT_GT(peak, 900.0);
   EXPECT_LT(peak, 1000.0);
   EXPECT_EQ(t.metadata.at("storage"), "float");
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Other real files
+
+TEST(C3dFiles, CmuFloatFileHas41LabelsAt120Hz) {
+  HDM_SHARED_FILE_OR_SKIP(path, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const Trial t = read_c3d(path);
+  EXPECT_EQ(t.markers.markers(), 41);
+  EXPECT_EQ(t.markers.frames(), 343);
+  EXPECT_DOUBLE_EQ(t.markers.rate_hz, 120.0);
+  EXPECT_EQ(t.markers.first_frame, 50);
+  EXPECT_EQ(t.markers.subject_prefix, "TakeoMonday:");
+  EXPECT_EQ(t.markers.labels.front(), "LBWT");
+  EXPECT_EQ(t.markers.labels.back(), "LMT5");
+  EXPECT_TRUE(t.markers.find("STRN").has_value());
+  EXPECT_EQ(t.analog.channels(), 0);
+  EXPECT_TRUE(t.force_plates.empty());
+  for (int k = 0; k < t.markers.markers(); ++k) EXPECT_EQ(marker_gaps(t.markers, k).gaps, 0) << t.markers.labels[static_cast<std::size_t>(k)];
+  // Walking along +x about 3.3 m at about 1.16 m/s; the head is about 1.6 m above the floor (z up).
+  const int lfhd = *t.markers.find("LFHD");
+  const double dx = t.markers.at(342, lfhd).x() - t.markers.at(0, lfhd).x();
+  EXPECT_GT(dx, 2.8);
+  EXPECT_LT(dx, 3.8);
+  EXPECT_GT(t.markers.at(0, lfhd).z(), 1.4);
+  EXPECT_LT(t.markers.at(0, lfhd).z(), 1.9);
+  EXPECT_GT(t.markers.residual(0, lfhd), 0.0);
+}
+
+TEST(C3dFiles, BtkDecFileWithType4Plates) {
+  HDM_SHARED_FILE_OR_SKIP(path, "btk-plug-in-gait/Input/C3DSamples/others/Gait.c3d");
+  const Trial t = read_c3d(path);
+  EXPECT_EQ(t.metadata.at("processor"), "DEC");
+  EXPECT_EQ(t.metadata.at("storage"), "integer");
+  EXPECT_EQ(t.markers.markers(), 33);
+  EXPECT_EQ(t.markers.frames(), 487);
+  EXPECT_DOUBLE_EQ(t.markers.rate_hz, 100.0);
+  EXPECT_EQ(t.analog.channels(), 28);
+  EXPECT_DOUBLE_EQ(t.analog.rate_hz, 1000.0);
+  EXPECT_EQ(t.analog.labels[0], "F1X");
+  ASSERT_EQ(t.force_plates.size(), 2u);
+  for (const ForcePlate& fp : t.force_plates) {
+    EXPECT_EQ(fp.type, 4);
+    EXPECT_EQ(fp.cal_matrix.rows(), 6);
+    EXPECT_GT(fp.cal_matrix(2, 2), 11.0);  // the Fz sensitivity sits on the diagonal (column-major storage)
+    EXPECT_LT(fp.cal_matrix(2, 2), 12.0);
+    double peak = 0;
+    for (const Vec3& f : fp.force_W) peak = std::max(peak, f.z());
+    EXPECT_GT(peak, 600.0);  // one stance each, body weight and more
+    EXPECT_LT(peak, 1200.0);
+  }
+  // The walking subject's head is around 1.5-1.9 m up (DEC floats decoded right, z up).
+  const int c7 = *t.markers.find("C7");
+  double z = 0;
+  int n = 0;
+  for (int f = 0; f < t.markers.frames(); ++f)
+    if (t.markers.valid(f, c7)) {
+      z += t.markers.at(f, c7).z();
+      ++n;
+    }
+  ASSERT_GT(n, 100);
+  EXPECT_GT(z / n, 1.2);
+  EXPECT_LT(z / n, 1.7);
+}
+
+TEST(C3dFiles, PlugInGaitEventsPlatesAndModelOutputs) {
+  HDM_SHARED_FILE_OR_SKIP(path, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
+  const Trial t = read_c3d(path);
+  EXPECT_EQ(t.markers.frames(), 315);
+  EXPECT_EQ(t.markers.first_frame, 148);
+  EXPECT_DOUBLE_EQ(t.markers.rate_hz, 100.0);
+  EXPECT_EQ(t.markers.markers() + t.derived_points.points(), 193);
+  EXPECT_EQ(t.derived_points.points(), 26 + 20 + 18 + 16);
+  for (const char* m : {"LASI", "RASI", "LPSI", "RPSI", "LTIB", "RTOE", "C7", "CentreOfMass"}) EXPECT_TRUE(t.markers.find(m).has_value()) << m;
+  const auto knee = t.derived_points.find("LKneeAngles");
+  ASSERT_TRUE(knee.has_value());
+  EXPECT_EQ(t.derived_points.kinds[static_cast<std::size_t>(*knee)], "angle");
+  EXPECT_EQ(t.derived_points.units[static_cast<std::size_t>(*knee)], "rad");
+  EXPECT_EQ(t.derived_points.units[static_cast<std::size_t>(*t.derived_points.find("LKneeMoment"))], "N.m");
+  // Events: 7 foot strikes and 5 foot offs, Left/Right, inside the trial (time 0 = frame 148).
+  ASSERT_EQ(t.events.size(), 12u);
+  int strikes = 0, offs = 0;
+  for (const Event& e : t.events) {
+    strikes += e.label == "Foot Strike";
+    offs += e.label == "Foot Off";
+    EXPECT_TRUE(e.context == "Left" || e.context == "Right");
+    EXPECT_GE(e.time_s, 0.0);
+    EXPECT_LE(e.time_s, t.markers.duration_s());
+  }
+  EXPECT_EQ(strikes, 7);
+  EXPECT_EQ(offs, 5);
+  EXPECT_NEAR(t.events[0].time_s, 3.05 - 1.47, 1e-6);  // EVENT:TIMES 3.05 s of capture; frame 148 is 1.47 s
+  ASSERT_EQ(t.force_plates.size(), 2u);
+  for (const ForcePlate& fp : t.force_plates) {
+    EXPECT_EQ(fp.type, 2);
+    EXPECT_NEAR((fp.corners_W[0] - fp.corners_W[1]).norm(), 0.4978, 1e-3);
+    double peak = 0;
+    for (const Vec3& f : fp.force_W) peak = std::max(peak, f.z());
+    EXPECT_GT(peak, 0.9 * 47.5 * 9.81);  // 47.5 kg subject
+    EXPECT_LT(peak, 1.6 * 47.5 * 9.81);
+  }
+}
+
+TEST(C3dFiles, PlugInGaitStaticTrial) {
+  HDM_SHARED_FILE_OR_SKIP(path, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
+  const Trial t = read_c3d(path);
+  EXPECT_EQ(t.markers.frames(), 94);
+  EXPECT_EQ(t.markers.markers() + t.derived_points.points(), 137);
+  EXPECT_EQ(t.force_plates.size(), 2u);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Round trips
+
+void expect_same_layout(const Trial& a, const Trial& b) {
+  EXPECT_EQ(a.markers.labels, b.markers.labels);
+  EXPECT_EQ(a.markers.subject_prefix, b.markers.subject_prefix);
+  EXPECT_EQ(a.markers.frames(), b.markers.frames());
+  EXPECT_EQ(a.markers.first_frame, b.markers.first_frame);
+  EXPECT_DOUBLE_EQ(a.markers.rate_hz, b.markers.rate_hz);
+  EXPECT_EQ(a.events.size(), b.events.size());
+  EXPECT_EQ(a.force_plates.size(), b.force_plates.size());
+  EXPECT_EQ(a.derived_points.labels, b.derived_points.labels);
+}
+
+TEST(C3dRoundTrip, FloatFileIsExactAfterWriteAndRead) {
+  HDM_SHARED_FILE_OR_SKIP(path, std::string(kWalkingDir) + "walking2.c3d");
+  const Trial a = read_c3d(path);
+  const Trial b = read_c3d_bytes(c3d_bytes(a), "walking2-rewritten.c3d");
+  expect_same_layout(a, b);
+  // Float storage in mm: metres -> mm -> float reproduces the file's floats, so positions are identical.
+  EXPECT_EQ(a.markers.positions_W.size(), b.markers.positions_W.size());
+  int differ = 0;
+  for (std::size_t i = 0; i < a.markers.positions_W.size(); ++i) {
+    const Vec3& p = a.markers.positions_W[i];
+    const Vec3& q = b.markers.positions_W[i];
+    if (p.allFinite() != q.allFinite() || (p.allFinite() && p != q)) ++differ;
+  }
+  EXPECT_EQ(differ, 0);
+  // Analog channels are written in SI (N.m instead of N.mm): float precision.
+  ASSERT_EQ(a.analog.channels(), b.analog.channels());
+  EXPECT_EQ(a.analog.units, b.analog.units);
+  for (int c = 0; c < a.analog.channels(); ++c)
+    for (int s = 0; s < a.analog.samples(); s += 7)
+      EXPECT_NEAR(a.analog.values(s, c), b.analog.values(s, c), 6e-8 * std::abs(a.analog.values(s, c)) + 1e-30);
+  for (std::size_t p = 0; p < a.force_plates.size(); ++p)
+    for (int s = 0; s < a.force_plates[p].samples(); s += 13) {
+      EXPECT_LT((a.force_plates[p].force_W[s] - b.force_plates[p].force_W[s]).norm(), 1e-6 * (1 + a.force_plates[p].force_W[s].norm()));
+      EXPECT_LT((a.force_plates[p].moment_W[s] - b.force_plates[p].moment_W[s]).norm(), 1e-6 * (1 + a.force_plates[p].moment_W[s].norm()));
+    }
+  // Residuals are quantised to the written POINT:SCALE step.
+  for (std::size_t i = 0; i < a.markers.residuals.size(); i += 11)
+    if (std::isfinite(a.markers.residuals[i])) {
+      EXPECT_NEAR(a.markers.residuals[i], b.markers.residuals[i], 0.5e-5 + 1e-12);
+    }
+  // A second pass changes nothing at all.
+  const Trial c = read_c3d_bytes(c3d_bytes(b), "walking2-again.c3d");
+  EXPECT_EQ(c3d_bytes(b), c3d_bytes(c));
+}
+
+TEST(C3dRoundTrip, EveryProcessorAndStorage) {
+  const Trial t = test::synthetic_trial();
+  for (int proc : {84, 85, 86})
+    for (bool integer : {false, true}) {
+      SCOPED_TRACE(testing::Message() << "processor " << proc << (integer ? " integer" : " float"));
+      const Trial r = read_c3d_bytes(c3d_bytes(t, {proc, integer}), "synthetic.c3d");
+      expect_same_layout(t, r);
+      EXPECT_EQ(r.metadata.at("storage"), integer ? "integer" : "float");
+      // Float: float32 precision of mm. Integer: half the coordinate step (largest coordinate / 32000).
+      const double tol = integer ? 0.5 * 1000.0 / 32000.0 * 1e-3 + 1e-12 : 1e-7;
+      for (int f = 0; f < t.markers.frames(); ++f)
+        for (int k = 0; k < t.markers.markers(); ++k) {
+          ASSERT_EQ(t.markers.valid(f, k), r.markers.valid(f, k));
+          if (t.markers.valid(f, k)) {
+            EXPECT_LT((t.markers.at(f, k) - r.markers.at(f, k)).cwiseAbs().maxCoeff(), tol);
+          }
+        }
+      EXPECT_NEAR(r.events[0].time_s, t.events[0].time_s, 1e-6);
+      EXPECT_EQ(r.events[0].label, "Foot Strike");
+      EXPECT_EQ(r.events[0].context, "Left");
+      ASSERT_EQ(r.force_plates.size(), 1u);
+      const ForcePlate& p = t.force_plates[0];
+      const ForcePlate& q = r.force_plates[0];
+      for (int c = 0; c < 4; ++c) EXPECT_LT((p.corners_W[c] - q.corners_W[c]).norm(), 1e-9);
+      for (int s = 0; s < p.samples(); ++s) {
+        const double rel = integer ? 1e-4 : 1e-6;
+        EXPECT_LT((p.force_W[s] - q.force_W[s]).norm(), rel * p.force_W[s].norm());
+        EXPECT_LT((p.moment_W[s] - q.moment_W[s]).norm(), rel * 10 * (1 + p.moment_W[s].norm()));
+        EXPECT_LT((p.cop_W[s] - q.cop_W[s]).norm(), 1e-5);
+        EXPECT_NEAR(p.free_moment_nm[s], q.free_moment_nm[s], 1e-3);
+      }
+      // Float storage is a fixed point: re-encoding what was read reproduces the same bytes.
+      if (!integer) {
+        EXPECT_EQ(c3d_bytes(r, {proc, integer}), c3d_bytes(read_c3d_bytes(c3d_bytes(r, {proc, integer}), "again.c3d"), {proc, integer}));
+      }
+    }
+}
+
+TEST(C3dRoundTrip, IntegerDecFileSurvivesFloatRewrite) {
+  HDM_SHARED_FILE_OR_SKIP(path, "btk-plug-in-gait/Input/C3DSamples/others/Gait.c3d");
+  const Trial a = read_c3d(path);
+  const Trial b = read_c3d_bytes(c3d_bytes(a), "gait-float.c3d");
+  expect_same_layout(a, b);
+  for (std::size_t i = 0; i < a.markers.positions_W.size(); ++i) {
+    const Vec3& p = a.markers.positions_W[i];
+    ASSERT_EQ(p.allFinite(), b.markers.positions_W[i].allFinite());
+    if (p.allFinite()) {
+      EXPECT_LT((p - b.markers.positions_W[i]).norm(), 1e-7 * (1 + p.norm()));
+    }
+  }
+  // Type-4 plates are written as type 2 with channels computed from the calibrated wrench.
+  ASSERT_EQ(b.force_plates.size(), 2u);
+  EXPECT_EQ(b.force_plates[0].type, 2);
+  for (std::size_t p = 0; p < 2; ++p)
+    for (int s = 0; s < a.force_plates[p].samples(); s += 17)
+      EXPECT_LT((a.force_plates[p].force_W[s] - b.force_plates[p].force_W[s]).norm(), 1e-5 * (1 + a.force_plates[p].force_W[s].norm()));
+}
+
+TEST(C3dRoundTrip, LongTrialUsesTrialFields) {
+  Trial t;
+  t.markers.labels = {"A"};
+  t.markers.rate_hz = 1000;
+  t.markers.first_frame = 70000;
+  t.markers.resize(3, 1, false);
+  for (int f = 0; f < 3; ++f) t.markers.at(f, 0) = Vec3(f, 1, 2);
+  const Trial r = read_c3d_bytes(c3d_bytes(t), "long.c3d");
+  EXPECT_EQ(r.markers.first_frame, 70000);
+  EXPECT_EQ(r.markers.frames(), 3);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Bad input: always an hdm::Error naming the file and a byte offset, never a crash or a huge allocation.
+
+std::vector<std::uint8_t> bytes_of(const std::string& path) {
+  const std::string s = read_text_file(path);
+  return {s.begin(), s.end()};
+}
+
+void expect_error_with_byte(const std::vector<std::uint8_t>& b, const std::string& name, const std::string& fragment = "") {
+  try {
+    (void)read_c3d_bytes(b, name);
+    ADD_FAILURE() << "no error for " << name;
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(name + ": byte "), std::string::npos) << m;
+    if (!fragment.empty()) {
+      EXPECT_NE(m.find(fragment), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(C3dBadInput, EmptyFile) {
+  const std::string dir = test::temp_dir("c3d");
+  const std::string path = dir + "/empty.c3d";
+  write_text_file(path, "");
+  try {
+    (void)read_c3d(path);
+    ADD_FAILURE() << "empty file accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": byte 0: the file has 0 bytes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(C3dBadInput, NotAC3dFile) {
+  std::vector<std::uint8_t> b(1024, 'a');
+  expect_error_with_byte(b, "text.c3d", "not the C3D key");
+}
+
+TEST(C3dBadInput, TruncatedAnywhere) {
+  const std::vector<std::uint8_t> full = c3d_bytes(test::synthetic_trial(40));
+  for (std::size_t cut : {std::size_t{3}, std::size_t{511}, std::size_t{515}, std::size_t{600}, std::size_t{1100}, full.size() - 700,
+                          full.size() - 513}) {
+    SCOPED_TRACE(cut);
+    expect_error_with_byte(std::vector<std::uint8_t>(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut)), "cut.c3d");
+  }
+}
+
+TEST(C3dBadInput, TruncatedRealFileNamesTheFrame) {
+  HDM_SHARED_FILE_OR_SKIP(path, std::string(kWalkingDir) + "walking5.c3d");
+  std::vector<std::uint8_t> b = bytes_of(path);
+  b.resize(b.size() / 2);
+  expect_error_with_byte(b, "half.c3d", "the file ends inside frame");
+}
+
+TEST(C3dBadInput, HugeCountsInTheHeaderAreNotAllocated) {
+  const std::vector<std::uint8_t> good = c3d_bytes(test::synthetic_trial());
+  {
+    auto b = good;  // 65535 points per frame
+    b[2] = 0xff;
+    b[3] = 0xff;
+    expect_error_with_byte(b, "points.c3d", "the file ends inside frame 1");
+  }
+  {
+    auto b = good;  // 65535 analog values per frame: no longer a whole number of 1 + 6 channels' samples, or too many bytes
+    b[4] = 0xff;
+    b[5] = 0xff;
+    expect_error_with_byte(b, "analog.c3d");
+  }
+  {
+    auto b = good;  // last frame 65535 and TRIAL fields removed from play by a bigger header range
+    b[8] = 0xff;
+    b[9] = 0xff;
+    b[6] = 1;
+    b[7] = 0;
+    Trial t = read_c3d_bytes(good, "good.c3d");
+    (void)t;
+    try {
+      const Trial r = read_c3d_bytes(b, "frames.c3d");
+      EXPECT_LE(r.markers.frames(), 5);  // the TRIAL fields win over the header
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("frames.c3d: byte "), std::string::npos);
+    }
+  }
+}
+
+TEST(C3dBadInput, HugeParameterDimensions) {
+  std::vector<std::uint8_t> b = c3d_bytes(test::synthetic_trial());
+  // The first parameter record after the groups: find POINT:USED and claim 255x255x255 int16s.
+  const std::string key = "USED";
+  for (std::size_t i = 512; i + 16 < b.size(); ++i) {
+    if (b[i] == key.size() && b[i + 1] == 1 && std::memcmp(&b[i + 2], key.data(), key.size()) == 0) {
+      const std::size_t type = i + 2 + key.size() + 2;
+      b[type + 1] = 3;  // three dimensions
+      b[type + 2] = b[type + 3] = b[type + 4] = 255;
+      break;
+    }
+  }
+  expect_error_with_byte(b, "dims.c3d", "the data of parameter 'USED'");
+}
+
+TEST(C3dBadInput, RandomBytesNeverCrash) {
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> byte(0, 255);
+  int errors = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<std::uint8_t> b(static_cast<std::size_t>(512 + 64 * (trial % 40)));
+    for (auto& x : b) x = static_cast<std::uint8_t>(byte(rng));
+    b[1] = 0x50;
+    if (trial % 2) b[0] = 2;
+    if (trial % 3 == 0 && b.size() > 515) b[515] = static_cast<std::uint8_t>(84 + trial % 3);
+    try {
+      (void)read_c3d_bytes(b, "random.c3d");
+    } catch (const Error& e) {
+      ++errors;
+      EXPECT_NE(std::string(e.what()).find("random.c3d"), std::string::npos);
+    }
+  }
+  EXPECT_GT(errors, 250);
+}
+
+// Inputs the fuzzer found (tests/io/regressions/c3d-*): each must give an hdm::Error or a trial.
+TEST(C3dBadInput, FuzzerRegressions) {
+  const std::filesystem::path dir = std::filesystem::path(__FILE__).parent_path() / "regressions";
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (!entry.path().filename().string().starts_with("c3d-")) continue;
+    ++n;
+    SCOPED_TRACE(entry.path().string());
+    try {
+      const Trial t = read_c3d(entry.path().string());
+      (void)read_c3d_bytes(c3d_bytes(t), "rewritten.c3d");
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(": "), std::string::npos);
+    }
+  }
+  EXPECT_GT(n, 0) << "no c3d-* files in " << dir;
 }
 
 }  // namespace

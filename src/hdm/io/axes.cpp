@@ -61,7 +61,7 @@ std::optional<UpAxis> guess_up_axis(const MarkerData& m, std::string* reason) {
     if (reason) *reason = std::move(text);
   };
   if (m.markers() < 4) {
-    say(fmt::format("{} markers are too few to tell which axis is up", m.markers()));
+    say(fmt::format("too few markers ({}) to tell which axis is up", m.markers()));
     return std::nullopt;
   }
   std::array<std::vector<double>, 3> spreads;
@@ -92,7 +92,7 @@ std::optional<UpAxis> guess_up_axis(const MarkerData& m, std::string* reason) {
   double second = 0;
   for (std::size_t a = 0; a < 3; ++a)
     if (a != largest) second = std::max(second, median[a]);
-  const std::string spread_text = fmt::format("median marker spread x {:.3g}, y {:.3g}, z {:.3g} (file units)", median[0], median[1], median[2]);
+  const std::string spread_text = fmt::format("median marker spread x {:.3g}, y {:.3g}, z {:.3g} (m)", median[0], median[1], median[2]);
   if (largest == 0 || !(median[largest] >= 1.5 * second)) {
     say(spread_text + ": no clear vertical axis among y and z");
     return std::nullopt;

@@ -550,6 +550,7 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   const std::vector<double> porigin = P.numbers("FORCE_PLATFORM", "ORIGIN");
   const C3dParameter* pchannel = P.find("FORCE_PLATFORM", "CHANNEL");
   const C3dParameter* pcal = P.find("FORCE_PLATFORM", "CAL_MATRIX");
+  std::set<int> used_channels;
   for (std::int64_t i = 0; i < nplates; ++i) {
     const auto ii = static_cast<std::size_t>(i);
     auto skip = [&](const std::string& why) {
@@ -557,7 +558,7 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
     };
     if (ii >= ptype.size()) {
       skip(fmt::format("{} has no entry for it", P.where("FORCE_PLATFORM", "TYPE")));
-      continue;
+      break;  // and so do all the later plates
     }
     const double type_d = ptype[ii];
     if (!(type_d >= 1 && type_d <= 4)) {
@@ -569,7 +570,7 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
     fp.rate_hz = arate;
     if (pcorners.size() < 12 * (ii + 1)) {
       skip(fmt::format("{} has no corners for it", P.where("FORCE_PLATFORM", "CORNERS")));
-      continue;
+      break;  // and so do all the later plates
     }
     for (std::size_t c = 0; c < 4; ++c)
       fp.corners_W[c] = Vec3(pcorners[12 * ii + 3 * c], pcorners[12 * ii + 3 * c + 1], pcorners[12 * ii + 3 * c + 2]) * to_m;
@@ -582,7 +583,7 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
     const int stride = pchannel && !pchannel->dims.empty() ? pchannel->dims[0] : nch;
     if (!pchannel || stride < nch || pchannel->numbers.size() < static_cast<std::size_t>(stride) * (ii + 1)) {
       skip(fmt::format("{} does not list {} channels for it", P.where("FORCE_PLATFORM", "CHANNEL"), nch));
-      continue;
+      break;  // and so do all the later plates
     }
     bool ok = true;
     for (int k = 0; k < nch; ++k) {
@@ -592,7 +593,14 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
         ok = false;
         break;
       }
-      fp.channels.push_back(static_cast<int>(c) - 1);
+      // A channel belongs to one plate; this also bounds the memory plates take by the analog data.
+      const int ch0 = static_cast<int>(c) - 1;
+      if (!used_channels.insert(ch0).second) {
+        skip(fmt::format("{} gives it analog channel {}, which an earlier plate already uses", P.where("FORCE_PLATFORM", "CHANNEL"), ch0 + 1));
+        ok = false;
+        break;
+      }
+      fp.channels.push_back(ch0);
     }
     if (!ok) continue;
     if (fp.type == 4) {
@@ -707,18 +715,44 @@ Trial read_c3d(const std::string& path, const ReadOptions& options) {
 
 namespace {
 
+// Bytes in the target processor's byte order and float format.
 class Out {
  public:
+  explicit Out(int processor) : processor_(processor) {}
   void u8(std::uint8_t v) { b_.push_back(v); }
   void i8(int v) { b_.push_back(static_cast<std::uint8_t>(static_cast<std::int8_t>(v))); }
   void u16(std::uint16_t v) {
-    b_.push_back(static_cast<std::uint8_t>(v & 0xff));
-    b_.push_back(static_cast<std::uint8_t>(v >> 8));
+    if (processor_ == kMips) {
+      b_.push_back(static_cast<std::uint8_t>(v >> 8));
+      b_.push_back(static_cast<std::uint8_t>(v & 0xff));
+    } else {
+      b_.push_back(static_cast<std::uint8_t>(v & 0xff));
+      b_.push_back(static_cast<std::uint8_t>(v >> 8));
+    }
   }
   void i16(std::int16_t v) { u16(static_cast<std::uint16_t>(v)); }
   void f32(float f) {
     const auto u = std::bit_cast<std::uint32_t>(f);
-    for (int k = 0; k < 4; ++k) b_.push_back(static_cast<std::uint8_t>((u >> (8 * k)) & 0xff));
+    if (processor_ == kDec) {
+      // IEEE 1.f x 2^(E-127) is VAX 0.1f x 2^(e-128) with e = E + 2; zero and denormals become 0.
+      const std::uint32_t E = (u >> 23) & 0xffu;
+      if (E == 0) {
+        for (int k = 0; k < 4; ++k) b_.push_back(0);
+        return;
+      }
+      if (E + 2 > 255) fail("C3D writer: {} is too large for a DEC float", f);
+      const std::uint32_t w0 = (u & 0x80000000u ? 0x8000u : 0u) | ((E + 2) << 7) | ((u >> 16) & 0x7fu);
+      const std::uint32_t w1 = u & 0xffffu;
+      b_.push_back(static_cast<std::uint8_t>(w0 & 0xff));
+      b_.push_back(static_cast<std::uint8_t>(w0 >> 8));
+      b_.push_back(static_cast<std::uint8_t>(w1 & 0xff));
+      b_.push_back(static_cast<std::uint8_t>(w1 >> 8));
+      return;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const int shift = processor_ == kMips ? 8 * (3 - k) : 8 * k;
+      b_.push_back(static_cast<std::uint8_t>((u >> shift) & 0xff));
+    }
   }
   void bytes(std::string_view s) { b_.insert(b_.end(), s.begin(), s.end()); }
   void pad_to_block() { b_.resize((b_.size() + kBlock - 1) / kBlock * kBlock, 0); }
@@ -726,19 +760,27 @@ class Out {
   [[nodiscard]] std::size_t size() const { return b_.size(); }
   std::vector<std::uint8_t>& data() { return b_; }
   void put_u16_at(std::size_t o, std::uint16_t v) {
-    b_[o] = static_cast<std::uint8_t>(v & 0xff);
-    b_[o + 1] = static_cast<std::uint8_t>(v >> 8);
+    if (processor_ == kMips) {
+      b_[o] = static_cast<std::uint8_t>(v >> 8);
+      b_[o + 1] = static_cast<std::uint8_t>(v & 0xff);
+    } else {
+      b_[o] = static_cast<std::uint8_t>(v & 0xff);
+      b_[o + 1] = static_cast<std::uint8_t>(v >> 8);
+    }
   }
 
  private:
+  int processor_;
   std::vector<std::uint8_t> b_;
 };
 
+// A parameter to write: typed values, encoded for the target processor at the end.
 struct OutParam {
   std::string name;
   int type = 2;
   std::vector<int> dims;
-  Out data;
+  std::vector<double> numbers;
+  std::string chars;  // char data, dims[0] x count, already padded
   std::string description;
 };
 
@@ -747,103 +789,91 @@ struct OutGroup {
   std::vector<OutParam> params;
 
   void ints(const std::string& n, const std::vector<int>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
-    OutParam p{n, 2, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims, {}, desc};
-    for (int x : values) p.data.i16(static_cast<std::int16_t>(x));
-    params.push_back(std::move(p));
+    params.push_back({n, 2, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
+                      std::vector<double>(values.begin(), values.end()), {}, desc});
   }
-  void int_scalar(const std::string& n, int value, const std::string& desc = {}) {
-    OutParam p{n, 2, {}, {}, desc};
-    p.data.i16(static_cast<std::int16_t>(value));
-    params.push_back(std::move(p));
-  }
+  void int_scalar(const std::string& n, int value, const std::string& desc = {}) { params.push_back({n, 2, {}, {double(value)}, {}, desc}); }
   void floats(const std::string& n, const std::vector<float>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
-    OutParam p{n, 4, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims, {}, desc};
-    for (float x : values) p.data.f32(x);
-    params.push_back(std::move(p));
+    params.push_back({n, 4, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
+                      std::vector<double>(values.begin(), values.end()), {}, desc});
   }
-  void float_scalar(const std::string& n, float value, const std::string& desc = {}) {
-    OutParam p{n, 4, {}, {}, desc};
-    p.data.f32(value);
-    params.push_back(std::move(p));
-  }
+  void float_scalar(const std::string& n, float value, const std::string& desc = {}) { params.push_back({n, 4, {}, {double(value)}, {}, desc}); }
   void string(const std::string& n, const std::string& value, const std::string& desc = {}) {
-    OutParam p{n, -1, {static_cast<int>(value.size())}, {}, desc};
-    p.data.bytes(value);
-    params.push_back(std::move(p));
+    params.push_back({n, -1, {static_cast<int>(value.size())}, {}, value, desc});
   }
-  // A string list, split into n, n2, n3, ... of at most 255 strings each (C3D dimensions are bytes).
+  // A list split into n, n2, n3, ... of at most 255 entries each (C3D dimensions are bytes).
+  template <typename Make>
+  void chunked(const std::string& n, std::size_t count, Make make) {
+    std::size_t start = 0;
+    for (int k = 1;; ++k) {
+      const std::size_t c = std::min<std::size_t>(255, count - start);
+      make(k == 1 ? n : fmt::format("{}{}", n, k), start, c);
+      start += c;
+      if (start >= count) break;
+    }
+  }
   void strings(const std::string& n, const std::vector<std::string>& values, const std::string& desc = {}) {
     std::size_t width = 1;
     for (const auto& s : values) width = std::max(width, s.size());
-    if (width > 255) fail("C3D writer: the string '{}...' in {}:{} is longer than 255 characters", values[0].substr(0, 20), name, n);
-    for (std::size_t start = 0, k = 1; start < values.size() || k == 1; start += 255, ++k) {
-      const std::size_t count = std::min<std::size_t>(255, values.size() - std::min(start, values.size()));
-      OutParam p{k == 1 ? n : fmt::format("{}{}", n, k), -1, {static_cast<int>(width), static_cast<int>(count)}, {}, desc};
+    if (width > 255) fail("C3D writer: a string in {}:{} ('{}...') is longer than 255 characters", name, n, values[0].substr(0, 20));
+    chunked(n, values.size(), [&](const std::string& pn, std::size_t start, std::size_t count) {
+      OutParam p{pn, -1, {static_cast<int>(width), static_cast<int>(count)}, {}, {}, desc};
       for (std::size_t i = 0; i < count; ++i) {
         std::string s = values[start + i];
         s.resize(width, ' ');
-        p.data.bytes(s);
+        p.chars += s;
       }
       params.push_back(std::move(p));
-      if (start + 255 >= values.size()) break;
-    }
+    });
   }
-  void float_list(const std::string& n, const std::vector<float>& values, const std::string& desc = {}) {
-    for (std::size_t start = 0, k = 1; start < values.size() || k == 1; start += 255, ++k) {
-      const std::size_t count = std::min<std::size_t>(255, values.size() - std::min(start, values.size()));
-      floats(k == 1 ? n : fmt::format("{}{}", n, k), std::vector<float>(values.begin() + static_cast<std::ptrdiff_t>(start),
-                                                                      values.begin() + static_cast<std::ptrdiff_t>(start + count)),
-             {static_cast<int>(count)}, desc);
-      if (start + 255 >= values.size()) break;
-    }
-  }
-  void int_list(const std::string& n, const std::vector<int>& values, const std::string& desc = {}) {
-    for (std::size_t start = 0, k = 1; start < values.size() || k == 1; start += 255, ++k) {
-      const std::size_t count = std::min<std::size_t>(255, values.size() - std::min(start, values.size()));
-      ints(k == 1 ? n : fmt::format("{}{}", n, k), std::vector<int>(values.begin() + static_cast<std::ptrdiff_t>(start),
-                                                                  values.begin() + static_cast<std::ptrdiff_t>(start + count)),
-           {static_cast<int>(count)}, desc);
-      if (start + 255 >= values.size()) break;
-    }
+  void number_list(const std::string& n, int type, const std::vector<double>& values, const std::string& desc = {}) {
+    chunked(n, values.size(), [&](const std::string& pn, std::size_t start, std::size_t count) {
+      params.push_back({pn, type, {static_cast<int>(count)},
+                        std::vector<double>(values.begin() + static_cast<std::ptrdiff_t>(start),
+                                            values.begin() + static_cast<std::ptrdiff_t>(start + count)),
+                        {}, desc});
+    });
   }
 };
 
 void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
-  std::vector<std::size_t> next_fields;  // positions of the "next" words, filled in as records end
-  auto record_end = [&]() {
-    if (!next_fields.empty()) {
-      const std::size_t at = next_fields.back();
-      out.put_u16_at(at, static_cast<std::uint16_t>(out.size() - at));
-    }
+  std::size_t pending_next = 0;  // position of the previous record's "next" word, 0 if none
+  auto start_record = [&]() {
+    if (pending_next != 0) out.put_u16_at(pending_next, static_cast<std::uint16_t>(out.size() - pending_next));
   };
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    const int gid = static_cast<int>(g) + 1;
-    record_end();
+    start_record();
     out.i8(static_cast<int>(groups[g].name.size()));
-    out.i8(-gid);
+    out.i8(-(static_cast<int>(g) + 1));
     out.bytes(groups[g].name);
-    next_fields.push_back(out.size());
+    pending_next = out.size();
     out.u16(0);
-    out.u8(static_cast<std::uint8_t>(std::min<std::size_t>(255, groups[g].description.size())));
-    out.bytes(groups[g].description.substr(0, 255));
+    const std::string desc = groups[g].description.substr(0, 255);
+    out.u8(static_cast<std::uint8_t>(desc.size()));
+    out.bytes(desc);
   }
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    const int gid = static_cast<int>(g) + 1;
     for (const OutParam& p : groups[g].params) {
       for (int d : p.dims)
         if (d > 255 || d < 0) fail("C3D writer: {}:{} has a dimension of {}; C3D dimensions are at most 255", groups[g].name, p.name, d);
-      record_end();
+      start_record();
       out.i8(static_cast<int>(p.name.size()));
-      out.i8(gid);
+      out.i8(static_cast<int>(g) + 1);
       out.bytes(p.name);
-      next_fields.push_back(out.size());
+      pending_next = out.size();
       out.u16(0);
       out.i8(p.type);
       out.u8(static_cast<std::uint8_t>(p.dims.size()));
       for (int d : p.dims) out.u8(static_cast<std::uint8_t>(d));
-      out.append(p.data);
-      out.u8(static_cast<std::uint8_t>(std::min<std::size_t>(255, p.description.size())));
-      out.bytes(p.description.substr(0, 255));
+      if (p.type == -1) out.bytes(p.chars);
+      for (double v : p.numbers) {
+        if (p.type == 2) out.i16(static_cast<std::int16_t>(v));
+        else if (p.type == 1) out.u8(static_cast<std::uint8_t>(v));
+        else out.f32(static_cast<float>(v));
+      }
+      const std::string desc = p.description.substr(0, 255);
+      out.u8(static_cast<std::uint8_t>(desc.size()));
+      out.bytes(desc);
     }
   }
   // The last record's "next" stays 0; a zero name length follows as an end marker.
@@ -851,13 +881,17 @@ void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
   out.u8(0);
 }
 
-std::vector<int> split_field(std::int64_t v) { return {static_cast<int>(static_cast<std::int16_t>(v & 0xffff)), static_cast<int>(static_cast<std::int16_t>((v >> 16) & 0xffff))}; }
+// A 32-bit frame number as the two signed 16-bit words of TRIAL:ACTUAL_START_FIELD/END_FIELD.
+std::vector<int> split_field(std::int64_t v) {
+  return {static_cast<int>(static_cast<std::int16_t>(static_cast<std::uint16_t>(v & 0xffff))),
+          static_cast<int>(static_cast<std::int16_t>(static_cast<std::uint16_t>((v >> 16) & 0xffff)))};
+}
 
 bool reusable_type2(const ForcePlate& fp, const AnalogData& a) {
   if (fp.type != 2 || fp.channels.size() != 6) return false;
   for (std::size_t k = 0; k < 6; ++k) {
     const int c = fp.channels[k];
-    if (c < 0 || c >= a.channels()) return false;
+    if (c < 0 || c >= a.channels() || static_cast<std::size_t>(c) >= a.units.size()) return false;
     const auto u = parse_unit(a.units[static_cast<std::size_t>(c)]);
     const UnitKind want = k < 3 ? UnitKind::kForce : UnitKind::kTorque;
     if (!u || u->kind != want || u->to_si != 1.0 || u->si_name.ends_with("/kg")) return false;
@@ -865,17 +899,40 @@ bool reusable_type2(const ForcePlate& fp, const AnalogData& a) {
   return true;
 }
 
+// Largest |value| of a finite set, 0 if none.
+double max_abs(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  double m = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (std::isfinite(v[i])) m = std::max(m, std::abs(v[i]));
+  return m;
+}
+
 }  // namespace
 
-std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
+std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& options) {
+  const int proc = options.processor;
+  if (proc != kIntel && proc != kDec && proc != kMips) fail("C3D writer: processor {} is not 84 (Intel), 85 (DEC) or 86 (SGI/MIPS)", proc);
+  const bool integer = options.integer;
   const MarkerData& m = trial.markers;
   const DerivedPoints& d = trial.derived_points;
-  const int frames = m.markers() > 0 ? m.frames() : (d.points() > 0 ? static_cast<int>(d.values.size() / static_cast<std::size_t>(d.points())) : 0);
+  if (m.positions_W.size() != static_cast<std::size_t>(m.frames()) * static_cast<std::size_t>(m.markers()))
+    fail("C3D writer: {} positions do not fill {} markers", m.positions_W.size(), m.markers());
+  int frames = m.markers() > 0 ? m.frames() : 0;
+  if (d.points() > 0) {
+    if (d.values.size() % static_cast<std::size_t>(d.points()) != 0 || d.kinds.size() != d.labels.size())
+      fail("C3D writer: the derived points' values, kinds and labels do not match");
+    const int dframes = static_cast<int>(d.values.size() / static_cast<std::size_t>(d.points()));
+    if (m.markers() > 0 && dframes != frames) fail("C3D writer: {} frames of derived points but {} of markers", dframes, frames);
+    frames = dframes;
+  }
   double rate = m.rate_hz;
 
   // Analog channels: the trial's own, then 6 new ones per force plate that cannot reuse its channels.
-  std::vector<std::string> alabels = trial.analog.labels, aunits = trial.analog.units, adesc = trial.analog.descriptions;
-  alabels.resize(static_cast<std::size_t>(trial.analog.channels()));
+  const AnalogData& a = trial.analog;
+  if (static_cast<std::size_t>(a.channels()) > a.labels.size() && a.channels() > 0)
+    fail("C3D writer: {} analog channels but {} labels", a.channels(), a.labels.size());
+  std::vector<std::string> alabels = a.labels, aunits = a.units, adesc = a.descriptions;
+  alabels.resize(static_cast<std::size_t>(a.channels()));
   aunits.resize(alabels.size());
   adesc.resize(alabels.size());
   std::vector<Eigen::MatrixXd> extra_blocks;
@@ -885,20 +942,20 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     Vec3 origin_P;
   };
   std::vector<PlateOut> plates;
-  std::int64_t nsamples = trial.analog.channels() > 0 ? trial.analog.samples() : -1;
-  double arate = trial.analog.channels() > 0 ? trial.analog.rate_hz : 0.0;
-  int next_channel = trial.analog.channels();
+  std::int64_t nsamples = a.channels() > 0 ? a.samples() : -1;
+  double arate = a.channels() > 0 ? a.rate_hz : 0.0;
+  int next_channel = a.channels();
   for (std::size_t i = 0; i < trial.force_plates.size(); ++i) {
     const ForcePlate& fp = trial.force_plates[i];
     if (fp.type == 0 || !std::all_of(fp.corners_W.begin(), fp.corners_W.end(), [](const Vec3& c) { return c.allFinite(); }))
-      fail("C3D writer: force plate {} has no corners (it was read from a GRF table); C3D needs the plate's geometry; write a .mot "
-           "instead",
+      fail("C3D writer: force plate {} has no corners (it was read from a GRF table); C3D needs the plate's geometry; write a .mot instead",
            i + 1);
+    if (fp.moment_W.size() != fp.force_W.size()) fail("C3D writer: force plate {} has {} forces but {} moments", i + 1, fp.force_W.size(), fp.moment_W.size());
     if (nsamples >= 0 && fp.samples() != nsamples)
       fail("C3D writer: force plate {} has {} samples but the analog data have {}; they must match", i + 1, fp.samples(), nsamples);
     nsamples = fp.samples();
     if (arate == 0.0) arate = fp.rate_hz;
-    if (reusable_type2(fp, trial.analog)) {
+    if (reusable_type2(fp, a)) {
       plates.push_back({&fp, fp.channels, fp.origin_P});
       continue;
     }
@@ -916,9 +973,9 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     }
     extra_blocks.push_back(std::move(block));
     std::vector<int> ch;
-    for (int k = 0; k < 6; ++k) {
-      static constexpr std::array<const char*, 6> kNames{"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
-      alabels.push_back(fmt::format("{}{}", kNames[static_cast<std::size_t>(k)], i + 1));
+    static constexpr std::array<const char*, 6> kNames{"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+    for (std::size_t k = 0; k < 6; ++k) {
+      alabels.push_back(fmt::format("{}{}", kNames[k], i + 1));
       aunits.emplace_back(k < 3 ? "N" : "N.m");
       adesc.push_back(fmt::format("force plate {} (hdm)", i + 1));
       ch.push_back(next_channel++);
@@ -935,39 +992,59 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     per_frame = static_cast<int>(std::lround(ratio));
     if (per_frame < 1 || std::abs(ratio - per_frame) > 1e-9 * ratio)
       fail("C3D writer: the analog rate {} Hz is not a whole multiple of the marker rate {} Hz; resample first", arate, rate);
-    if (frames > 0 && nsamples != static_cast<std::int64_t>(frames) * per_frame)
+    if (frames == 0 && m.markers() == 0 && d.points() == 0) frames = static_cast<int>(nsamples / per_frame);
+    if (nsamples != static_cast<std::int64_t>(frames) * per_frame)
       fail("C3D writer: {} analog samples do not fill {} frames at {} samples per frame", nsamples, frames, per_frame);
   }
-  const int out_frames = frames > 0 ? frames : (per_frame > 0 ? static_cast<int>(nsamples / per_frame) : 0);
-  if (!(rate > 0)) fail("C3D writer: the marker rate is {} Hz; it must be positive", rate);
+  if (!(rate > 0) || !std::isfinite(rate)) fail("C3D writer: the marker rate is {} Hz; it must be positive", rate);
   const int points = m.markers() + d.points();
   if (points > 65535) fail("C3D writer: {} points; C3D holds at most 65535", points);
   if (static_cast<std::int64_t>(channels) * per_frame > 65535)
     fail("C3D writer: {} channels x {} samples per frame exceed the 65535 analog values a C3D frame can hold", channels, per_frame);
 
-  // Residual resolution: |POINT:SCALE| mm per residual step; at least 0.01 mm, large enough for 255 steps.
+  // POINT:SCALE. Float storage: |scale| is the residual step (mm), at least 0.01 mm and large enough
+  // for the largest residual in 255 steps. Integer storage: the coordinate step (mm), so that the
+  // largest coordinate fits in 16 bits.
   double max_res_mm = 0;
   for (double r : m.residuals)
     if (std::isfinite(r)) max_res_mm = std::max(max_res_mm, r * 1000.0);
-  const float res_step = static_cast<float>(std::max(0.01, max_res_mm / 255.0));
+  float point_scale = static_cast<float>(std::max(0.01, max_res_mm / 255.0));
+  if (integer) {
+    double max_mm = 0;
+    for (const Vec3& p : m.positions_W)
+      if (p.allFinite()) max_mm = std::max(max_mm, p.cwiseAbs().maxCoeff() * 1000.0);
+    for (const Vec3& p : d.values)
+      if (p.allFinite()) max_mm = std::max(max_mm, p.cwiseAbs().maxCoeff());
+    point_scale = static_cast<float>(std::max(1e-4, max_mm / 32000.0));
+  }
+  const float header_scale = integer ? point_scale : -point_scale;
+  std::vector<double> analog_scale(static_cast<std::size_t>(channels), 1.0);
+  if (integer) {
+    for (int c = 0; c < a.channels(); ++c)
+      analog_scale[static_cast<std::size_t>(c)] = std::max(1e-12, max_abs(a.values.col(c)) / 32000.0);
+    for (std::size_t b = 0; b < extra_blocks.size(); ++b)
+      for (int c = 0; c < 6; ++c)
+        analog_scale[static_cast<std::size_t>(a.channels()) + 6 * b + static_cast<std::size_t>(c)] =
+            std::max(1e-12, max_abs(extra_blocks[b].col(c)) / 32000.0);
+    for (double& s : analog_scale) s = static_cast<float>(s);
+  }
 
   std::vector<OutGroup> groups;
   const std::string& pre = m.subject_prefix;
   {
     OutGroup g{"POINT", "3-D point parameters", {}};
-    g.int_scalar("USED", points, "number of points");
-    g.float_scalar("SCALE", -res_step, "negative: float storage; |scale| is the residual step (mm)");
+    g.int_scalar("USED", points > 32767 ? points - 65536 : points, "number of points");
+    g.float_scalar("SCALE", header_scale, integer ? "coordinate step (mm)" : "negative: float storage; |scale| is the residual step (mm)");
     g.float_scalar("RATE", static_cast<float>(rate), "frame rate (Hz)");
-    g.int_scalar("DATA_START", 0);  // patched below
-    g.int_scalar("FRAMES", out_frames > 32767 ? out_frames - 65536 : out_frames, "number of frames (unsigned)");
+    g.int_scalar("DATA_START", 0);  // set below, once the parameter section's size is known
+    g.int_scalar("FRAMES", frames > 32767 ? (frames > 65535 ? -1 : frames - 65536) : frames, "number of frames (unsigned)");
     g.string("UNITS", "mm", "point units");
-    std::vector<std::string> labels, descriptions;
+    std::vector<std::string> labels;
     for (const auto& l : m.labels) labels.push_back(pre + l);
     for (const auto& l : d.labels) labels.push_back(pre + l);
-    descriptions.assign(labels.size(), "");
     if (!labels.empty()) {
       g.strings("LABELS", labels);
-      g.strings("DESCRIPTIONS", descriptions);
+      g.strings("DESCRIPTIONS", std::vector<std::string>(labels.size(), " "));
     }
     g.string("X_SCREEN", "+X");
     g.string("Y_SCREEN", "+Z");
@@ -982,9 +1059,10 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
       std::vector<std::string> list;
       std::string unit;
       for (int i = 0; i < d.points(); ++i) {
-        if (d.kinds[static_cast<std::size_t>(i)] != k.kind) continue;
-        list.push_back(pre + d.labels[static_cast<std::size_t>(i)]);
-        if (unit.empty() && static_cast<std::size_t>(i) < d.units.size()) unit = d.units[static_cast<std::size_t>(i)];
+        const auto is = static_cast<std::size_t>(i);
+        if (d.kinds[is] != k.kind) continue;
+        list.push_back(pre + d.labels[is]);
+        if (unit.empty() && is < d.units.size()) unit = d.units[is];
       }
       if (list.empty()) continue;
       g.strings(k.list, list);
@@ -998,13 +1076,15 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     g.float_scalar("RATE", static_cast<float>(channels > 0 ? arate : 0.0), "analog sample rate (Hz)");
     g.float_scalar("GEN_SCALE", 1.0f);
     if (channels > 0) {
-      g.float_list("SCALE", std::vector<float>(static_cast<std::size_t>(channels), 1.0f));
-      g.int_list("OFFSET", std::vector<int>(static_cast<std::size_t>(channels), 0));
+      g.number_list("SCALE", 4, analog_scale);
+      g.number_list("OFFSET", 2, std::vector<double>(static_cast<std::size_t>(channels), 0.0));
       g.strings("LABELS", alabels);
-      g.strings("DESCRIPTIONS", adesc);
-      std::vector<std::string> units = aunits;
+      std::vector<std::string> desc = adesc, units = aunits;
+      for (auto& s : desc)
+        if (s.empty()) s = " ";
       for (auto& u : units)
         if (u.empty()) u = " ";
+      g.strings("DESCRIPTIONS", desc);
       g.strings("UNITS", units);
     }
     g.string("FORMAT", "SIGNED");
@@ -1014,12 +1094,11 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     OutGroup g{"FORCE_PLATFORM", "force platform parameters", {}};
     g.int_scalar("USED", static_cast<int>(plates.size()));
     if (!plates.empty()) {
-      std::vector<int> types, zero, chan;
+      if (plates.size() > 255) fail("C3D writer: {} force plates; C3D holds at most 255", plates.size());
+      std::vector<int> types, chan;
       std::vector<float> corners, origin;
       for (const PlateOut& p : plates) {
         types.push_back(2);
-        zero.push_back(0);
-        zero.push_back(0);
         for (const Vec3& c : p.fp->corners_W)
           for (int k = 0; k < 3; ++k) corners.push_back(static_cast<float>(c[k] * 1000.0));
         for (int k = 0; k < 3; ++k) origin.push_back(static_cast<float>(p.origin_P[k] * 1000.0));
@@ -1041,11 +1120,12 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     std::vector<std::string> labels, contexts, descriptions, subjects;
     std::vector<float> times;
     std::vector<int> icons, flags;
+    auto nonempty = [](const std::string& s) { return s.empty() ? std::string(" ") : s; };
     for (const Event& e : trial.events) {
-      labels.push_back(e.label.empty() ? " " : e.label);
-      contexts.push_back(e.context.empty() ? " " : e.context);
-      descriptions.push_back(e.description.empty() ? " " : e.description);
-      subjects.push_back(e.subject.empty() ? " " : e.subject);
+      labels.push_back(nonempty(e.label));
+      contexts.push_back(nonempty(e.context));
+      descriptions.push_back(nonempty(e.description));
+      subjects.push_back(nonempty(e.subject));
       const double tf = e.time_s + m.start_time_s();
       const double minutes = std::floor(tf / 60.0);
       times.push_back(static_cast<float>(minutes));
@@ -1064,7 +1144,7 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
     groups.push_back(std::move(g));
   }
   const std::int64_t first = std::max<std::int64_t>(1, m.first_frame);
-  const std::int64_t last = first + std::max(out_frames, 1) - 1;
+  const std::int64_t last = first + std::max(frames, 1) - 1;
   {
     OutGroup g{"TRIAL", "trial parameters", {}};
     g.ints("ACTUAL_START_FIELD", split_field(first), {2});
@@ -1089,12 +1169,12 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
   }
 
   // Parameter section (block 2 onwards), encoded twice: the second time with POINT:DATA_START known.
-  auto encode = [&groups]() {
-    Out params;
+  auto encode = [&groups, proc]() {
+    Out params(proc);
     params.u8(1);
     params.u8(0x50);
     params.u8(0);
-    params.u8(kIntel);
+    params.u8(static_cast<std::uint8_t>(proc));
     encode_parameters(params, groups);
     params.pad_to_block();
     return params;
@@ -1102,16 +1182,12 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
   const std::size_t param_blocks = encode().size() / kBlock;
   if (param_blocks > 255) fail("C3D writer: the parameters need {} blocks; C3D allows 255 (too many labels?)", param_blocks);
   const std::size_t data_block = 2 + param_blocks;
-  if (data_block > 32767) fail("C3D writer: the data would start in block {}; C3D allows 32767", data_block);
-  for (OutParam& p : groups[0].params) {
-    if (p.name != "DATA_START") continue;
-    p.data = Out();
-    p.data.i16(static_cast<std::int16_t>(data_block));
-  }
+  for (OutParam& p : groups[0].params)
+    if (p.name == "DATA_START") p.numbers = {static_cast<double>(data_block)};
   Out params = encode();
   params.data()[2] = static_cast<std::uint8_t>(param_blocks);
 
-  Out out;
+  Out out(proc);
   out.u8(2);
   out.u8(0x50);
   out.u16(static_cast<std::uint16_t>(points));
@@ -1119,52 +1195,51 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial) {
   out.u16(static_cast<std::uint16_t>(std::min<std::int64_t>(first, 65535)));
   out.u16(static_cast<std::uint16_t>(std::min<std::int64_t>(last, 65535)));
   out.u16(10);
-  out.f32(-res_step);
+  out.f32(header_scale);
   out.u16(static_cast<std::uint16_t>(data_block));
   out.u16(static_cast<std::uint16_t>(per_frame));
   out.f32(static_cast<float>(rate));
   out.pad_to_block();
   out.append(params);
 
+  const double step = point_scale;  // mm per residual step (float) or per coordinate step (integer)
+  auto put_point = [&](const Vec3& p_file, double residual_mm) {
+    if (!p_file.allFinite()) {
+      for (int c = 0; c < 3; ++c) integer ? out.i16(0) : out.f32(0.0f);
+      integer ? out.i16(-1) : out.f32(-1.0f);
+      return;
+    }
+    if (integer) {
+      for (int c = 0; c < 3; ++c) out.i16(static_cast<std::int16_t>(std::clamp(std::round(p_file[c] / step), -32767.0, 32767.0)));
+    } else {
+      for (int c = 0; c < 3; ++c) out.f32(static_cast<float>(p_file[c]));
+    }
+    const double steps = std::isfinite(residual_mm) ? std::clamp(std::round(residual_mm / step), 0.0, 255.0) : 0.0;
+    integer ? out.i16(static_cast<std::int16_t>(steps)) : out.f32(static_cast<float>(steps));
+  };
+  auto put_analog = [&](double v, std::size_t c) {
+    if (integer) out.i16(static_cast<std::int16_t>(std::clamp(std::round(v / analog_scale[c]), -32768.0, 32767.0)));
+    else out.f32(static_cast<float>(v));
+  };
   const int nm = m.markers();
-  for (int f = 0; f < out_frames; ++f) {
-    for (int k = 0; k < nm; ++k) {
-      const Vec3& p = m.at(f, k);
-      if (!p.allFinite()) {
-        out.f32(0.0f);
-        out.f32(0.0f);
-        out.f32(0.0f);
-        out.f32(-1.0f);
-        continue;
-      }
-      for (int c = 0; c < 3; ++c) out.f32(static_cast<float>(p[c] * 1000.0));
-      const double r = m.residual(f, k);
-      const double steps = std::isfinite(r) ? std::clamp(std::round(r * 1000.0 / static_cast<double>(res_step)), 0.0, 255.0) : 0.0;
-      out.f32(static_cast<float>(steps));
-    }
-    for (int k = 0; k < d.points(); ++k) {
-      const Vec3& p = d.values[static_cast<std::size_t>(f) * static_cast<std::size_t>(d.points()) + static_cast<std::size_t>(k)];
-      if (!p.allFinite()) {
-        for (int c = 0; c < 3; ++c) out.f32(0.0f);
-        out.f32(-1.0f);
-        continue;
-      }
-      for (int c = 0; c < 3; ++c) out.f32(static_cast<float>(p[c]));
-      out.f32(0.0f);
-    }
+  const int na = a.channels();
+  for (int f = 0; f < frames; ++f) {
+    for (int k = 0; k < nm; ++k) put_point(m.at(f, k) * 1000.0, m.residual(f, k) * 1000.0);
+    for (int k = 0; k < d.points(); ++k)
+      put_point(d.values[static_cast<std::size_t>(f) * static_cast<std::size_t>(d.points()) + static_cast<std::size_t>(k)], 0.0);
     for (int s = 0; s < per_frame; ++s) {
       const Eigen::Index row = static_cast<Eigen::Index>(f) * per_frame + s;
-      for (int c = 0; c < trial.analog.channels(); ++c) out.f32(static_cast<float>(trial.analog.values(row, c)));
-      for (const auto& block : extra_blocks)
-        for (int c = 0; c < 6; ++c) out.f32(static_cast<float>(block(row, c)));
+      for (int c = 0; c < na; ++c) put_analog(a.values(row, c), static_cast<std::size_t>(c));
+      for (std::size_t b = 0; b < extra_blocks.size(); ++b)
+        for (int c = 0; c < 6; ++c) put_analog(extra_blocks[b](row, c), static_cast<std::size_t>(na) + 6 * b + static_cast<std::size_t>(c));
     }
   }
   out.pad_to_block();
   return std::move(out.data());
 }
 
-void write_c3d(const std::string& path, const Trial& trial) {
-  const std::vector<std::uint8_t> b = c3d_bytes(trial);
+void write_c3d(const std::string& path, const Trial& trial, const C3dWriteOptions& options) {
+  const std::vector<std::uint8_t> b = c3d_bytes(trial, options);
   write_text_file(path, std::string_view(reinterpret_cast<const char*>(b.data()), b.size()));
 }
 

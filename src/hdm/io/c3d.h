@@ -11,8 +11,7 @@
 // it: every count is checked against the file's size first. Errors are hdm::Error naming the file and
 // the byte offset.
 //
-// The writer produces Intel-format float C3D (POINT:UNITS "mm", analog in SI with scale 1 and offset 0),
-// readable by Vicon Nexus, Mokka, BTK, ezc3d and OpenSim.
+// The writer produces Intel, DEC or SGI/MIPS C3D with float or integer storage (POINT:UNITS "mm").
 #include <cstdint>
 #include <span>
 #include <string>
@@ -54,9 +53,18 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
 Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& name, const ReadOptions& options = {});
 Trial read_c3d(const std::string& path, const ReadOptions& options = {});
 
-// Encodes a trial as C3D (Intel float). Throws hdm::Error when the trial cannot be represented (analog
-// rate not a whole multiple of the marker rate, force plates without geometry, ...).
-std::vector<std::uint8_t> c3d_bytes(const Trial& trial);
-void write_c3d(const std::string& path, const Trial& trial);
+struct C3dWriteOptions {
+  int processor = 84;    // 84 Intel, 85 DEC (VAX floats), 86 SGI/MIPS (big-endian)
+  bool integer = false;  // 16-bit integer storage (positive POINT:SCALE, per-channel ANALOG:SCALE)
+};
+
+// Encodes a trial as C3D (default Intel float). Markers go out in mm; analog channels in the trial's
+// (SI) units with scale 1 and offset 0 (integer storage: a per-channel scale that fits the largest
+// value in 16 bits); force plates as type 2, reusing the trial's channels when they are a type-2
+// plate's N and N.m channels, otherwise with six new channels computed from force_W and moment_W.
+// Throws hdm::Error when the trial cannot be represented (analog rate not a whole multiple of the
+// marker rate, force plates without geometry, more than 65535 points, ...).
+std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& options = {});
+void write_c3d(const std::string& path, const Trial& trial, const C3dWriteOptions& options = {});
 
 }  // namespace hdm

@@ -102,7 +102,7 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
   t.metadata["file_units"] = units;
 
   const std::size_t nm = m.labels.size();
-  const std::size_t max_cells = std::max<std::size_t>(1000000, 8 * text.size());
+  const std::size_t max_cells = 1000000 + 2 * text.size();  // a full row spends at least 3 bytes per marker
   std::vector<double> times;
   std::optional<long long> first_frame;
   std::vector<double> magnitudes;

@@ -92,17 +92,18 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     });
     if (is_coordinate_line) {
       first_data = 5;
-      long long highest = 0;
+      // Count the X<n> fields rather than trusting the largest n, so a short line cannot claim a
+      // million markers.
+      std::size_t coordinates = 0;
       for (auto f : coord) {
         f = trim_view(f);
-        if (f.size() > 1 && (f[0] == 'X' || f[0] == 'x'))
-          if (auto k = parse_integer(f.substr(1))) highest = std::max(highest, *k);
+        if (f.size() > 1 && (f[0] == 'X' || f[0] == 'x') && parse_integer(f.substr(1))) ++coordinates;
       }
-      if (highest > static_cast<long long>(names.size()) && highest < 1000000) {
+      if (coordinates > names.size()) {
         t.diagnostics.info("trc_unnamed_markers", fmt::format("{}:5: the coordinate line counts {} markers but line 4 names {}; the "
                                                               "unnamed ones are called Marker<n>",
-                                                              name, highest, names.size()));
-        for (auto k = static_cast<long long>(names.size()); k < highest; ++k) names.push_back(fmt::format("Marker{}", k + 1));
+                                                              name, coordinates, names.size()));
+        for (std::size_t k = names.size(); k < coordinates; ++k) names.push_back(fmt::format("Marker{}", k + 1));
       }
     }
   }
@@ -113,7 +114,7 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
   MarkerData m;
   m.labels = names;
   const std::size_t nm = names.size();
-  const std::size_t max_cells = std::max<std::size_t>(1000000, 8 * text.size());
+  const std::size_t max_cells = 1000000 + 2 * text.size();  // a full row spends at least 3 bytes per marker
   std::vector<double> times;
   bool warned_extra = false;
   std::optional<long long> first_frame_number;
