@@ -120,11 +120,12 @@ TEST(ForcePlates, Type4AppliesTheCalibrationMatrix) {
   EXPECT_EQ(M, Vec3(8, 10, 12));
 }
 
-TEST(ForcePlates, GivenCopPlateHasConsistentMoment) {
-  const ForcePlate p = force_plate_from_cop({Vec3(1, 2, 700)}, {Vec3(0.3, 0.4, 0)}, {1.5}, 600);
+TEST(ForcePlates, GivenCopPlateKeepsTheWholeTorque) {
+  const ForcePlate p = force_plate_from_cop({Vec3(1, 2, 700)}, {Vec3(0.3, 0.4, 0)}, {Vec3(0.2, -0.1, 1.5)}, 600);
   EXPECT_EQ(p.type, 0);
   EXPECT_DOUBLE_EQ(p.rate_hz, 600);
-  EXPECT_LT((p.moment_W[0] - (Vec3(0.3, 0.4, 0).cross(Vec3(1, 2, 700)) + Vec3(0, 0, 1.5))).norm(), 1e-12);
+  EXPECT_LT((p.moment_W[0] - (Vec3(0.3, 0.4, 0).cross(Vec3(1, 2, 700)) + Vec3(0.2, -0.1, 1.5))).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(p.free_moment_nm[0], 1.5);
   EXPECT_FALSE(p.corners_W[0].allFinite());
 }
 

@@ -81,8 +81,9 @@ void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz) {
   check_cutoff(rate_hz, cutoff_hz);
   const double design = cutoff_hz / kTwoPassCorrection;
   const Biquad q = butterworth2(rate_hz, design);
-  // Pad by about one period of the cutoff (at least the 9 samples of scipy's filtfilt).
-  const auto pad = static_cast<std::size_t>(std::max(9.0, std::ceil(rate_hz / design)));
+  // Pad by six periods of the design cutoff: a start-up transient decays by e^(-2 pi zeta) = 0.012 per
+  // period, so what is left of it when the real samples begin is below 1e-11 of the signal's slope.
+  const auto pad = static_cast<std::size_t>(std::max(9.0, std::ceil(6.0 * rate_hz / design)));
   std::size_t i = 0;
   while (i < x.size()) {
     if (!std::isfinite(x[i])) {

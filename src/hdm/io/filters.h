@@ -5,8 +5,9 @@
 // low-pass run forward and then backward over the signal, so the phase cancels and the magnitude is
 // squared (4th order overall). The design cutoff is corrected (divided by 0.802, Winter, Biomechanics
 // and Motor Control of Human Movement, 4th ed., 2009, §3.4.4.3) so that the whole two-pass filter is
-// -3 dB at the cutoff asked for. Ends are padded with an odd reflection and the filter starts in the
-// steady state of the first sample, so a constant or a straight line passes unchanged.
+// -3 dB at the cutoff asked for. Ends are padded with an odd reflection (six periods of the cutoff
+// long, or the whole run when shorter) and the filter starts in the steady state of the first padded
+// sample, so a constant or a straight line passes unchanged (to 1e-9 of its slope per sample).
 //
 // Missing samples (NaN) are never invented: each run of finite samples is filtered on its own and the
 // gaps stay NaN.

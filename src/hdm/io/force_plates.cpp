@@ -121,21 +121,21 @@ void plate_frame_wrench(const ForcePlate& plate, std::vector<Vec3>& F_P, std::ve
   }
 }
 
-ForcePlate force_plate_from_cop(const std::vector<Vec3>& force_W, const std::vector<Vec3>& cop_W, const std::vector<double>& free_moment_nm,
+ForcePlate force_plate_from_cop(const std::vector<Vec3>& force_W, const std::vector<Vec3>& point_W, const std::vector<Vec3>& torque_W,
                                 double rate_hz) {
-  assert(force_W.size() == cop_W.size() && force_W.size() == free_moment_nm.size());
+  assert(force_W.size() == point_W.size() && force_W.size() == torque_W.size());
   ForcePlate p;
   p.type = 0;
   p.rate_hz = rate_hz;
   for (auto& c : p.corners_W) c = Vec3::Constant(kNaN);
   p.force_W = force_W;
-  p.cop_W = cop_W;
-  p.free_moment_nm = free_moment_nm;
+  p.cop_W = point_W;
   p.moment_W.resize(force_W.size());
+  p.free_moment_nm.resize(force_W.size());
   for (std::size_t i = 0; i < force_W.size(); ++i) {
-    const Vec3 cop = cop_W[i].allFinite() ? cop_W[i] : Vec3::Zero();
-    const double t = std::isfinite(free_moment_nm[i]) ? free_moment_nm[i] : 0.0;
-    p.moment_W[i] = cop.cross(force_W[i]) + Vec3(0.0, 0.0, t);
+    const Vec3 at = point_W[i].allFinite() ? point_W[i] : Vec3::Zero();
+    p.moment_W[i] = at.cross(force_W[i]) + torque_W[i];
+    p.free_moment_nm[i] = point_W[i].allFinite() ? torque_W[i].z() : kNaN;
   }
   return p;
 }

@@ -48,9 +48,11 @@ void plate_frame_wrench(const ForcePlate& plate, std::vector<Vec3>& F_P, std::ve
 bool centre_of_pressure(const Vec3& force_W, const Vec3& moment_about_surface_W, const Vec3& surface_W, const Vec3& normal_W,
                         Vec3& cop_W, double& free_moment_nm);
 
-// A plate given directly as force, centre of pressure and free moment per sample (a GRF .mot): type 0,
-// no geometry; centre_W is the world origin, so moment_W is the moment about the origin.
-ForcePlate force_plate_from_cop(const std::vector<Vec3>& force_W, const std::vector<Vec3>& cop_W,
-                                const std::vector<double>& free_moment_nm, double rate_hz);
+// A plate given directly as force, point of application and torque per sample (a GRF .mot): type 0,
+// no geometry. cop_W is the given point, free_moment_nm the torque's world-z component, and moment_W
+// the moment about the world origin, point × force + torque (so torques with horizontal components,
+// as some GRF files have, are kept).
+ForcePlate force_plate_from_cop(const std::vector<Vec3>& force_W, const std::vector<Vec3>& point_W, const std::vector<Vec3>& torque_W,
+                                double rate_hz);
 
 }  // namespace hdm

@@ -58,7 +58,13 @@ TimeSeriesTable read_sto_text(std::string_view text, const std::string& name) {
   if (!ended)
     fail("{}:{}: no 'endheader' line; an OpenSim .mot/.sto file has a header ending with 'endheader'", name,
          lines.empty() ? 1 : lines.back().number);
-  if (auto it = t.metadata.find("inDegrees"); it != t.metadata.end()) t.in_degrees = iequals(it->second, "yes");
+  if (auto it = t.metadata.find("inDegrees"); it != t.metadata.end()) {
+    t.in_degrees = iequals(it->second, "yes");
+  } else {
+    // Old SIMM motion files have no inDegrees key; their angles are in degrees.
+    for (std::size_t k = 0; k < i; ++k)
+      if (trim_view(lines[k].text).starts_with("# SIMM Motion File Header")) t.in_degrees = true;
+  }
   while (i < lines.size() && is_blank(lines[i].text)) ++i;
   if (i >= lines.size()) fail("{}:{}: the file ends after 'endheader'; the column labels are missing", name, lines.empty() ? 1 : lines.back().number);
 
@@ -163,12 +169,14 @@ TimeSeriesTable grf_table(const std::vector<ForcePlate>& plates, UpAxis up, doub
       const auto si = static_cast<std::size_t>(s);
       const Vec3& F = p.force_W[si];
       const Vec3& cop = p.cop_W[si];
-      const double tz = p.free_moment_nm[si];
-      if (!(F.z() >= min_force_n) || !cop.allFinite() || !std::isfinite(tz) || !F.allFinite()) continue;
+      // The torque about the COP: for a plate, the free moment about its normal; for a given-COP
+      // plate (centre at the origin), whatever torque it came with.
+      const Vec3 torque = p.moment_W[si] - (cop - p.centre_W).cross(F);
+      if (!(F.z() >= min_force_n) || !cop.allFinite() || !torque.allFinite() || !F.allFinite()) continue;
       const auto col = static_cast<Eigen::Index>(9 * i);
       t.values.row(s).segment<3>(col) = (R_FW * F).transpose();
       t.values.row(s).segment<3>(col + 3) = (R_FW * cop).transpose();
-      t.values.row(s).segment<3>(col + 6) = (R_FW * Vec3(0.0, 0.0, tz)).transpose();
+      t.values.row(s).segment<3>(col + 6) = (R_FW * torque).transpose();
     }
   }
   return t;
@@ -205,15 +213,13 @@ std::vector<ForcePlate> force_plates_from_grf_table(const TimeSeriesTable& t, Up
     if (!has_torque)
       diagnostics.info("grf_columns", fmt::format("{}: no {}x/y/z columns for '{}'; its free moment is taken as zero", name, tbase, col));
     const int n = t.rows();
-    std::vector<Vec3> F(static_cast<std::size_t>(n)), P(static_cast<std::size_t>(n));
-    std::vector<double> T(static_cast<std::size_t>(n));
+    std::vector<Vec3> F(static_cast<std::size_t>(n)), P(static_cast<std::size_t>(n)), T(static_cast<std::size_t>(n));
     for (int r = 0; r < n; ++r) {
       const auto rs = static_cast<std::size_t>(r);
       F[rs] = R * Vec3(t.values(r, static_cast<Eigen::Index>(c)), t.values(r, *vy), t.values(r, *vz));
       P[rs] = R * Vec3(t.values(r, *px), t.values(r, *py), t.values(r, *pz));
-      const Vec3 torque = has_torque ? Vec3(R * Vec3(t.values(r, *tx), t.values(r, *ty), t.values(r, *tz))) : Vec3::Zero();
-      T[rs] = torque.z();
-      if (F[rs].isZero(0.0)) P[rs] = Vec3::Constant(kNaN);
+      T[rs] = has_torque ? Vec3(R * Vec3(t.values(r, *tx), t.values(r, *ty), t.values(r, *tz))) : Vec3::Zero();
+      if (F[rs].isZero(0.0)) P[rs] = Vec3::Constant(kNaN);  // an unloaded foot has no point of application
     }
     ForcePlate plate = force_plate_from_cop(F, P, T, rate);
     plates.push_back(std::move(plate));

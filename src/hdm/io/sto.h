@@ -2,7 +2,8 @@
 // OpenSim storage files, .mot and .sto (docs/io.md, "MOT/STO").
 //
 // A header of key=value lines (version=1, nRows, nColumns, inDegrees=yes|no, DataRate, ...; the old
-// "datacolumns N" / "range a b" spelling too) up to `endheader`, a line of column labels whose first
+// "datacolumns N" / "range a b" spelling too; a file without inDegrees that carries the old SIMM
+// header is in degrees) up to `endheader`, a line of column labels whose first
 // is time, then one row per sample. Values are kept as the file has them (TimeSeriesTable says whether
 // its rotations are in degrees); NaN of any spelling and blank fields are NaN.
 //
@@ -29,7 +30,8 @@ void write_sto(const std::string& path, const TimeSeriesTable& table);
 
 // The trial's force plates as an OpenSim GRF table, one column set per plate, 1-based:
 // ground_force_<n>_vx/vy/vz (N), ground_force_<n>_px/py/pz (COP, m), ground_torque_<n>_x/y/z (the
-// free moment, N·m), expressed in a frame with `up` vertical (kY: OpenSim ground; kAuto means kY).
+// torque about the COP, N·m: the free moment about the plate's normal, so vertical for a level plate),
+// expressed in a frame with `up` vertical (kY: OpenSim ground; kAuto means kY).
 // Samples whose vertical force is below `min_force_n` (or whose COP is undefined) are written as
 // zeros, as OpenSim's own GRF files are while a foot is in the air. Metadata records up=y|z.
 TimeSeriesTable grf_table(const std::vector<ForcePlate>& plates, UpAxis up, double min_force_n);
