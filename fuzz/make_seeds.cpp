@@ -69,10 +69,11 @@ int main(int argc, char** argv) {
     crlf += c;
   }
   hdm::write_text_file(std::string(argv[2]) + "/seed-crlf.trc", crlf);
-  hdm::write_text_file(std::string(argv[2]) + "/seed-blanks.trc",
-                       "PathFileType\t4\t(X/Y/Z)\tb.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\t"
-                       "OrigNumFrames\n100\t100\t9\t66\tmm\t100\t1\t3\nFrame#\tTime\tR.Knee one\t\t\tL.Knee\t\t\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n\n"
-                       "1\t0.00\t\t\t\t1.5E+02\t-2.0e1\t  NaN\n2\t0.01\t1\t2\t3\tnan\tNAN\t-nan(ind)\t7\t8\t9\n3\t0.02\t1\t2\t3\n");
+  hdm::write_text_file(
+      std::string(argv[2]) + "/seed-blanks.trc",
+      "PathFileType\t4\t(X/Y/Z)\tb.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\t"
+      "OrigNumFrames\n100\t100\t9\t66\tmm\t100\t1\t3\nFrame#\tTime\tR.Knee one\t\t\tL.Knee\t\t\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n\n"
+      "1\t0.00\t\t\t\t1.5E+02\t-2.0e1\t  NaN\n2\t0.01\t1\t2\t3\tnan\tNAN\t-nan(ind)\t7\t8\t9\n3\t0.02\t1\t2\t3\n");
   std::cout << "seeds written to " << argv[1] << " and " << argv[2] << "\n";
   return 0;
 }

@@ -48,11 +48,12 @@ void run_convert(const ConvertOptions& o) {
   for (const Diagnostic& d : t.diagnostics.items())
     if (d.severity == Severity::kWarning) fmt::print(stderr, "warning: {}\n", d.message);
   if (grf) {
-    fmt::print("wrote {}: {} force plate(s) as GRF, {} samples at {} Hz (forces N, COP m, free moments N.m)\n", o.out, t.force_plates.size(),
-               t.force_plates.front().samples(), t.force_plates.front().rate_hz);
+    fmt::print("wrote {}: {} force plate(s) as GRF, {} samples at {} Hz (forces N, COP m, free moments N.m)\n", o.out,
+               t.force_plates.size(), t.force_plates.front().samples(), t.force_plates.front().rate_hz);
   } else {
     fmt::print("wrote {}: {} markers, {} frames at {} Hz", o.out, t.markers.markers(), t.markers.frames(), t.markers.rate_hz);
-    if (out_ext == "c3d") fmt::print(", {} analog channels, {} force plate(s), {} events", t.analog.channels(), t.force_plates.size(), t.events.size());
+    if (out_ext == "c3d")
+      fmt::print(", {} analog channels, {} force plate(s), {} events", t.analog.channels(), t.force_plates.size(), t.events.size());
     fmt::print("\n");
   }
 }
@@ -68,8 +69,9 @@ void register_convert_command(CLI::App& app) {
       "moment in N.m)");
   cmd->add_option("IN", o->in, "input file (.c3d, .trc, .csv, or a GRF .mot/.sto)")->required()->check(CLI::ExistingFile);
   cmd->add_option("OUT", o->out, "output file (.c3d, .trc, .csv, or .mot for the force plates)")->required();
-  cmd->add_option("--up", o->up, "the input's vertical axis: y, z or auto (file metadata, else a guess from the markers, else the format's "
-                                 "convention)")
+  cmd->add_option("--up", o->up,
+                  "the input's vertical axis: y, z or auto (file metadata, else a guess from the markers, else the format's "
+                  "convention)")
       ->check(CLI::IsMember({"auto", "y", "z"}));
   cmd->add_option("--out-up", o->out_up, "the output's vertical axis: y, z or auto (TRC and MOT: y as OpenSim expects; C3D and CSV: z)")
       ->check(CLI::IsMember({"auto", "y", "z"}));

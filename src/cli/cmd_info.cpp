@@ -26,7 +26,9 @@ struct InfoOptions {
   std::string up = "auto";
 };
 
-nlohmann::json vec_json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json vec_json(const Vec3& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
 
 std::string get(const std::map<std::string, std::string>& m, const std::string& k) {
   auto it = m.find(k);
@@ -76,7 +78,8 @@ nlohmann::json trial_json(const Trial& t) {
       pj["centre_m"] = vec_json(p.centre_W);
       pj["origin_m"] = vec_json(p.origin_P);
       pj["channels"] = nlohmann::json::array();
-      for (int c : p.channels) pj["channels"].push_back(c < t.analog.channels() ? t.analog.labels[static_cast<std::size_t>(c)] : std::to_string(c));
+      for (int c : p.channels)
+        pj["channels"].push_back(c < t.analog.channels() ? t.analog.labels[static_cast<std::size_t>(c)] : std::to_string(c));
     }
     double peak = 0;
     for (const Vec3& f : p.force_W)
@@ -108,7 +111,8 @@ void print_trial(const Trial& t) {
   std::string file_units = get(t.metadata, "point_units");
   if (file_units.empty()) file_units = get(t.metadata, "file_units");
   if (m.markers() > 0 || m.rate_hz > 0) {
-    fmt::print("markers: {} at {} Hz, {} frames (first frame {}), {:.3f} s\n", m.markers(), m.rate_hz, m.frames(), m.first_frame, m.duration_s());
+    fmt::print("markers: {} at {} Hz, {} frames (first frame {}), {:.3f} s\n", m.markers(), m.rate_hz, m.frames(), m.first_frame,
+               m.duration_s());
     fmt::print("units: positions {} in the file, m here; up axis {}\n", file_units.empty() ? "?" : file_units, get(t.metadata, "up_axis"));
     if (!m.subject_prefix.empty()) fmt::print("subject prefix '{}' stripped from the labels\n", m.subject_prefix);
   }
@@ -116,7 +120,8 @@ void print_trial(const Trial& t) {
     fmt::print("analog: {} channels at {} Hz, {} samples:", t.analog.channels(), t.analog.rate_hz, t.analog.samples());
     for (int c = 0; c < t.analog.channels(); ++c) {
       const auto cs = static_cast<std::size_t>(c);
-      fmt::print(" {}{}", t.analog.labels[cs], cs < t.analog.units.size() && !t.analog.units[cs].empty() ? " (" + t.analog.units[cs] + ")" : "");
+      fmt::print(" {}{}", t.analog.labels[cs],
+                 cs < t.analog.units.size() && !t.analog.units[cs].empty() ? " (" + t.analog.units[cs] + ")" : "");
     }
     fmt::print("\n");
   }
@@ -127,17 +132,19 @@ void print_trial(const Trial& t) {
     for (const Vec3& f : p.force_W)
       if (std::isfinite(f.z())) peak = std::max(peak, f.z());
     if (p.type == 0) {
-      fmt::print("  {}: force, point and torque given directly, {} samples at {} Hz, peak vertical force {:.1f} N\n", i + 1, p.samples(), p.rate_hz,
-                 peak);
+      fmt::print("  {}: force, point and torque given directly, {} samples at {} Hz, peak vertical force {:.1f} N\n", i + 1, p.samples(),
+                 p.rate_hz, peak);
       continue;
     }
-    fmt::print("  {}: type {}, centre ({:.4f}, {:.4f}, {:.4f}) m, corners (m):", i + 1, p.type, p.centre_W.x(), p.centre_W.y(), p.centre_W.z());
+    fmt::print("  {}: type {}, centre ({:.4f}, {:.4f}, {:.4f}) m, corners (m):", i + 1, p.type, p.centre_W.x(), p.centre_W.y(),
+               p.centre_W.z());
     for (const Vec3& c : p.corners_W) fmt::print(" ({:.4f}, {:.4f}, {:.4f})", c.x(), c.y(), c.z());
     fmt::print(", peak vertical force {:.1f} N\n", peak);
   }
   fmt::print("events: {}\n", t.events.size());
   for (const Event& e : t.events) fmt::print("  {:8.3f} s  {} {}\n", e.time_s, e.context, e.label);
-  if (t.derived_points.points() > 0) fmt::print("model outputs (not markers): {} points (angles, forces, moments, powers)\n", t.derived_points.points());
+  if (t.derived_points.points() > 0)
+    fmt::print("model outputs (not markers): {} points (angles, forces, moments, powers)\n", t.derived_points.points());
   if (m.markers() > 0) {
     std::size_t width = 6;
     for (const auto& l : m.labels) width = std::max(width, l.size());
@@ -154,8 +161,10 @@ nlohmann::json parameters_json(const C3dParameters& p) {
   nlohmann::json arr = nlohmann::json::array();
   for (const C3dParameter& q : p.parameters) {
     nlohmann::json j{{"group", q.group}, {"name", q.name}, {"type", q.type}, {"dims", q.dims}, {"description", q.description}};
-    if (q.type == -1) j["strings"] = q.strings;
-    else j["values"] = q.numbers;
+    if (q.type == -1)
+      j["strings"] = q.strings;
+    else
+      j["values"] = q.numbers;
     arr.push_back(j);
   }
   return arr;
@@ -179,9 +188,11 @@ void print_parameters(const C3dParameters& p) {
 
 void print_table(const std::string& path, const TimeSeriesTable& t) {
   double rate = 0;
-  if (t.time_s.size() > 1 && t.time_s.back() > t.time_s.front()) rate = static_cast<double>(t.time_s.size() - 1) / (t.time_s.back() - t.time_s.front());
-  fmt::print("{}: OpenSim table, {} rows x {} columns, {:.6g} Hz from the time column, {} to {} s, inDegrees={}\n", path, t.rows(), t.cols(), rate,
-             t.time_s.empty() ? 0.0 : t.time_s.front(), t.time_s.empty() ? 0.0 : t.time_s.back(), t.in_degrees ? "yes" : "no");
+  if (t.time_s.size() > 1 && t.time_s.back() > t.time_s.front())
+    rate = static_cast<double>(t.time_s.size() - 1) / (t.time_s.back() - t.time_s.front());
+  fmt::print("{}: OpenSim table, {} rows x {} columns, {:.6g} Hz from the time column, {} to {} s, inDegrees={}\n", path, t.rows(),
+             t.cols(), rate, t.time_s.empty() ? 0.0 : t.time_s.front(), t.time_s.empty() ? 0.0 : t.time_s.back(),
+             t.in_degrees ? "yes" : "no");
   fmt::print("columns:");
   for (const auto& c : t.columns) fmt::print(" {}", c);
   fmt::print("\n");
@@ -189,7 +200,8 @@ void print_table(const std::string& path, const TimeSeriesTable& t) {
 
 nlohmann::json table_json(const std::string& path, const TimeSeriesTable& t) {
   double rate = 0;
-  if (t.time_s.size() > 1 && t.time_s.back() > t.time_s.front()) rate = static_cast<double>(t.time_s.size() - 1) / (t.time_s.back() - t.time_s.front());
+  if (t.time_s.size() > 1 && t.time_s.back() > t.time_s.front())
+    rate = static_cast<double>(t.time_s.size() - 1) / (t.time_s.back() - t.time_s.front());
   return {{"file", path},
           {"format", "sto"},
           {"rate_hz", rate},
@@ -213,8 +225,10 @@ void run_info(const InfoOptions& o) {
     const TimeSeriesTable table = read_sto(o.path);
     Diagnostics d;
     if (force_plates_from_grf_table(table, ro.up, d, o.path).empty()) {
-      if (o.json) print_json(table_json(o.path, table));
-      else print_table(o.path, table);
+      if (o.json)
+        print_json(table_json(o.path, table));
+      else
+        print_table(o.path, table);
       return;
     }
   }
@@ -246,8 +260,9 @@ void register_info_command(CLI::App& app) {
   cmd->add_flag("--json", o->json,
                 "print JSON: rate_hz, frames, duration_s, units, markers [{name, gaps, missing_frames}], analog_channels, force_plates "
                 "[{type, corners_m}], events [{label, context, time_s}]");
-  cmd->add_option("--up", o->up, "the file's vertical axis: y, z or auto (file metadata, else a guess from the markers, else the format's "
-                                 "convention: C3D/CSV z, TRC/MOT y)")
+  cmd->add_option("--up", o->up,
+                  "the file's vertical axis: y, z or auto (file metadata, else a guess from the markers, else the format's "
+                  "convention: C3D/CSV z, TRC/MOT y)")
       ->check(CLI::IsMember({"auto", "y", "z"}));
   cmd->add_flag("--parameters", o->parameters, "also list every C3D parameter (group:name, dimensions, values)");
   cmd->add_flag("--strict", o->strict, "treat data warnings (inconsistent header counts, skipped force plates) as errors");

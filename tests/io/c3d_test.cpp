@@ -80,13 +80,13 @@ PrintedTable read_printed(const std::string& path, bool trc) {
 // of std_walking2_grfs.sto, differ from them by up to 1e-8 N (one unit of the 8th decimal), so that
 // table is held to a whole unit of its last digit.
 struct Printing {
-  int first_significant = 0;   // 0: rounded once
+  int first_significant = 0;     // 0: rounded once
   double last_digit_halves = 1;  // tolerance in halves of the last printed digit
 };
 
 struct Agreement {
-  double max_abs = 0;      // largest |ours - std|
-  double max_ratio = 0;    // largest |ours - std| / (half a unit of the last printed digit)
+  double max_abs = 0;    // largest |ours - std|
+  double max_ratio = 0;  // largest |ours - std| / (half a unit of the last printed digit)
   int compared = 0;
   int beyond_half_digit = 0;  // values only explained by the double rounding
   int failures = 0;           // values outside the printed precision
@@ -180,16 +180,29 @@ void check_forces_against_opensim(const std::string& name, bool at_cop, Printing
   }
   std::cout << name << (at_cop ? " COP table" : " force table") << ": force max |diff| " << force.max_abs << " N (" << force.max_ratio
             << " half-digits), point " << point.max_abs << " mm (" << point.max_ratio << "), moment " << moment.max_abs << " N.mm ("
-            << moment.max_ratio << "); beyond half a digit: " << force.beyond_half_digit + point.beyond_half_digit + moment.beyond_half_digit
-            << " of " << force.compared + point.compared + moment.compared << "\n";
+            << moment.max_ratio
+            << "); beyond half a digit: " << force.beyond_half_digit + point.beyond_half_digit + moment.beyond_half_digit << " of "
+            << force.compared + point.compared + moment.compared << "\n";
 }
 
-TEST(C3dOpenSim, Walking2MarkersMatchStdTable) { check_markers_against_opensim("walking2"); }
-TEST(C3dOpenSim, Walking5MarkersMatchStdTable) { check_markers_against_opensim("walking5"); }
-TEST(C3dOpenSim, Walking2ForcesMatchStdTable) { check_forces_against_opensim("walking2", false); }
-TEST(C3dOpenSim, Walking5ForcesMatchStdTable) { check_forces_against_opensim("walking5", false); }
-TEST(C3dOpenSim, Walking2CopMatchesStdTable) { check_forces_against_opensim("walking2", true, Printing{10, 2}); }
-TEST(C3dOpenSim, Walking5CopMatchesStdTable) { check_forces_against_opensim("walking5", true); }
+TEST(C3dOpenSim, Walking2MarkersMatchStdTable) {
+  check_markers_against_opensim("walking2");
+}
+TEST(C3dOpenSim, Walking5MarkersMatchStdTable) {
+  check_markers_against_opensim("walking5");
+}
+TEST(C3dOpenSim, Walking2ForcesMatchStdTable) {
+  check_forces_against_opensim("walking2", false);
+}
+TEST(C3dOpenSim, Walking5ForcesMatchStdTable) {
+  check_forces_against_opensim("walking5", false);
+}
+TEST(C3dOpenSim, Walking2CopMatchesStdTable) {
+  check_forces_against_opensim("walking2", true, Printing{10, 2});
+}
+TEST(C3dOpenSim, Walking5CopMatchesStdTable) {
+  check_forces_against_opensim("walking5", true);
+}
 
 // std_<name>_analog.sto: raw channels (N, N·mm) every 1000th sample plus the last.
 void check_analog_against_opensim(const std::string& name) {
@@ -213,8 +226,12 @@ void check_analog_against_opensim(const std::string& name) {
   std::cout << name << " analog: max relative difference " << max_rel << "\n";
 }
 
-TEST(C3dOpenSim, Walking2AnalogMatchesStdTable) { check_analog_against_opensim("walking2"); }
-TEST(C3dOpenSim, Walking5AnalogMatchesStdTable) { check_analog_against_opensim("walking5"); }
+TEST(C3dOpenSim, Walking2AnalogMatchesStdTable) {
+  check_analog_against_opensim("walking2");
+}
+TEST(C3dOpenSim, Walking5AnalogMatchesStdTable) {
+  check_analog_against_opensim("walking5");
+}
 
 TEST(C3dOpenSim, Walking2LayoutAndUnits) {
   HDM_SHARED_FILE_OR_SKIP(c3d, std::string(kWalkingDir) + "walking2.c3d");
@@ -253,7 +270,8 @@ TEST(C3dFiles, CmuFloatFileHas41LabelsAt120Hz) {
   EXPECT_TRUE(t.markers.find("STRN").has_value());
   EXPECT_EQ(t.analog.channels(), 0);
   EXPECT_TRUE(t.force_plates.empty());
-  for (int k = 0; k < t.markers.markers(); ++k) EXPECT_EQ(marker_gaps(t.markers, k).gaps, 0) << t.markers.labels[static_cast<std::size_t>(k)];
+  for (int k = 0; k < t.markers.markers(); ++k)
+    EXPECT_EQ(marker_gaps(t.markers, k).gaps, 0) << t.markers.labels[static_cast<std::size_t>(k)];
   // Walking along +x about 3.3 m at about 1.16 m/s; the head is about 1.6 m above the floor (z up).
   const int lfhd = *t.markers.find("LFHD");
   const double dx = t.markers.at(342, lfhd).x() - t.markers.at(0, lfhd).x();
@@ -308,7 +326,8 @@ TEST(C3dFiles, PlugInGaitEventsPlatesAndModelOutputs) {
   EXPECT_DOUBLE_EQ(t.markers.rate_hz, 100.0);
   EXPECT_EQ(t.markers.markers() + t.derived_points.points(), 193);
   EXPECT_EQ(t.derived_points.points(), 26 + 20 + 18 + 16);
-  for (const char* m : {"LASI", "RASI", "LPSI", "RPSI", "LTIB", "RTOE", "C7", "CentreOfMass"}) EXPECT_TRUE(t.markers.find(m).has_value()) << m;
+  for (const char* m : {"LASI", "RASI", "LPSI", "RPSI", "LTIB", "RTOE", "C7", "CentreOfMass"})
+    EXPECT_TRUE(t.markers.find(m).has_value()) << m;
   const auto knee = t.derived_points.find("LKneeAngles");
   ASSERT_TRUE(knee.has_value());
   EXPECT_EQ(t.derived_points.kinds[static_cast<std::size_t>(*knee)], "angle");
@@ -505,8 +524,8 @@ TEST(C3dBadInput, NotAC3dFile) {
 
 TEST(C3dBadInput, TruncatedAnywhere) {
   const std::vector<std::uint8_t> full = c3d_bytes(test::synthetic_trial(40));
-  for (std::size_t cut : {std::size_t{3}, std::size_t{511}, std::size_t{515}, std::size_t{600}, std::size_t{1100}, full.size() - 700,
-                          full.size() - 513}) {
+  for (std::size_t cut :
+       {std::size_t{3}, std::size_t{511}, std::size_t{515}, std::size_t{600}, std::size_t{1100}, full.size() - 700, full.size() - 513}) {
     SCOPED_TRACE(cut);
     expect_error_with_byte(std::vector<std::uint8_t>(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut)), "cut.c3d");
   }

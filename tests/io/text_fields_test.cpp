@@ -37,9 +37,11 @@ TEST(TextFields, NumbersAndMissingValues) {
   EXPECT_EQ(parse_field(".5", v), FieldKind::kNumber);
   EXPECT_EQ(parse_field("1e-400", v), FieldKind::kNumber);
   EXPECT_EQ(v, 0.0);
-  for (const char* m : {"", "   ", "NaN", "nan", "NAN", "naN", "-nan", "-nan(ind)", "1.#QNAN", "-1.#IND", "#N/A", "inf", "-Infinity", "1e999"})
+  for (const char* m :
+       {"", "   ", "NaN", "nan", "NAN", "naN", "-nan", "-nan(ind)", "1.#QNAN", "-1.#IND", "#N/A", "inf", "-Infinity", "1e999"})
     EXPECT_EQ(parse_field(m, v), FieldKind::kMissing) << m;
-  for (const char* bad : {"abc", "1,5", "3-", "+-2", "--1", "1e", "0x10", "1 2", "nanx"}) EXPECT_EQ(parse_field(bad, v), FieldKind::kInvalid) << bad;
+  for (const char* bad : {"abc", "1,5", "3-", "+-2", "--1", "1e", "0x10", "1 2", "nanx"})
+    EXPECT_EQ(parse_field(bad, v), FieldKind::kInvalid) << bad;
 }
 
 TEST(TextFields, Integers) {

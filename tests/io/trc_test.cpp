@@ -199,7 +199,8 @@ TEST(TrcRoundTrip, OpenSimHeaderLayout) {
   const Trial src = test::synthetic_trial(2);
   const std::string text = trc_text(src.markers, "walk.trc");
   EXPECT_EQ(text.substr(0, text.find('\n')), "PathFileType\t4\t(X/Y/Z)\twalk.trc");
-  EXPECT_NE(text.find("DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n100\t100\t2\t3\tmm\t100\t7\t2\n"),
+  EXPECT_NE(text.find("DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n100\t100\t2\t3"
+                      "\tmm\t100\t7\t2\n"),
             std::string::npos);
   EXPECT_NE(text.find("Frame#\tTime\tLASI\t\t\tRASI\t\t\tLHEE\t\t\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\tX3\tY3\tZ3\n\n7\t0\t"), std::string::npos);
 }

@@ -33,7 +33,7 @@ TEST(TrialIo, C3dToTrcToC3dIsExactAtStoragePrecision) {
   HDM_SHARED_FILE_OR_SKIP(path, kWalking2);
   const std::string dir = test::temp_dir("io");
   const Trial a = read_trial(path);
-  write_trial(dir + "/w.trc", a);   // y up, mm, 9 significant digits
+  write_trial(dir + "/w.trc", a);              // y up, mm, 9 significant digits
   const Trial b = read_trial(dir + "/w.trc");  // the up axis is guessed back from the markers
   EXPECT_NE(b.metadata.at("up_axis").find("y (guessed"), std::string::npos);
   write_trial(dir + "/w.c3d", b);
@@ -94,8 +94,8 @@ TEST(TrialIo, CommandLineInfoAndConvert) {
   const std::string dir = test::temp_dir("io");
   ASSERT_EQ(std::system((hdm + " info '" + path + "' --json > '" + dir + "/info.json'").c_str()), 0);
   const std::string json = read_text_file(dir + "/info.json");
-  for (const char* key : {"\"rate_hz\": 100.0", "\"frames\": 315", "\"markers\"", "\"gaps\"", "\"force_plates\"", "\"type\": 2", "\"analog_channels\"",
-                          "\"duration_s\"", "\"corners_m\"", "\"events\"", "\"Foot Strike\""})
+  for (const char* key : {"\"rate_hz\": 100.0", "\"frames\": 315", "\"markers\"", "\"gaps\"", "\"force_plates\"", "\"type\": 2",
+                          "\"analog_channels\"", "\"duration_s\"", "\"corners_m\"", "\"events\"", "\"Foot Strike\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   ASSERT_EQ(std::system((hdm + " convert '" + path + "' '" + dir + "/walk_grf.mot' > /dev/null").c_str()), 0);
   EXPECT_EQ(read_trial(dir + "/walk_grf.mot").force_plates.size(), 2u);

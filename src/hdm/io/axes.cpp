@@ -1,13 +1,13 @@
 #include "hdm/io/axes.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cctype>
 #include <cmath>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "hdm/core/error.h"
 #include "hdm/io/motion_data.h"
@@ -16,9 +16,12 @@ namespace hdm {
 
 std::string to_string(UpAxis up) {
   switch (up) {
-    case UpAxis::kAuto: return "auto";
-    case UpAxis::kY: return "y";
-    case UpAxis::kZ: return "z";
+    case UpAxis::kAuto:
+      return "auto";
+    case UpAxis::kY:
+      return "y";
+    case UpAxis::kZ:
+      return "z";
   }
   return "?";
 }

@@ -47,7 +47,7 @@ std::optional<UpAxis> guess_up_axis(const MarkerData& markers_F, std::string* re
 // The decision described above. `requested` is the user's choice; `from_metadata` what the file says
 // (nullopt if nothing); `format_default` the format's convention. Writes the reason (for
 // Trial::metadata) into `reason`.
-UpAxis resolve_up_axis(UpAxis requested, std::optional<UpAxis> from_metadata, const MarkerData* markers_F,
-                       UpAxis format_default, std::string& reason);
+UpAxis resolve_up_axis(UpAxis requested, std::optional<UpAxis> from_metadata, const MarkerData* markers_F, UpAxis format_default,
+                       std::string& reason);
 
 }  // namespace hdm

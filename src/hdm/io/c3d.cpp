@@ -30,9 +30,12 @@ constexpr std::uint64_t kBlock = 512;
 
 const char* processor_name(int p) {
   switch (p) {
-    case kIntel: return "Intel";
-    case kDec: return "DEC";
-    case kMips: return "SGI/MIPS";
+    case kIntel:
+      return "Intel";
+    case kDec:
+      return "DEC";
+    case kMips:
+      return "SGI/MIPS";
   }
   return "unknown";
 }
@@ -201,7 +204,8 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
 
   // Records run until a zero name length or a zero "next" offset, and never into the data section.
   std::uint64_t limit = v.size();
-  if (out.header_data_block > pblock) limit = std::min<std::uint64_t>(limit, static_cast<std::uint64_t>(out.header_data_block - 1) * kBlock);
+  if (out.header_data_block > pblock)
+    limit = std::min<std::uint64_t>(limit, static_cast<std::uint64_t>(out.header_data_block - 1) * kBlock);
   std::map<int, std::string> group_names;
   std::vector<std::pair<int, C3dParameter>> pending;
   std::uint64_t pos = poff + 4;
@@ -256,9 +260,12 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
         p.numbers.reserve(count);
         for (std::uint64_t i = 0; i < count; ++i) {
           const std::uint64_t o = q + i * esize;
-          if (p.type == 1) p.numbers.push_back(v.u8(o));
-          else if (p.type == 2) p.numbers.push_back(v.i16(o));
-          else p.numbers.push_back(v.f32(o));
+          if (p.type == 1)
+            p.numbers.push_back(v.u8(o));
+          else if (p.type == 2)
+            p.numbers.push_back(v.i16(o));
+          else
+            p.numbers.push_back(v.f32(o));
         }
       }
       q += count * esize;
@@ -304,9 +311,10 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   std::int64_t analog_per_frame = 0;
   if (channels > 0 && analog_total > 0) {
     if (analog_total % channels != 0)
-      fail("{}: byte 4: the header's {} analog values per frame are not a whole number of samples of the {} channels in {}; the file is "
-           "corrupt",
-           name, analog_total, channels, P.where("ANALOG", "USED"));
+      fail(
+          "{}: byte 4: the header's {} analog values per frame are not a whole number of samples of the {} channels in {}; the file is "
+          "corrupt",
+          name, analog_total, channels, P.where("ANALOG", "USED"));
     analog_per_frame = analog_total / channels;
   } else {
     if (analog_total > 0)
@@ -353,7 +361,8 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   }
   std::int64_t frames = last >= first ? last - first + 1 : 0;
   if (auto pf = P.count("POINT", "FRAMES"); pf && *pf != frames) {
-    if (frames == 65535 - first + 1 || raw.header_last_frame == 65535) frames = *pf;
+    if (frames == 65535 - first + 1 || raw.header_last_frame == 65535)
+      frames = *pf;
     else
       t.diagnostics.warn("c3d_frame_count", fmt::format("{}: header frames {}-{} ({}) disagree with {} = {}; using the header", name, first,
                                                         last, frames, P.where("POINT", "FRAMES"), *pf));
@@ -385,7 +394,8 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   if (auto f = length_to_m(units)) {
     to_m = *f;
   } else {
-    t.diagnostics.warn("c3d_point_units", fmt::format("{}: {} is '{}', not a length unit; assuming mm", name, P.where("POINT", "UNITS"), units));
+    t.diagnostics.warn("c3d_point_units",
+                       fmt::format("{}: {} is '{}', not a length unit; assuming mm", name, P.where("POINT", "UNITS"), units));
     units = "mm";
   }
   t.metadata["point_units"] = units;
@@ -492,8 +502,8 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
     if (alabels[c].empty()) alabels[c] = fmt::format("channel_{}", c + 1);
   double arate = rate * static_cast<double>(analog_per_frame);
   if (auto ar = P.number("ANALOG", "RATE"); channels > 0 && ar && std::abs(*ar - arate) > 1e-6 * arate)
-    t.diagnostics.warn("c3d_analog_rate", fmt::format("{}: {} is {} Hz but the layout gives {} samples per frame at {} Hz; using {} Hz", name,
-                                                      P.where("ANALOG", "RATE"), *ar, analog_per_frame, rate, arate));
+    t.diagnostics.warn("c3d_analog_rate", fmt::format("{}: {} is {} Hz but the layout gives {} samples per frame at {} Hz; using {} Hz",
+                                                      name, P.where("ANALOG", "RATE"), *ar, analog_per_frame, rate, arate));
   const std::int64_t nsamples = static_cast<std::int64_t>(nframes) * analog_per_frame;
   Eigen::MatrixXd analog_file(nsamples, channels);
 
@@ -535,8 +545,10 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
       for (std::int64_t c = 0; c < channels; ++c) {
         const std::uint64_t o = abase + static_cast<std::uint64_t>(s * channels + c) * word;
         double rawv;
-        if (is_float) rawv = v.f32(o);
-        else rawv = unsigned_analog ? static_cast<double>(v.u16(o)) : static_cast<double>(v.i16(o));
+        if (is_float)
+          rawv = v.f32(o);
+        else
+          rawv = unsigned_analog ? static_cast<double>(v.u16(o)) : static_cast<double>(v.i16(o));
         const auto ci = static_cast<std::size_t>(c);
         analog_file(row, c) = (rawv - ch_offset[ci]) * ch_scale[ci];
       }
@@ -554,7 +566,8 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   for (std::int64_t i = 0; i < nplates; ++i) {
     const auto ii = static_cast<std::size_t>(i);
     auto skip = [&](const std::string& why) {
-      t.diagnostics.warn("c3d_force_plate", fmt::format("{}: force plate {} skipped: {}", name, i + 1, why), -1, fmt::format("plate {}", i + 1));
+      t.diagnostics.warn("c3d_force_plate", fmt::format("{}: force plate {} skipped: {}", name, i + 1, why), -1,
+                         fmt::format("plate {}", i + 1));
     };
     if (ii >= ptype.size()) {
       skip(fmt::format("{} has no entry for it", P.where("FORCE_PLATFORM", "TYPE")));
@@ -596,7 +609,8 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
       // A channel belongs to one plate; this also bounds the memory plates take by the analog data.
       const int ch0 = static_cast<int>(c) - 1;
       if (!used_channels.insert(ch0).second) {
-        skip(fmt::format("{} gives it analog channel {}, which an earlier plate already uses", P.where("FORCE_PLATFORM", "CHANNEL"), ch0 + 1));
+        skip(fmt::format("{} gives it analog channel {}, which an earlier plate already uses", P.where("FORCE_PLATFORM", "CHANNEL"),
+                         ch0 + 1));
         ok = false;
         break;
       }
@@ -614,7 +628,8 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
       const std::size_t skip_n = ld * static_cast<std::size_t>(pcal->dims[1]);
       fp.cal_matrix.resize(6, 6);
       for (std::size_t r = 0; r < 6; ++r)
-        for (std::size_t c = 0; c < 6; ++c) fp.cal_matrix(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = pcal->numbers[skip_n * ii + c * ld + r];
+        for (std::size_t c = 0; c < 6; ++c)
+          fp.cal_matrix(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = pcal->numbers[skip_n * ii + c * ld + r];
       if (!fp.cal_matrix.allFinite()) {
         skip("its CAL_MATRIX has non-finite entries");
         continue;
@@ -663,13 +678,13 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
 
   // Events: EVENT:TIMES holds (minutes, seconds) pairs of capture time.
   if (auto used = P.count("EVENT", "USED"); used && *used > 0) {
-    const std::vector<std::string> el = P.strings("EVENT", "LABELS"), ec = P.strings("EVENT", "CONTEXTS"), ed = P.strings("EVENT", "DESCRIPTIONS"),
-                                   es = P.strings("EVENT", "SUBJECTS");
+    const std::vector<std::string> el = P.strings("EVENT", "LABELS"), ec = P.strings("EVENT", "CONTEXTS"),
+                                   ed = P.strings("EVENT", "DESCRIPTIONS"), es = P.strings("EVENT", "SUBJECTS");
     const std::vector<double> times = P.numbers("EVENT", "TIMES"), icons = P.numbers("EVENT", "ICON_IDS");
     const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(*used), times.size() / 2);
     if (n < static_cast<std::size_t>(*used))
-      t.diagnostics.warn("c3d_events", fmt::format("{}: {} says {} events but {} holds {}; reading {}", name, P.where("EVENT", "USED"), *used,
-                                                   P.where("EVENT", "TIMES"), times.size() / 2, n));
+      t.diagnostics.warn("c3d_events", fmt::format("{}: {} says {} events but {} holds {}; reading {}", name, P.where("EVENT", "USED"),
+                                                   *used, P.where("EVENT", "TIMES"), times.size() / 2, n));
     for (std::size_t i = 0; i < n; ++i) {
       Event e;
       e.label = i < el.size() ? el[i] : "";
@@ -685,11 +700,13 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   // Vertical axis: POINT:Y_SCREEN names the axis drawn upwards on screen.
   std::optional<UpAxis> meta_up;
   const std::string yscreen = upper(P.string("POINT", "Y_SCREEN"));
-  if (yscreen == "+Z") meta_up = UpAxis::kZ;
-  else if (yscreen == "+Y") meta_up = UpAxis::kY;
+  if (yscreen == "+Z")
+    meta_up = UpAxis::kZ;
+  else if (yscreen == "+Y")
+    meta_up = UpAxis::kY;
   else if (!yscreen.empty())
-    t.diagnostics.info("c3d_screen_axes", fmt::format("{}: {} is '{}'; only +Y and +Z are understood as up", name, P.where("POINT", "Y_SCREEN"),
-                                                      yscreen));
+    t.diagnostics.info("c3d_screen_axes",
+                       fmt::format("{}: {} is '{}'; only +Y and +Z are understood as up", name, P.where("POINT", "Y_SCREEN"), yscreen));
   std::string reason;
   const UpAxis up = resolve_up_axis(options.up, meta_up, nullptr, UpAxis::kZ, reason);
   t.metadata["up_axis"] = reason;
@@ -789,15 +806,27 @@ struct OutGroup {
   std::vector<OutParam> params;
 
   void ints(const std::string& n, const std::vector<int>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
-    params.push_back({n, 2, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
-                      std::vector<double>(values.begin(), values.end()), {}, desc});
+    params.push_back({n,
+                      2,
+                      dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
+                      std::vector<double>(values.begin(), values.end()),
+                      {},
+                      desc});
   }
-  void int_scalar(const std::string& n, int value, const std::string& desc = {}) { params.push_back({n, 2, {}, {double(value)}, {}, desc}); }
+  void int_scalar(const std::string& n, int value, const std::string& desc = {}) {
+    params.push_back({n, 2, {}, {double(value)}, {}, desc});
+  }
   void floats(const std::string& n, const std::vector<float>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
-    params.push_back({n, 4, dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
-                      std::vector<double>(values.begin(), values.end()), {}, desc});
+    params.push_back({n,
+                      4,
+                      dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
+                      std::vector<double>(values.begin(), values.end()),
+                      {},
+                      desc});
   }
-  void float_scalar(const std::string& n, float value, const std::string& desc = {}) { params.push_back({n, 4, {}, {double(value)}, {}, desc}); }
+  void float_scalar(const std::string& n, float value, const std::string& desc = {}) {
+    params.push_back({n, 4, {}, {double(value)}, {}, desc});
+  }
   void string(const std::string& n, const std::string& value, const std::string& desc = {}) {
     params.push_back({n, -1, {static_cast<int>(value.size())}, {}, value, desc});
   }
@@ -828,10 +857,13 @@ struct OutGroup {
   }
   void number_list(const std::string& n, int type, const std::vector<double>& values, const std::string& desc = {}) {
     chunked(n, values.size(), [&](const std::string& pn, std::size_t start, std::size_t count) {
-      params.push_back({pn, type, {static_cast<int>(count)},
+      params.push_back({pn,
+                        type,
+                        {static_cast<int>(count)},
                         std::vector<double>(values.begin() + static_cast<std::ptrdiff_t>(start),
                                             values.begin() + static_cast<std::ptrdiff_t>(start + count)),
-                        {}, desc});
+                        {},
+                        desc});
     });
   }
 };
@@ -867,9 +899,12 @@ void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
       for (int d : p.dims) out.u8(static_cast<std::uint8_t>(d));
       if (p.type == -1) out.bytes(p.chars);
       for (double v : p.numbers) {
-        if (p.type == 2) out.i16(static_cast<std::int16_t>(v));
-        else if (p.type == 1) out.u8(static_cast<std::uint8_t>(v));
-        else out.f32(static_cast<float>(v));
+        if (p.type == 2)
+          out.i16(static_cast<std::int16_t>(v));
+        else if (p.type == 1)
+          out.u8(static_cast<std::uint8_t>(v));
+        else
+          out.f32(static_cast<float>(v));
       }
       const std::string desc = p.description.substr(0, 255);
       out.u8(static_cast<std::uint8_t>(desc.size()));
@@ -950,7 +985,8 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
     if (fp.type == 0 || !std::all_of(fp.corners_W.begin(), fp.corners_W.end(), [](const Vec3& c) { return c.allFinite(); }))
       fail("C3D writer: force plate {} has no corners (it was read from a GRF table); C3D needs the plate's geometry; write a .mot instead",
            i + 1);
-    if (fp.moment_W.size() != fp.force_W.size()) fail("C3D writer: force plate {} has {} forces but {} moments", i + 1, fp.force_W.size(), fp.moment_W.size());
+    if (fp.moment_W.size() != fp.force_W.size())
+      fail("C3D writer: force plate {} has {} forces but {} moments", i + 1, fp.force_W.size(), fp.moment_W.size());
     if (nsamples >= 0 && fp.samples() != nsamples)
       fail("C3D writer: force plate {} has {} samples but the analog data have {}; they must match", i + 1, fp.samples(), nsamples);
     nsamples = fp.samples();
@@ -1020,8 +1056,7 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
   const float header_scale = integer ? point_scale : -point_scale;
   std::vector<double> analog_scale(static_cast<std::size_t>(channels), 1.0);
   if (integer) {
-    for (int c = 0; c < a.channels(); ++c)
-      analog_scale[static_cast<std::size_t>(c)] = std::max(1e-12, max_abs(a.values.col(c)) / 32000.0);
+    for (int c = 0; c < a.channels(); ++c) analog_scale[static_cast<std::size_t>(c)] = std::max(1e-12, max_abs(a.values.col(c)) / 32000.0);
     for (std::size_t b = 0; b < extra_blocks.size(); ++b)
       for (int c = 0; c < 6; ++c)
         analog_scale[static_cast<std::size_t>(a.channels()) + 6 * b + static_cast<std::size_t>(c)] =
@@ -1218,8 +1253,10 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
     integer ? out.i16(static_cast<std::int16_t>(steps)) : out.f32(static_cast<float>(steps));
   };
   auto put_analog = [&](double v, std::size_t c) {
-    if (integer) out.i16(static_cast<std::int16_t>(std::clamp(std::round(v / analog_scale[c]), -32768.0, 32767.0)));
-    else out.f32(static_cast<float>(v));
+    if (integer)
+      out.i16(static_cast<std::int16_t>(std::clamp(std::round(v / analog_scale[c]), -32768.0, 32767.0)));
+    else
+      out.f32(static_cast<float>(v));
   };
   const int nm = m.markers();
   const int na = a.channels();

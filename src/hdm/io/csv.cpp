@@ -48,12 +48,15 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
     if (eq == std::string_view::npos) continue;
     meta[std::string(trim_view(body.substr(0, eq)))] = std::string(trim_view(body.substr(eq + 1)));
   }
-  if (i >= lines.size()) fail("{}:1: no header row; a marker CSV starts with a row of column names (frame,time,NAME_x,NAME_y,NAME_z,...)", name);
+  if (i >= lines.size())
+    fail("{}:1: no header row; a marker CSV starts with a row of column names (frame,time,NAME_x,NAME_y,NAME_z,...)", name);
   const TextLine& header = lines[i];
   char delim = ',';
   if (header.text.find(',') == std::string_view::npos) {
-    if (header.text.find(';') != std::string_view::npos) delim = ';';
-    else if (header.text.find('\t') != std::string_view::npos) delim = '\t';
+    if (header.text.find(';') != std::string_view::npos)
+      delim = ';';
+    else if (header.text.find('\t') != std::string_view::npos)
+      delim = '\t';
   }
   std::vector<std::string> cols;
   for (auto f : split_fields(header.text, delim)) cols.emplace_back(trim_view(f));
@@ -87,7 +90,8 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
   for (std::size_t k = 0; k < marker_cols.size(); ++k)
     for (int a = 0; a < 3; ++a)
       if (marker_cols[k][static_cast<std::size_t>(a)] < 0)
-        fail("{}:{}: marker '{}' has no {}_{} column; every marker needs _x, _y and _z", name, header.number, m.labels[k], m.labels[k], "xyz"[a]);
+        fail("{}:{}: marker '{}' has no {}_{} column; every marker needs _x, _y and _z", name, header.number, m.labels[k], m.labels[k],
+             "xyz"[a]);
 
   std::string units = meta.count("units") ? meta["units"] : "";
   double to_m = 1.0;
@@ -114,20 +118,23 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
     if (f.size() > cols.size()) fail("{}:{}: {} fields on a row under a header of {} columns", name, line.number, f.size(), cols.size());
     const std::size_t frame = times.size();
     if ((frame + 1) * std::max<std::size_t>(nm, 1) > max_cells)
-      fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe", name, line.number, nm, frame + 1, text.size());
+      fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe", name, line.number, nm, frame + 1,
+           text.size());
     auto get = [&](int c, double& v) {
       v = kNaN;
       if (c < 0 || static_cast<std::size_t>(c) >= f.size()) return FieldKind::kMissing;
       const FieldKind k = parse_field(f[static_cast<std::size_t>(c)], v);
       if (k == FieldKind::kInvalid)
-        fail("{}:{}: field {} ('{}', column '{}') is not a number", name, line.number, c + 1, trim_view(f[static_cast<std::size_t>(c)]).substr(0, 30),
-             cols[static_cast<std::size_t>(c)]);
+        fail("{}:{}: field {} ('{}', column '{}') is not a number", name, line.number, c + 1,
+             trim_view(f[static_cast<std::size_t>(c)]).substr(0, 30), cols[static_cast<std::size_t>(c)]);
       if (k == FieldKind::kMissing) v = kNaN;
       return k;
     };
     if (frame_col >= 0 && !first_frame && static_cast<std::size_t>(frame_col) < f.size()) {
       first_frame = parse_integer(f[static_cast<std::size_t>(frame_col)]);
-      if (!first_frame) fail("{}:{}: the frame column holds '{}', not a frame number", name, line.number, trim_view(f[static_cast<std::size_t>(frame_col)]).substr(0, 30));
+      if (!first_frame)
+        fail("{}:{}: the frame column holds '{}', not a frame number", name, line.number,
+             trim_view(f[static_cast<std::size_t>(frame_col)]).substr(0, 30));
     }
     double time = kNaN;
     get(time_col, time);
@@ -150,7 +157,8 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
     std::nth_element(magnitudes.begin(), magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2), magnitudes.end());
     const double med = magnitudes[magnitudes.size() / 2];
     if (med > 50.0)
-      t.diagnostics.warn("csv_units", fmt::format("{}: markers sit a median {:.3g} m from the origin; are the values in mm? Say '# units=mm'", name, med));
+      t.diagnostics.warn(
+          "csv_units", fmt::format("{}: markers sit a median {:.3g} m from the origin; are the values in mm? Say '# units=mm'", name, med));
   }
 
   double rate = 0;
@@ -167,7 +175,8 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
   }
   m.rate_hz = rate;
   if (meta.count("subject_prefix")) m.subject_prefix = meta["subject_prefix"];
-  if (first_frame) m.first_frame = *first_frame;
+  if (first_frame)
+    m.first_frame = *first_frame;
   else if (meta.count("first_frame")) {
     if (auto ff = parse_integer(meta["first_frame"])) m.first_frame = *ff;
   }
@@ -183,7 +192,9 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
   return t;
 }
 
-Trial read_csv(const std::string& path, const ReadOptions& options) { return read_csv_text(read_text_file(path), path, options); }
+Trial read_csv(const std::string& path, const ReadOptions& options) {
+  return read_csv_text(read_text_file(path), path, options);
+}
 
 std::string csv_text(const MarkerData& m, const CsvWriteOptions& options) {
   const auto to_m = length_to_m(options.units);

@@ -175,7 +175,9 @@ Eigen::MatrixXd resample_linear(const Eigen::MatrixXd& x, double in_rate_hz, dou
 
 namespace {
 
-double antialias(double requested, double out_rate_hz) { return requested < 0 ? 0.4 * out_rate_hz : requested; }
+double antialias(double requested, double out_rate_hz) {
+  return requested < 0 ? 0.4 * out_rate_hz : requested;
+}
 
 }  // namespace
 
@@ -189,7 +191,8 @@ AnalogData analog_at_rate(const AnalogData& analog, double rate_hz, int frames, 
   return out;
 }
 
-std::vector<ForcePlate> force_plates_at_rate(const std::vector<ForcePlate>& plates, double rate_hz, int frames, double antialias_cutoff_hz) {
+std::vector<ForcePlate> force_plates_at_rate(const std::vector<ForcePlate>& plates, double rate_hz, int frames,
+                                             double antialias_cutoff_hz) {
   const double cutoff = antialias(antialias_cutoff_hz, rate_hz);
   std::vector<ForcePlate> out;
   for (const ForcePlate& p0 : plates) {

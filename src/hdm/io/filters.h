@@ -12,7 +12,6 @@
 // Missing samples (NaN) are never invented: each run of finite samples is filtered on its own and the
 // gaps stay NaN.
 #include <Eigen/Core>
-
 #include <span>
 #include <vector>
 

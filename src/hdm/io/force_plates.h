@@ -7,7 +7,6 @@
 // C the centre of the working surface. Per sample, the channels give the force F_P and the moment
 // M_S_P about S, both in plate axes; everything is SI.
 #include <Eigen/Core>
-
 #include <array>
 #include <vector>
 
@@ -32,8 +31,7 @@ Vec3 sensor_to_surface_P(const Vec3& origin_P, int type);
 // The plate-frame wrench of one sample from its channels (SI: N, N·m, m) for C3D plate types 1-4.
 // `channels` holds 6 values (8 for type 3) in FORCE_PLATFORM:CHANNEL order; `cal` is the type-4
 // calibration matrix (6x6, applied to the channel vector), ignored for the other types.
-void wrench_from_channels(int type, const double* channels, const Vec3& origin_P, const Eigen::MatrixXd& cal, Vec3& F_P,
-                          Vec3& M_S_P);
+void wrench_from_channels(int type, const double* channels, const Vec3& origin_P, const Eigen::MatrixXd& cal, Vec3& F_P, Vec3& M_S_P);
 
 // Fills force_W, moment_W (about C), cop_W and free_moment_nm of `plate` from plate-frame samples.
 // Needs R_WP, centre_W and origin_P set.
@@ -45,8 +43,8 @@ void plate_frame_wrench(const ForcePlate& plate, std::vector<Vec3>& F_P, std::ve
 // Centre of pressure and free moment of one world-frame sample: the point on the plane through
 // `surface_W` with normal `normal_W` where the force's moment is parallel to the normal. Returns
 // false (cop NaN) when the normal force is zero.
-bool centre_of_pressure(const Vec3& force_W, const Vec3& moment_about_surface_W, const Vec3& surface_W, const Vec3& normal_W,
-                        Vec3& cop_W, double& free_moment_nm);
+bool centre_of_pressure(const Vec3& force_W, const Vec3& moment_about_surface_W, const Vec3& surface_W, const Vec3& normal_W, Vec3& cop_W,
+                        double& free_moment_nm);
 
 // A plate given directly as force, point of application and torque per sample (a GRF .mot): type 0,
 // no geometry. cop_W is the given point, free_moment_nm the torque's world-z component, and moment_W

@@ -7,7 +7,6 @@
 // TimeSeriesTable, a generic named-column table that keeps the file's values and says so (in_degrees,
 // units), because a reader cannot know which columns of an arbitrary table are angles.
 #include <Eigen/Core>
-
 #include <array>
 #include <cstdint>
 #include <map>
@@ -26,16 +25,16 @@ struct MarkerData {
   std::vector<std::string> labels;  // subject prefix ("TakeoMonday:") stripped
   std::string subject_prefix;       // the stripped prefix as the file spelled it, colon included ("" if none)
   double rate_hz = 0;
-  std::int64_t first_frame = 1;     // the file's frame number of the first stored frame
-  std::vector<Vec3> positions_W;    // m, world frame; NaN = missing, occluded or flagged invalid
-  std::vector<double> residuals;    // m, same indexing; NaN where absent; may be empty (no residuals)
+  std::int64_t first_frame = 1;   // the file's frame number of the first stored frame
+  std::vector<Vec3> positions_W;  // m, world frame; NaN = missing, occluded or flagged invalid
+  std::vector<double> residuals;  // m, same indexing; NaN where absent; may be empty (no residuals)
 
   [[nodiscard]] int frames() const;
   [[nodiscard]] int markers() const { return static_cast<int>(labels.size()); }
   [[nodiscard]] const Vec3& at(int frame, int marker) const;
   Vec3& at(int frame, int marker);
-  [[nodiscard]] bool valid(int frame, int marker) const;  // all three coordinates finite
-  [[nodiscard]] double residual(int frame, int marker) const;  // m, NaN when absent
+  [[nodiscard]] bool valid(int frame, int marker) const;                // all three coordinates finite
+  [[nodiscard]] double residual(int frame, int marker) const;           // m, NaN when absent
   [[nodiscard]] std::optional<int> find(std::string_view label) const;  // exact label match
   // Time of stored frame `frame` (0-based) in s, frame / rate: the first stored frame is t = 0.
   [[nodiscard]] double time_s(int frame) const;
@@ -81,9 +80,9 @@ struct ForcePlate {
   std::array<Vec3, 4> corners_W{};  // m, world frame, in the file's order
   Vec3 origin_P = Vec3::Zero();     // m, FORCE_PLATFORM:ORIGIN as the file stores it, plate frame
   Mat3 R_WP = Mat3::Identity();
-  Vec3 centre_W = Vec3::Zero();     // m, mean of the corners
-  std::vector<int> channels;        // 0-based analog channels the plate was computed from; empty if none
-  Eigen::MatrixXd cal_matrix;       // type 4: the 6x6 calibration matrix applied to the channels
+  Vec3 centre_W = Vec3::Zero();  // m, mean of the corners
+  std::vector<int> channels;     // 0-based analog channels the plate was computed from; empty if none
+  Eigen::MatrixXd cal_matrix;    // type 4: the 6x6 calibration matrix applied to the channels
   double rate_hz = 0;
 
   std::vector<Vec3> force_W;           // N
@@ -96,9 +95,9 @@ struct ForcePlate {
 
 // A C3D EVENT entry (foot strike, foot off, ...).
 struct Event {
-  std::string label;        // "Foot Strike", "Foot Off", ...
-  std::string context;      // "Left", "Right", "General", ...
-  double time_s = 0;        // trial time: 0 = the first stored marker frame (same base as MarkerData::time_s)
+  std::string label;    // "Foot Strike", "Foot Off", ...
+  std::string context;  // "Left", "Right", "General", ...
+  double time_s = 0;    // trial time: 0 = the first stored marker frame (same base as MarkerData::time_s)
   std::string description;
   std::string subject;
   int icon_id = 0;
@@ -112,7 +111,7 @@ struct DerivedPoints {
   std::vector<std::string> labels;
   std::vector<std::string> kinds;  // "angle", "force", "moment", "power", "scalar", "reaction"
   std::vector<std::string> units;
-  std::vector<Vec3> values;        // frame-major, [frame * labels.size() + point]; NaN = invalid
+  std::vector<Vec3> values;  // frame-major, [frame * labels.size() + point]; NaN = invalid
 
   [[nodiscard]] int points() const { return static_cast<int>(labels.size()); }
   [[nodiscard]] std::optional<int> find(std::string_view label) const;
@@ -123,8 +122,8 @@ struct TimeSeriesTable {
   std::vector<std::string> columns;  // without the time column
   std::vector<std::string> units;    // one per column, "" when unknown
   std::vector<double> time_s;
-  Eigen::MatrixXd values;            // rows x columns
-  bool in_degrees = false;           // the file's inDegrees flag: its rotational columns are in degrees
+  Eigen::MatrixXd values;                       // rows x columns
+  bool in_degrees = false;                      // the file's inDegrees flag: its rotational columns are in degrees
   std::map<std::string, std::string> metadata;  // header key=value pairs (version, DataRate, ...)
 
   [[nodiscard]] int rows() const { return static_cast<int>(values.rows()); }

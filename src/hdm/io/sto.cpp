@@ -52,8 +52,10 @@ TimeSeriesTable read_sto_text(std::string_view text, const std::string& name) {
       continue;
     }
     const auto sp = l.find_first_of(" \t");
-    if (sp == std::string_view::npos) t.metadata[i == 0 ? "name" : std::string(l)] = i == 0 ? std::string(l) : "";
-    else t.metadata[std::string(l.substr(0, sp))] = std::string(trim_view(l.substr(sp)));
+    if (sp == std::string_view::npos)
+      t.metadata[i == 0 ? "name" : std::string(l)] = i == 0 ? std::string(l) : "";
+    else
+      t.metadata[std::string(l.substr(0, sp))] = std::string(trim_view(l.substr(sp)));
   }
   if (!ended)
     fail("{}:{}: no 'endheader' line; an OpenSim .mot/.sto file has a header ending with 'endheader'", name,
@@ -66,7 +68,8 @@ TimeSeriesTable read_sto_text(std::string_view text, const std::string& name) {
       if (trim_view(lines[k].text).starts_with("# SIMM Motion File Header")) t.in_degrees = true;
   }
   while (i < lines.size() && is_blank(lines[i].text)) ++i;
-  if (i >= lines.size()) fail("{}:{}: the file ends after 'endheader'; the column labels are missing", name, lines.empty() ? 1 : lines.back().number);
+  if (i >= lines.size())
+    fail("{}:{}: the file ends after 'endheader'; the column labels are missing", name, lines.empty() ? 1 : lines.back().number);
 
   std::vector<std::string> labels;
   for (auto f : fields_of(lines[i].text)) labels.emplace_back(trim_view(f));
@@ -94,8 +97,10 @@ TimeSeriesTable read_sto_text(std::string_view text, const std::string& name) {
       if (k == FieldKind::kInvalid)
         fail("{}:{}: field {} ('{}', column '{}') is not a number", name, lines[i].number, c + 1, trim_view(f[c]).substr(0, 30), labels[c]);
       if (k == FieldKind::kMissing) v = kNaN;
-      if (c == 0) t.time_s.push_back(v);
-      else cells.push_back(v);
+      if (c == 0)
+        t.time_s.push_back(v);
+      else
+        cells.push_back(v);
     }
   }
   const auto rows = static_cast<Eigen::Index>(t.time_s.size());
@@ -106,7 +111,9 @@ TimeSeriesTable read_sto_text(std::string_view text, const std::string& name) {
   return t;
 }
 
-TimeSeriesTable read_sto(const std::string& path) { return read_sto_text(read_text_file(path), path); }
+TimeSeriesTable read_sto(const std::string& path) {
+  return read_sto_text(read_text_file(path), path);
+}
 
 std::string sto_text(const TimeSeriesTable& t, const std::string& name) {
   std::string out;
@@ -182,7 +189,8 @@ TimeSeriesTable grf_table(const std::vector<ForcePlate>& plates, UpAxis up, doub
   return t;
 }
 
-std::vector<ForcePlate> force_plates_from_grf_table(const TimeSeriesTable& t, UpAxis up, Diagnostics& diagnostics, const std::string& name) {
+std::vector<ForcePlate> force_plates_from_grf_table(const TimeSeriesTable& t, UpAxis up, Diagnostics& diagnostics,
+                                                    const std::string& name) {
   if (up == UpAxis::kAuto) up = up_from_metadata(t).value_or(UpAxis::kY);
   const Mat3 R = R_world_from_file(up);
   double rate = 0;
@@ -206,7 +214,8 @@ std::vector<ForcePlate> force_plates_from_grf_table(const TimeSeriesTable& t, Up
     const auto px = idx(pbase + "x"), py = idx(pbase + "y"), pz = idx(pbase + "z");
     const auto tx = idx(tbase + "x"), ty = idx(tbase + "y"), tz = idx(tbase + "z");
     if (!vy || !vz || !px || !py || !pz) {
-      diagnostics.warn("grf_columns", fmt::format("{}: column '{}' has no complete {}y/z and {}x/y/z companions; skipped", name, col, vbase, pbase));
+      diagnostics.warn("grf_columns",
+                       fmt::format("{}: column '{}' has no complete {}y/z and {}x/y/z companions; skipped", name, col, vbase, pbase));
       continue;
     }
     const bool has_torque = tx && ty && tz;

@@ -56,7 +56,9 @@ std::string_view trim_view(std::string_view s) {
   return s.substr(a, b - a);
 }
 
-bool is_blank(std::string_view s) { return trim_view(s).empty(); }
+bool is_blank(std::string_view s) {
+  return trim_view(s).empty();
+}
 
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -67,7 +69,9 @@ bool iequals(std::string_view a, std::string_view b) {
 
 namespace {
 
-bool istarts_with(std::string_view s, std::string_view p) { return s.size() >= p.size() && iequals(s.substr(0, p.size()), p); }
+bool istarts_with(std::string_view s, std::string_view p) {
+  return s.size() >= p.size() && iequals(s.substr(0, p.size()), p);
+}
 
 bool is_missing_spelling(std::string_view s) {
   if (!s.empty() && (s[0] == '-' || s[0] == '+')) s.remove_prefix(1);

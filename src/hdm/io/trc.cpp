@@ -124,8 +124,8 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     const auto f = fields_of(line.text);
     const std::size_t frame = times.size();
     if ((frame + 1) * std::max<std::size_t>(nm, 1) > max_cells)
-      fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe; the header is corrupt", name, line.number,
-           nm, frame + 1, text.size());
+      fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe; the header is corrupt", name,
+           line.number, nm, frame + 1, text.size());
     auto frame_no = parse_integer(f[0]);
     if (!frame_no) fail("{}:{}: field 1 ('{}') is not a frame number", name, line.number, trim_view(f[0]).substr(0, 30));
     if (!first_frame_number) first_frame_number = frame_no;
@@ -158,9 +158,10 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
         const FieldKind kind = parse_field(f[fi], v);
         if (kind == FieldKind::kMissing) continue;
         if (kind == FieldKind::kInvalid)
-          fail("{}:{}: field {} ('{}') after the last named marker is not a number", name, line.number, fi + 1, trim_view(f[fi]).substr(0, 30));
-        t.diagnostics.info("trc_extra_columns", fmt::format("{}:{}: values beyond the {} named markers (unnamed trajectories) are ignored", name,
-                                                            line.number, nm));
+          fail("{}:{}: field {} ('{}') after the last named marker is not a number", name, line.number, fi + 1,
+               trim_view(f[fi]).substr(0, 30));
+        t.diagnostics.info("trc_extra_columns", fmt::format("{}:{}: values beyond the {} named markers (unnamed trajectories) are ignored",
+                                                            name, line.number, nm));
         warned_extra = true;
         break;
       }
@@ -168,7 +169,8 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
   }
   const int frames = static_cast<int>(times.size());
   if (auto n = header_number("NumFrames"); n && *n != frames)
-    t.diagnostics.info("trc_header_frames", fmt::format("{}:3: NumFrames is {} but the file has {} rows; reading {}", name, *n, frames, frames));
+    t.diagnostics.info("trc_header_frames",
+                       fmt::format("{}:3: NumFrames is {} but the file has {} rows; reading {}", name, *n, frames, frames));
 
   if (!(rate > 0) || !std::isfinite(rate)) {
     // No usable DataRate: derive it from the time column.
@@ -181,8 +183,10 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     t.diagnostics.warn("trc_rate", fmt::format("{}:3: DataRate is missing or not positive; {:.6g} Hz from the time column", name, rate));
   }
   m.rate_hz = rate;
-  if (first_frame_number) m.first_frame = *first_frame_number;
-  else if (auto s = header_number("OrigDataStartFrame"); s && *s >= 0 && *s < 1e12) m.first_frame = static_cast<std::int64_t>(*s);
+  if (first_frame_number)
+    m.first_frame = *first_frame_number;
+  else if (auto s = header_number("OrigDataStartFrame"); s && *s >= 0 && *s < 1e12)
+    m.first_frame = static_cast<std::int64_t>(*s);
 
   std::string reason;
   const UpAxis up = resolve_up_axis(options.up, std::nullopt, &m, UpAxis::kY, reason);
@@ -192,7 +196,9 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
   return t;
 }
 
-Trial read_trc(const std::string& path, const ReadOptions& options) { return read_trc_text(read_text_file(path), path, options); }
+Trial read_trc(const std::string& path, const ReadOptions& options) {
+  return read_trc_text(read_text_file(path), path, options);
+}
 
 std::string trc_text(const MarkerData& m, const std::string& file_name, const TrcWriteOptions& options) {
   const auto to_m = length_to_m(options.units);

@@ -9,7 +9,9 @@
 
 namespace hdm {
 
-bool is_trial_extension(const std::string& ext) { return ext == "c3d" || ext == "trc" || ext == "csv" || ext == "mot" || ext == "sto"; }
+bool is_trial_extension(const std::string& ext) {
+  return ext == "c3d" || ext == "trc" || ext == "csv" || ext == "mot" || ext == "sto";
+}
 
 Trial read_trial(const std::string& path, const ReadOptions& options) {
   const std::string ext = file_extension(path);
