@@ -686,12 +686,16 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
       t.diagnostics.warn("c3d_events", fmt::format("{}: {} says {} events but {} holds {}; reading {}", name, P.where("EVENT", "USED"),
                                                    *used, P.where("EVENT", "TIMES"), times.size() / 2, n));
     for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(times[2 * i]) || !std::isfinite(times[2 * i + 1]) || std::abs(times[2 * i]) > 1e6) {
+        t.diagnostics.warn("c3d_events", fmt::format("{}: event {} in {} has no usable time; skipped", name, i + 1, P.where("EVENT", "TIMES")));
+        continue;
+      }
       Event e;
       e.label = i < el.size() ? el[i] : "";
       e.context = i < ec.size() ? ec[i] : "";
       e.description = i < ed.size() ? ed[i] : "";
       e.subject = i < es.size() ? es[i] : "";
-      e.icon_id = i < icons.size() && std::isfinite(icons[i]) && std::abs(icons[i]) < 1e6 ? static_cast<int>(icons[i]) : 0;
+      e.icon_id = i < icons.size() && std::isfinite(icons[i]) ? static_cast<int>(std::clamp(icons[i], -32768.0, 32767.0)) : 0;
       e.time_s = 60.0 * times[2 * i] + times[2 * i + 1] - t.markers.start_time_s();
       t.events.push_back(std::move(e));
     }
@@ -731,6 +735,20 @@ Trial read_c3d(const std::string& path, const ReadOptions& options) {
 // Writer
 
 namespace {
+
+// C3D stores 32-bit floats and 16-bit integers: refuse what does not fit rather than overflow.
+float to_f32(double v) {
+  if (std::isfinite(v) && std::abs(v) > static_cast<double>(std::numeric_limits<float>::max()))
+    fail("C3D writer: the value {} does not fit a 32-bit float", v);
+  return static_cast<float>(v);
+}
+
+// A 16-bit word; values 32768..65535 are stored as their unsigned bit pattern (counts over 32767).
+std::int16_t to_i16(double v) {
+  if (!(v >= -32768.0 && v <= 65535.0)) fail("C3D writer: the value {} does not fit a 16-bit C3D integer", v);
+  const auto i = static_cast<std::int32_t>(v);
+  return static_cast<std::int16_t>(static_cast<std::uint16_t>(i & 0xffff));
+}
 
 // Bytes in the target processor's byte order and float format.
 class Out {
@@ -805,7 +823,7 @@ struct OutGroup {
   std::string name, description;
   std::vector<OutParam> params;
 
-  void ints(const std::string& n, const std::vector<int>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
+  void ints(const std::string& n, const std::vector<int>& values, const std::vector<int>& dims = {}, const std::string& desc = {}) {
     params.push_back({n,
                       2,
                       dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
@@ -816,7 +834,7 @@ struct OutGroup {
   void int_scalar(const std::string& n, int value, const std::string& desc = {}) {
     params.push_back({n, 2, {}, {double(value)}, {}, desc});
   }
-  void floats(const std::string& n, const std::vector<float>& values, std::vector<int> dims = {}, const std::string& desc = {}) {
+  void floats(const std::string& n, const std::vector<float>& values, const std::vector<int>& dims = {}, const std::string& desc = {}) {
     params.push_back({n,
                       4,
                       dims.empty() ? std::vector<int>{static_cast<int>(values.size())} : dims,
@@ -900,11 +918,11 @@ void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
       if (p.type == -1) out.bytes(p.chars);
       for (double v : p.numbers) {
         if (p.type == 2)
-          out.i16(static_cast<std::int16_t>(v));
+          out.i16(to_i16(v));
         else if (p.type == 1)
-          out.u8(static_cast<std::uint8_t>(v));
+          out.u8(static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)));
         else
-          out.f32(static_cast<float>(v));
+          out.f32(to_f32(v));
       }
       const std::string desc = p.description.substr(0, 255);
       out.u8(static_cast<std::uint8_t>(desc.size()));
@@ -1044,14 +1062,14 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
   double max_res_mm = 0;
   for (double r : m.residuals)
     if (std::isfinite(r)) max_res_mm = std::max(max_res_mm, r * 1000.0);
-  float point_scale = static_cast<float>(std::max(0.01, max_res_mm / 255.0));
+  float point_scale = to_f32(std::max(0.01, max_res_mm / 255.0));
   if (integer) {
     double max_mm = 0;
     for (const Vec3& p : m.positions_W)
       if (p.allFinite()) max_mm = std::max(max_mm, p.cwiseAbs().maxCoeff() * 1000.0);
     for (const Vec3& p : d.values)
       if (p.allFinite()) max_mm = std::max(max_mm, p.cwiseAbs().maxCoeff());
-    point_scale = static_cast<float>(std::max(1e-4, max_mm / 32000.0));
+    point_scale = to_f32(std::max(1e-4, max_mm / 32000.0));
   }
   const float header_scale = integer ? point_scale : -point_scale;
   std::vector<double> analog_scale(static_cast<std::size_t>(channels), 1.0);
@@ -1061,7 +1079,7 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
       for (int c = 0; c < 6; ++c)
         analog_scale[static_cast<std::size_t>(a.channels()) + 6 * b + static_cast<std::size_t>(c)] =
             std::max(1e-12, max_abs(extra_blocks[b].col(c)) / 32000.0);
-    for (double& s : analog_scale) s = static_cast<float>(s);
+    for (double& s : analog_scale) s = to_f32(s);
   }
 
   std::vector<OutGroup> groups;
@@ -1070,7 +1088,7 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
     OutGroup g{"POINT", "3-D point parameters", {}};
     g.int_scalar("USED", points > 32767 ? points - 65536 : points, "number of points");
     g.float_scalar("SCALE", header_scale, integer ? "coordinate step (mm)" : "negative: float storage; |scale| is the residual step (mm)");
-    g.float_scalar("RATE", static_cast<float>(rate), "frame rate (Hz)");
+    g.float_scalar("RATE", to_f32(rate), "frame rate (Hz)");
     g.int_scalar("DATA_START", 0);  // set below, once the parameter section's size is known
     g.int_scalar("FRAMES", frames > 32767 ? (frames > 65535 ? -1 : frames - 65536) : frames, "number of frames (unsigned)");
     g.string("UNITS", "mm", "point units");
@@ -1108,7 +1126,7 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
   {
     OutGroup g{"ANALOG", "analog data parameters", {}};
     g.int_scalar("USED", channels, "number of analog channels");
-    g.float_scalar("RATE", static_cast<float>(channels > 0 ? arate : 0.0), "analog sample rate (Hz)");
+    g.float_scalar("RATE", to_f32(channels > 0 ? arate : 0.0), "analog sample rate (Hz)");
     g.float_scalar("GEN_SCALE", 1.0f);
     if (channels > 0) {
       g.number_list("SCALE", 4, analog_scale);
@@ -1135,8 +1153,8 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
       for (const PlateOut& p : plates) {
         types.push_back(2);
         for (const Vec3& c : p.fp->corners_W)
-          for (int k = 0; k < 3; ++k) corners.push_back(static_cast<float>(c[k] * 1000.0));
-        for (int k = 0; k < 3; ++k) origin.push_back(static_cast<float>(p.origin_P[k] * 1000.0));
+          for (int k = 0; k < 3; ++k) corners.push_back(to_f32(c[k] * 1000.0));
+        for (int k = 0; k < 3; ++k) origin.push_back(to_f32(p.origin_P[k] * 1000.0));
         for (int c : p.channels) chan.push_back(c + 1);
       }
       const int n = static_cast<int>(plates.size());
@@ -1163,8 +1181,8 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
       subjects.push_back(nonempty(e.subject));
       const double tf = e.time_s + m.start_time_s();
       const double minutes = std::floor(tf / 60.0);
-      times.push_back(static_cast<float>(minutes));
-      times.push_back(static_cast<float>(tf - 60.0 * minutes));
+      times.push_back(to_f32(minutes));
+      times.push_back(to_f32(tf - 60.0 * minutes));
       icons.push_back(e.icon_id);
       flags.push_back(0);
     }
@@ -1180,11 +1198,12 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
   }
   const std::int64_t first = std::max<std::int64_t>(1, m.first_frame);
   const std::int64_t last = first + std::max(frames, 1) - 1;
+  if (last > 0xffffffffLL) fail("C3D writer: frame number {} is beyond what TRIAL:ACTUAL_END_FIELD can hold (2^32 - 1)", last);
   {
     OutGroup g{"TRIAL", "trial parameters", {}};
     g.ints("ACTUAL_START_FIELD", split_field(first), {2});
     g.ints("ACTUAL_END_FIELD", split_field(last), {2});
-    g.float_scalar("CAMERA_RATE", static_cast<float>(rate));
+    g.float_scalar("CAMERA_RATE", to_f32(rate));
     groups.push_back(std::move(g));
   }
   if (!pre.empty()) {
@@ -1233,7 +1252,7 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
   out.f32(header_scale);
   out.u16(static_cast<std::uint16_t>(data_block));
   out.u16(static_cast<std::uint16_t>(per_frame));
-  out.f32(static_cast<float>(rate));
+  out.f32(to_f32(rate));
   out.pad_to_block();
   out.append(params);
 
@@ -1247,16 +1266,16 @@ std::vector<std::uint8_t> c3d_bytes(const Trial& trial, const C3dWriteOptions& o
     if (integer) {
       for (int c = 0; c < 3; ++c) out.i16(static_cast<std::int16_t>(std::clamp(std::round(p_file[c] / step), -32767.0, 32767.0)));
     } else {
-      for (int c = 0; c < 3; ++c) out.f32(static_cast<float>(p_file[c]));
+      for (int c = 0; c < 3; ++c) out.f32(to_f32(p_file[c]));
     }
     const double steps = std::isfinite(residual_mm) ? std::clamp(std::round(residual_mm / step), 0.0, 255.0) : 0.0;
     integer ? out.i16(static_cast<std::int16_t>(steps)) : out.f32(static_cast<float>(steps));
   };
   auto put_analog = [&](double v, std::size_t c) {
     if (integer)
-      out.i16(static_cast<std::int16_t>(std::clamp(std::round(v / analog_scale[c]), -32768.0, 32767.0)));
+      out.i16(std::isfinite(v) ? static_cast<std::int16_t>(std::clamp(std::round(v / analog_scale[c]), -32768.0, 32767.0)) : 0);
     else
-      out.f32(static_cast<float>(v));
+      out.f32(to_f32(v));
   };
   const int nm = m.markers();
   const int na = a.channels();

@@ -173,6 +173,7 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
     std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
     rate = 1.0 / dt[dt.size() / 2];
   }
+  if (!(rate > 0 && rate <= 1e7)) fail("{}: the rate {} Hz is not a frame rate (it must be between 0 and 10 MHz)", name, rate);
   m.rate_hz = rate;
   if (meta.count("subject_prefix")) m.subject_prefix = meta["subject_prefix"];
   if (first_frame)

@@ -83,7 +83,7 @@ void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz) {
   const Biquad q = butterworth2(rate_hz, design);
   // Pad by six periods of the design cutoff: a start-up transient decays by e^(-2 pi zeta) = 0.012 per
   // period, so what is left of it when the real samples begin is below 1e-11 of the signal's slope.
-  const auto pad = static_cast<std::size_t>(std::max(9.0, std::ceil(6.0 * rate_hz / design)));
+  const auto pad = static_cast<std::size_t>(std::clamp(std::ceil(6.0 * rate_hz / design), 9.0, 1e9));
   std::size_t i = 0;
   while (i < x.size()) {
     if (!std::isfinite(x[i])) {
@@ -162,11 +162,11 @@ Eigen::MatrixXd resample_linear(const Eigen::MatrixXd& x, double in_rate_hz, dou
       continue;
     }
     const double pos = j * (in_rate_hz / out_rate_hz);
-    const auto i0 = static_cast<Eigen::Index>(std::floor(pos));
-    if (i0 >= n - 1) {
+    if (!(pos < static_cast<double>(n - 1))) {
       y.row(j) = x.row(n - 1);
       continue;
     }
+    const auto i0 = static_cast<Eigen::Index>(std::floor(pos));
     const double w = pos - static_cast<double>(i0);
     y.row(j) = w == 0.0 ? Eigen::RowVectorXd(x.row(i0)) : Eigen::RowVectorXd((1.0 - w) * x.row(i0) + w * x.row(i0 + 1));
   }

@@ -182,6 +182,7 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     rate = 1.0 / dt[dt.size() / 2];
     t.diagnostics.warn("trc_rate", fmt::format("{}:3: DataRate is missing or not positive; {:.6g} Hz from the time column", name, rate));
   }
+  if (!(rate > 0 && rate <= 1e7)) fail("{}:3: the rate {} Hz is not a frame rate (it must be between 0 and 10 MHz)", name, rate);
   m.rate_hz = rate;
   if (first_frame_number)
     m.first_frame = *first_frame_number;
@@ -214,7 +215,7 @@ std::string trc_text(const MarkerData& m, const std::string& file_name, const Tr
   out += fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate, rate, frames, nm, options.units, rate, m.first_frame, frames);
   out += "Frame#\tTime";
   for (const auto& l : m.labels) {
-    if (l.find('\t') != std::string::npos) fail("TRC writer: marker label '{}' contains a tab", l);
+    if (l.find_first_of("\t\r\n") != std::string::npos) fail("TRC writer: marker label '{}' contains a tab or a line break", l);
     out += "\t" + l + "\t\t";
   }
   out += "\n\t";
