@@ -484,6 +484,53 @@ TEST(C3dRoundTrip, LongTrialUsesTrialFields) {
   EXPECT_EQ(r.markers.frames(), 3);
 }
 
+TEST(C3dRoundTrip, LongLabelListsAndManyChannelsAreSplit) {
+  // 300 markers need POINT:LABELS and LABELS2; 260 analog channels ANALOG:SCALE2, LABELS2, ...
+  Trial t;
+  t.markers.rate_hz = 50;
+  for (int k = 0; k < 300; ++k) t.markers.labels.push_back("M" + std::to_string(k));
+  t.markers.resize(2, 300, false);
+  for (int k = 0; k < 300; ++k) t.markers.at(1, k) = Vec3(k, 1, 2);
+  t.analog.rate_hz = 100;
+  t.analog.values = Eigen::MatrixXd::Zero(4, 260);
+  for (int c = 0; c < 260; ++c) {
+    t.analog.labels.push_back("A" + std::to_string(c));
+    t.analog.units.emplace_back(c % 2 ? "V" : "N");
+    t.analog.values(3, c) = c;
+  }
+  for (bool integer : {false, true}) {
+    const std::vector<std::uint8_t> b = c3d_bytes(t, {84, integer});
+    const C3dParameters p = read_c3d_parameters(b, "many.c3d");
+    EXPECT_NE(p.find("POINT", "LABELS2"), nullptr);
+    EXPECT_NE(p.find("ANALOG", "SCALE2"), nullptr);
+    const Trial r = read_c3d_bytes(b, "many.c3d");
+    EXPECT_EQ(r.markers.labels, t.markers.labels);
+    EXPECT_EQ(r.analog.labels, t.analog.labels);
+    EXPECT_EQ(r.analog.units[259], "V");
+    EXPECT_NEAR(r.analog.values(3, 259), 259.0, integer ? 259.0 / 32000 : 0.0);
+    EXPECT_NEAR(r.markers.at(1, 299).x(), 299.0, integer ? 1e-2 : 0.0);
+    EXPECT_FALSE(r.markers.valid(0, 299));
+  }
+}
+
+TEST(C3dRoundTrip, WriterRefusesWhatC3dCannotHold) {
+  Trial t = test::synthetic_trial(3);
+  t.markers.at(0, 0) = Vec3(1e40, 0, 0);
+  EXPECT_THROW((void)c3d_bytes(t), Error);
+  t = test::synthetic_trial(3);
+  t.analog.rate_hz = 150;  // not a whole multiple of 100 Hz
+  t.force_plates.clear();
+  try {
+    (void)c3d_bytes(t);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a whole multiple of the marker rate"), std::string::npos) << e.what();
+  }
+  t = test::synthetic_trial(3);
+  t.force_plates[0].type = 0;
+  EXPECT_THROW((void)c3d_bytes(t), Error);
+}
+
 // ---------------------------------------------------------------------------------------------------
 // Bad input: always an hdm::Error naming the file and a byte offset, never a crash or a huge allocation.
 
@@ -514,6 +561,15 @@ TEST(C3dBadInput, EmptyFile) {
     ADD_FAILURE() << "empty file accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(path + ": byte 0: the file has 0 bytes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(C3dBadInput, MissingFile) {
+  try {
+    (void)read_c3d("/nonexistent/walk.c3d");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/walk.c3d: cannot open"), std::string::npos) << e.what();
   }
 }
 

@@ -223,6 +223,18 @@ const char* kHeader =
     "Frame#\tTime\tA\t\t\n"
     "\t\tX1\tY1\tZ1\n";
 
+TEST(TrcFiles, SpaceSeparatedRows) {
+  const std::string text = std::string(
+                               "PathFileType 4 (X/Y/Z) s.trc\nDataRate CameraRate NumFrames NumMarkers Units\n50 50 2 2 m\n"
+                               "Frame# Time A B\n X1 Y1 Z1 X2 Y2 Z2\n") +
+                           "1 0 1 2 3 4 5 6\n2 0.02  1.5 2 3   NaN NaN NaN\n";
+  const Trial t = read_trc_text(text, "s.trc", z_up());
+  EXPECT_EQ(t.markers.labels, (std::vector<std::string>{"A", "B"}));
+  EXPECT_EQ(t.markers.at(1, 0), Vec3(1.5, 2, 3));
+  EXPECT_FALSE(t.markers.valid(1, 1));
+  EXPECT_DOUBLE_EQ(t.markers.rate_hz, 50.0);
+}
+
 TEST(TrcBadInput, ErrorsNameTheLineAndField) {
   expect_trc_error("", "bad.trc:1: the file is empty");
   expect_trc_error("hello\n", "bad.trc:1: expected 'PathFileType'");

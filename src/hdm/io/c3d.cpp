@@ -202,8 +202,17 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
   out.header_analog_samples_per_frame = v.u16(18);
   out.header_rate_hz = v.f32(20);
 
-  // Records run until a zero name length or a zero "next" offset, and never into the data section.
-  std::uint64_t limit = v.size();
+  // Records run until a zero name length or a zero "next" offset, never into the data section, and
+  // never past the 255 blocks a parameter section can have (its block count is one byte), which also
+  // bounds what the decoded parameters can take in memory.
+  const std::uint64_t section_end = std::min<std::uint64_t>(v.size(), poff + 255 * kBlock);
+  auto need = [&](std::uint64_t offset, std::uint64_t n, const std::string& what) {
+    v.need(offset, n, what);
+    if (offset + n > section_end)
+      fail("{}: byte {}: {} runs past the 255 blocks a C3D parameter section can hold (to byte {}); the parameter section is corrupt", name,
+           offset, what, section_end);
+  };
+  std::uint64_t limit = section_end;
   if (out.header_data_block > pblock)
     limit = std::min<std::uint64_t>(limit, static_cast<std::uint64_t>(out.header_data_block - 1) * kBlock);
   std::map<int, std::string> group_names;
@@ -214,7 +223,7 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
     const int id = v.i8(pos + 1);
     if (nchar == 0) break;
     const std::uint64_t len = static_cast<std::uint64_t>(std::abs(nchar));
-    v.need(pos + 2, len + 2, "a parameter record's name");
+    need(pos + 2, len + 2, "a parameter record's name");
     std::string pname;
     for (std::uint64_t i = 0; i < len; ++i) pname += static_cast<char>(v.u8(pos + 2 + i));
     pname = upper(trim(pname));
@@ -223,23 +232,23 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
     std::uint64_t q = off_pos + 2;
     if (id == 0) fail("{}: byte {}: parameter record '{}' has group id 0; the parameter section is corrupt", name, pos, pname);
     if (id < 0) {
-      v.need(q, 1, fmt::format("the description of group '{}'", pname));
+      need(q, 1, fmt::format("the description of group '{}'", pname));
       const std::uint64_t dlen = v.u8(q);
-      v.need(q + 1, dlen, fmt::format("the description of group '{}'", pname));
+      need(q + 1, dlen, fmt::format("the description of group '{}'", pname));
       group_names[-id] = pname;
     } else {
       C3dParameter p;
       p.name = pname;
       p.locked = nchar < 0;
       p.byte_offset = static_cast<std::int64_t>(pos);
-      v.need(q, 2, fmt::format("the type of parameter '{}'", pname));
+      need(q, 2, fmt::format("the type of parameter '{}'", pname));
       p.type = v.i8(q);
       const int ndims = v.u8(q + 1);
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4)
         fail("{}: byte {}: parameter '{}' has type {}, not -1 (char), 1 (byte), 2 (int16) or 4 (float); the parameter section is corrupt",
              name, q, pname, p.type);
       q += 2;
-      v.need(q, static_cast<std::uint64_t>(ndims), fmt::format("the dimensions of parameter '{}'", pname));
+      need(q, static_cast<std::uint64_t>(ndims), fmt::format("the dimensions of parameter '{}'", pname));
       std::uint64_t count = 1;
       for (int d = 0; d < ndims; ++d) {
         p.dims.push_back(v.u8(q + static_cast<std::uint64_t>(d)));
@@ -247,7 +256,7 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
       }
       q += static_cast<std::uint64_t>(ndims);
       const std::uint64_t esize = static_cast<std::uint64_t>(std::abs(p.type));
-      v.need(q, count * esize, fmt::format("the data of parameter '{}'", pname));
+      need(q, count * esize, fmt::format("the data of parameter '{}'", pname));
       if (p.type == -1) {
         const std::uint64_t slen = p.dims.empty() ? 1 : static_cast<std::uint64_t>(p.dims[0]);
         const std::uint64_t nstr = slen == 0 ? 0 : count / slen;
@@ -269,9 +278,9 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
         }
       }
       q += count * esize;
-      v.need(q, 1, fmt::format("the description of parameter '{}'", pname));
+      need(q, 1, fmt::format("the description of parameter '{}'", pname));
       const std::uint64_t dlen = v.u8(q);
-      v.need(q + 1, dlen, fmt::format("the description of parameter '{}'", pname));
+      need(q + 1, dlen, fmt::format("the description of parameter '{}'", pname));
       for (std::uint64_t i = 0; i < dlen; ++i) p.description += static_cast<char>(v.u8(q + 1 + i));
       p.description = trim(p.description);
       pending.emplace_back(id, std::move(p));
