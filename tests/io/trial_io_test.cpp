@@ -104,6 +104,13 @@ TEST(TrialIo, CommandLineInfoAndConvert) {
   EXPECT_NE(std::system((hdm + " convert '" + path + "' '" + dir + "/walk.xyz' 2> /dev/null").c_str()), 0);
   EXPECT_EQ(std::system((hdm + " info --help > /dev/null").c_str()), 0);
   EXPECT_EQ(std::system((hdm + " convert --help > /dev/null").c_str()), 0);
+  // A table that is not ground reaction forces is described as a table.
+  if (const auto ik = test::shared_file("opensim-core-testdata/Applications/IK/tests/resources/std_subject01_walk1_ik.mot")) {
+    ASSERT_EQ(std::system((hdm + " info '" + *ik + "' --json > '" + dir + "/ik.json'").c_str()), 0);
+    const std::string j = read_text_file(dir + "/ik.json");
+    EXPECT_NE(j.find("\"in_degrees\": true"), std::string::npos) << j.substr(0, 300);
+    EXPECT_NE(j.find("\"frames\": 73"), std::string::npos);
+  }
 }
 
 }  // namespace
