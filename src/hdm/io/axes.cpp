@@ -1,13 +1,13 @@
 #include "hdm/io/axes.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cctype>
 #include <cmath>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "hdm/core/error.h"
 #include "hdm/io/motion_data.h"
@@ -16,9 +16,12 @@ namespace hdm {
 
 std::string to_string(UpAxis up) {
   switch (up) {
-    case UpAxis::kAuto: return "auto";
-    case UpAxis::kY: return "y";
-    case UpAxis::kZ: return "z";
+    case UpAxis::kAuto:
+      return "auto";
+    case UpAxis::kY:
+      return "y";
+    case UpAxis::kZ:
+      return "z";
   }
   return "?";
 }
@@ -61,7 +64,7 @@ std::optional<UpAxis> guess_up_axis(const MarkerData& m, std::string* reason) {
     if (reason) *reason = std::move(text);
   };
   if (m.markers() < 4) {
-    say(fmt::format("{} markers are too few to tell which axis is up", m.markers()));
+    say(fmt::format("too few markers ({}) to tell which axis is up", m.markers()));
     return std::nullopt;
   }
   std::array<std::vector<double>, 3> spreads;
@@ -92,7 +95,7 @@ std::optional<UpAxis> guess_up_axis(const MarkerData& m, std::string* reason) {
   double second = 0;
   for (std::size_t a = 0; a < 3; ++a)
     if (a != largest) second = std::max(second, median[a]);
-  const std::string spread_text = fmt::format("median marker spread x {:.3g}, y {:.3g}, z {:.3g} (file units)", median[0], median[1], median[2]);
+  const std::string spread_text = fmt::format("median marker spread x {:.3g}, y {:.3g}, z {:.3g} (m)", median[0], median[1], median[2]);
   if (largest == 0 || !(median[largest] >= 1.5 * second)) {
     say(spread_text + ": no clear vertical axis among y and z");
     return std::nullopt;

@@ -92,17 +92,18 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     });
     if (is_coordinate_line) {
       first_data = 5;
-      long long highest = 0;
+      // Count the X<n> fields rather than trusting the largest n, so a short line cannot claim a
+      // million markers.
+      std::size_t coordinates = 0;
       for (auto f : coord) {
         f = trim_view(f);
-        if (f.size() > 1 && (f[0] == 'X' || f[0] == 'x'))
-          if (auto k = parse_integer(f.substr(1))) highest = std::max(highest, *k);
+        if (f.size() > 1 && (f[0] == 'X' || f[0] == 'x') && parse_integer(f.substr(1))) ++coordinates;
       }
-      if (highest > static_cast<long long>(names.size()) && highest < 1000000) {
+      if (coordinates > names.size()) {
         t.diagnostics.info("trc_unnamed_markers", fmt::format("{}:5: the coordinate line counts {} markers but line 4 names {}; the "
                                                               "unnamed ones are called Marker<n>",
-                                                              name, highest, names.size()));
-        for (auto k = static_cast<long long>(names.size()); k < highest; ++k) names.push_back(fmt::format("Marker{}", k + 1));
+                                                              name, coordinates, names.size()));
+        for (std::size_t k = names.size(); k < coordinates; ++k) names.push_back(fmt::format("Marker{}", k + 1));
       }
     }
   }
@@ -113,7 +114,7 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
   MarkerData m;
   m.labels = names;
   const std::size_t nm = names.size();
-  const std::size_t max_cells = std::max<std::size_t>(1000000, 8 * text.size());
+  const std::size_t max_cells = 1000000 + 2 * text.size();  // a full row spends at least 3 bytes per marker
   std::vector<double> times;
   bool warned_extra = false;
   std::optional<long long> first_frame_number;
@@ -123,8 +124,8 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     const auto f = fields_of(line.text);
     const std::size_t frame = times.size();
     if ((frame + 1) * std::max<std::size_t>(nm, 1) > max_cells)
-      fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe; the header is corrupt", name, line.number,
-           nm, frame + 1, text.size());
+      fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe; the header is corrupt", name,
+           line.number, nm, frame + 1, text.size());
     auto frame_no = parse_integer(f[0]);
     if (!frame_no) fail("{}:{}: field 1 ('{}') is not a frame number", name, line.number, trim_view(f[0]).substr(0, 30));
     if (!first_frame_number) first_frame_number = frame_no;
@@ -157,9 +158,10 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
         const FieldKind kind = parse_field(f[fi], v);
         if (kind == FieldKind::kMissing) continue;
         if (kind == FieldKind::kInvalid)
-          fail("{}:{}: field {} ('{}') after the last named marker is not a number", name, line.number, fi + 1, trim_view(f[fi]).substr(0, 30));
-        t.diagnostics.info("trc_extra_columns", fmt::format("{}:{}: values beyond the {} named markers (unnamed trajectories) are ignored", name,
-                                                            line.number, nm));
+          fail("{}:{}: field {} ('{}') after the last named marker is not a number", name, line.number, fi + 1,
+               trim_view(f[fi]).substr(0, 30));
+        t.diagnostics.info("trc_extra_columns", fmt::format("{}:{}: values beyond the {} named markers (unnamed trajectories) are ignored",
+                                                            name, line.number, nm));
         warned_extra = true;
         break;
       }
@@ -167,7 +169,8 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
   }
   const int frames = static_cast<int>(times.size());
   if (auto n = header_number("NumFrames"); n && *n != frames)
-    t.diagnostics.info("trc_header_frames", fmt::format("{}:3: NumFrames is {} but the file has {} rows; reading {}", name, *n, frames, frames));
+    t.diagnostics.info("trc_header_frames",
+                       fmt::format("{}:3: NumFrames is {} but the file has {} rows; reading {}", name, *n, frames, frames));
 
   if (!(rate > 0) || !std::isfinite(rate)) {
     // No usable DataRate: derive it from the time column.
@@ -179,9 +182,12 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
     rate = 1.0 / dt[dt.size() / 2];
     t.diagnostics.warn("trc_rate", fmt::format("{}:3: DataRate is missing or not positive; {:.6g} Hz from the time column", name, rate));
   }
+  if (!(rate > 0 && rate <= 1e7)) fail("{}:3: the rate {} Hz is not a frame rate (it must be between 0 and 10 MHz)", name, rate);
   m.rate_hz = rate;
-  if (first_frame_number) m.first_frame = *first_frame_number;
-  else if (auto s = header_number("OrigDataStartFrame"); s && *s >= 0 && *s < 1e12) m.first_frame = static_cast<std::int64_t>(*s);
+  if (first_frame_number)
+    m.first_frame = *first_frame_number;
+  else if (auto s = header_number("OrigDataStartFrame"); s && *s >= 0 && *s < 1e12)
+    m.first_frame = static_cast<std::int64_t>(*s);
 
   std::string reason;
   const UpAxis up = resolve_up_axis(options.up, std::nullopt, &m, UpAxis::kY, reason);
@@ -191,7 +197,9 @@ Trial read_trc_text(std::string_view text, const std::string& name, const ReadOp
   return t;
 }
 
-Trial read_trc(const std::string& path, const ReadOptions& options) { return read_trc_text(read_text_file(path), path, options); }
+Trial read_trc(const std::string& path, const ReadOptions& options) {
+  return read_trc_text(read_text_file(path), path, options);
+}
 
 std::string trc_text(const MarkerData& m, const std::string& file_name, const TrcWriteOptions& options) {
   const auto to_m = length_to_m(options.units);
@@ -207,7 +215,7 @@ std::string trc_text(const MarkerData& m, const std::string& file_name, const Tr
   out += fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate, rate, frames, nm, options.units, rate, m.first_frame, frames);
   out += "Frame#\tTime";
   for (const auto& l : m.labels) {
-    if (l.find('\t') != std::string::npos) fail("TRC writer: marker label '{}' contains a tab", l);
+    if (l.find_first_of("\t\r\n") != std::string::npos) fail("TRC writer: marker label '{}' contains a tab or a line break", l);
     out += "\t" + l + "\t\t";
   }
   out += "\n\t";
