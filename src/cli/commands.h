@@ -12,6 +12,7 @@ void register_ik_command(CLI::App& app);
 void register_synth_command(CLI::App& app);
 void register_bench_command(CLI::App& app);
 void register_calibrate_command(CLI::App& app);
+void register_id_command(CLI::App& app);
 void register_info_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 

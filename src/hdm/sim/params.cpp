@@ -67,7 +67,11 @@ const std::vector<Entry>& entries() {
       t.push_back(Entry{ParamInfo{fmt::format("residual.{}_enabled", names[i]), "", "residual " + what + " on or off"}, Kind::kBool, enabled[i]});
       t.push_back(Entry{ParamInfo{fmt::format("residual.{}_limit", names[i]), units[i], "residual " + what + ": limit"}, Kind::kNumber, limit[i]});
     }
-    t.push_back(HDM_PARAM("residual.cfm", "", "residual joint softness", Kind::kNumber, p.residual.cfm));
+    t.push_back(HDM_PARAM("residual.cfm", "", "residual joint softness (servo mode, stiffness 0)", Kind::kNumber, p.residual.cfm));
+    t.push_back(HDM_PARAM("residual.force_stiffness_n_per_m", "N/m", "residual tx/ty/tz as springs of this stiffness (0: servo)", Kind::kNumber,
+                          p.residual.force_stiffness_n_per_m));
+    t.push_back(HDM_PARAM("residual.torque_stiffness_nm_per_rad", "N m/rad", "residual pitch/roll/yaw as springs of this stiffness (0: servo)",
+                          Kind::kNumber, p.residual.torque_stiffness_nm_per_rad));
     return t;
   }();
   return table;
@@ -279,6 +283,8 @@ void validate(const Params& p) {
       fail("parameter residual.{}_limit = {}: must be >= 0", kResidualDofNames[i], p.residual.limit[i]);
   }
   cfm(p.residual.cfm, "residual.cfm");
+  if (!(p.residual.force_stiffness_n_per_m >= 0.0) || !(p.residual.torque_stiffness_nm_per_rad >= 0.0))
+    fail("parameters residual.force_stiffness_n_per_m and residual.torque_stiffness_nm_per_rad must be >= 0");
 }
 
 }  // namespace hdm

@@ -57,7 +57,12 @@ struct Params {
   struct Residual {
     std::array<bool, 6> enabled{false, false, false, true, true, false};
     std::array<double, 6> limit{0.0, 0.0, 0.0, 30.0, 30.0, 0.0};  // N for 0-2, N m for 3-5
-    double cfm = 1e-5;
+    double cfm = 1e-5;  // softness of a residual that must reach its target within a step (stiffness 0)
+    // With a stiffness the residual is an implicit spring toward the target (force = stiffness x
+    // error, plus a damping of stiffness x step), so a small pose error costs a small force and the
+    // ground, not the residual, carries what it can. 0: a velocity servo with residual.cfm.
+    double force_stiffness_n_per_m = 0.0;
+    double torque_stiffness_nm_per_rad = 1000.0;
   } residual;
 };
 

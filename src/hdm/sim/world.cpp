@@ -38,6 +38,8 @@ World::World(const BodyModel& model, const Params& params, SimMode mode) : model
   const double fmax = mode_ == SimMode::kFit ? params_.fit.pose_motor_fmax_nm : params_.dynamics.motor_fmax_nm;
   motor_fmax_ = Eigen::VectorXd::Constant(model_.dof_count(), fmax);
   motor_target_ = preferred_pose(model_).q;
+  residual_enabled_ = params_.residual.enabled;
+  residual_limit_ = params_.residual.limit;
   build();
 }
 
@@ -160,6 +162,27 @@ void World::build() {
     stops_[j] = make_amotor(true);
   }
 
+  // The residual joint between pelvis and world: a linear motor on the world axes and an angular motor
+  // on the pelvis's axes, both inactive (no solver rows) until a residual target is set.
+  dBodyID pelvis = bodies_[static_cast<std::size_t>(model_.root_segment())];
+  residual_linear_ = dJointCreateLMotor(world_, nullptr);
+  dJointAttach(residual_linear_, pelvis, nullptr);
+  dJointSetLMotorNumAxes(residual_linear_, 3);
+  residual_angular_ = dJointCreateAMotor(world_, nullptr);
+  dJointAttach(residual_angular_, pelvis, nullptr);
+  dJointSetAMotorMode(residual_angular_, dAMotorUser);
+  dJointSetAMotorNumAxes(residual_angular_, 3);
+  for (int k = 0; k < 3; ++k) {
+    dJointSetLMotorAxis(residual_linear_, k, 0, k == 0, k == 1, k == 2);
+    dJointSetAMotorAxis(residual_angular_, k, 0, k == 0, k == 1, k == 2);
+    dJointSetLMotorParam(residual_linear_, param_id(dParamCFM, k), params_.residual.cfm);
+    dJointSetAMotorParam(residual_angular_, param_id(dParamCFM, k), params_.residual.cfm);
+    dJointSetLMotorParam(residual_linear_, param_id(dParamFMax, k), 0.0);
+    dJointSetAMotorParam(residual_angular_, param_id(dParamFMax, k), 0.0);
+  }
+  dJointSetFeedback(residual_linear_, &residual_linear_fb_);
+  dJointSetFeedback(residual_angular_, &residual_angular_fb_);
+
   contact_joints_ = dJointGroupCreate(0);
   const std::size_t max_contacts = model_.contact_groups().size() * static_cast<std::size_t>(params_.contact.max_points_per_foot);
   contact_feedback_.resize(max_contacts);
@@ -215,7 +238,7 @@ void World::set_motor_targets(const Eigen::VectorXd& q_target) {
 
 void World::set_motor_limits(const Eigen::VectorXd& fmax_nm) {
   if (fmax_nm.size() != model_.dof_count()) fail("motor limits: got {} values for {} DOF", fmax_nm.size(), model_.dof_count());
-  if ((fmax_nm.array() < 0.0).any() || !fmax_nm.allFinite()) fail("motor limits must be finite and >= 0 N m");
+  if ((fmax_nm.array() < 0.0).any() || fmax_nm.hasNaN()) fail("motor limits must be >= 0 N m (infinity: no limit)");
   motor_fmax_ = fmax_nm;
 }
 
@@ -252,6 +275,19 @@ void World::update_joint_motors(double dt) {
     const Small G = AtA.inverse() * A.transpose();
     dJointID motor = motors_[j];
     dJointID stop = stops_[j];
+    const bool ball_tracking = tracking_ && jt.type == JointType::kBall;
+    if (ball_tracking) {
+      // Three orthonormal parent-fixed axes; the rotation vector of what is left to turn, per step.
+      const Mat3 R_rel = R_P.transpose() * R_C;
+      const Vec3 w = log_so3(tracking_R_[j] * R_rel.transpose()) / dt;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 u = -R_P.col(k);
+        dJointSetAMotorAxis(motor, k, 0, u.x(), u.y(), u.z());
+        dJointSetAMotorParam(motor, param_id(dParamVel, k), w[k]);
+        dJointSetAMotorParam(motor, param_id(dParamFMax, k), motor_fmax_[jt.first_dof + k]);
+        dJointSetAMotorParam(motor, param_id(dParamCFM, k), motor_cfm_);
+      }
+    }
     for (int k = 0; k < n; ++k) {
       const auto& dof = model_.dofs()[static_cast<std::size_t>(jt.first_dof + k)];
       const Vec3 g = G.row(k).transpose();
@@ -259,12 +295,18 @@ void World::update_joint_motors(double dt) {
       // ODE measures an angular motor's rate as axis . (omega_body1 - omega_body2), body1 being the
       // parent, so the axis points against g for the rate to be +dq/dt.
       const Vec3 u = -(R_P * (g / s));
-      dJointSetAMotorAxis(motor, k, 0, u.x(), u.y(), u.z());
       dJointSetAMotorAxis(stop, k, 0, u.x(), u.y(), u.z());
       // ODE's rate along the unit axis is dq/dt / s: scale angles and stops alike.
       dJointSetAMotorAngle(stop, k, q[k] / s);
-      dJointSetAMotorParam(stop, param_id(dParamLoStop, k), dof.lo_rad / s);
-      dJointSetAMotorParam(stop, param_id(dParamHiStop, k), dof.hi_rad / s);
+      dJointSetAMotorParam(stop, param_id(dParamLoStop, k), stops_enabled_ ? dof.lo_rad / s : -dInfinity);
+      dJointSetAMotorParam(stop, param_id(dParamHiStop, k), stops_enabled_ ? dof.hi_rad / s : dInfinity);
+      if (ball_tracking) continue;
+      dJointSetAMotorAxis(motor, k, 0, u.x(), u.y(), u.z());
+      if (tracking_) {
+        dJointSetAMotorParam(motor, param_id(dParamVel, k), (tracking_q_[jt.first_dof + k] - q[k]) / dt / s);
+        dJointSetAMotorParam(motor, param_id(dParamFMax, k), motor_fmax_[jt.first_dof + k] * s);
+        continue;
+      }
       const double target = motor_target_[jt.first_dof + k];
       if (springs_) {
         // Implicit linear spring: an unbounded motor row whose force is (target rate - rate) / CFM, so
@@ -345,7 +387,9 @@ void World::check_finite() const {
 void World::step(double dt) {
   if (!(dt > 0.0 && std::isfinite(dt))) fail("step: the time step must be a positive number of seconds, got {}", dt);
   ode::ensure_initialized();
+  if (feedback_) pre_step_ = segment_poses();
   update_joint_motors(dt);
+  update_residual(dt);
   generate_contacts();
   if (quick_iterations_ > 0) {
     dWorldQuickStep(world_, dt);
@@ -353,8 +397,137 @@ void World::step(double dt) {
     dWorldStep(world_, dt);
   }
   read_contact_forces();
+  read_residual();
   time_s_ += dt;
   check_finite();
+}
+
+void World::set_tracking_target(const Pose& next) {
+  if (next.q.size() != model_.dof_count()) fail("tracking target has {} joint angles, the model has {} DOF", next.q.size(), model_.dof_count());
+  if (!next.q.allFinite()) fail("tracking target contains NaN or infinite joint angles");
+  tracking_q_ = next.q;
+  tracking_R_.resize(model_.joints().size());
+  for (std::size_t j = 0; j < model_.joints().size(); ++j) {
+    const Joint& jt = model_.joints()[j];
+    tracking_R_[j] = joint_rotation(model_, jt, next.q.data() + jt.first_dof);
+  }
+  tracking_ = true;
+}
+
+void World::set_residual_target(const Vec3& pelvis_position_W, const Quat& pelvis_orientation_W) {
+  if (!pelvis_position_W.allFinite() || !pelvis_orientation_W.coeffs().allFinite())
+    fail("residual target: the pelvis pose contains NaN or infinite values");
+  residual_p_ = pelvis_position_W;
+  residual_R_ = pelvis_orientation_W.normalized();
+  residual_active_ = true;
+}
+
+void World::set_residual_dofs(const std::array<bool, 6>& enabled, const std::array<double, 6>& limit) {
+  for (std::size_t i = 0; i < 6; ++i)
+    if (!(limit[i] >= 0.0)) fail("residual {} limit must be >= 0, got {}", kResidualDofNames[i], limit[i]);
+  residual_enabled_ = enabled;
+  residual_limit_ = limit;
+}
+
+void World::update_residual(double dt) {
+  const dBodyID pelvis = bodies_[static_cast<std::size_t>(model_.root_segment())];
+  if (!residual_active_) {
+    for (int k = 0; k < 3; ++k) {
+      dJointSetLMotorParam(residual_linear_, param_id(dParamFMax, k), 0.0);
+      dJointSetAMotorParam(residual_angular_, param_id(dParamFMax, k), 0.0);
+    }
+    return;
+  }
+  const Vec3 p = vec_of(dBodyGetPosition(pelvis));
+  const Mat3 R = quat_of(pelvis).normalized().toRotationMatrix();
+  const Vec3 v = (residual_p_ - p) / dt;
+  const Vec3 w = log_so3(residual_R_.toRotationMatrix() * R.transpose()) / dt;
+  auto fmax = [&](std::size_t i) {
+    if (!residual_enabled_[i]) return 0.0;
+    return (residual_limit_[i] > 0.0 && std::isfinite(residual_limit_[i])) ? residual_limit_[i] : dInfinity;
+  };
+  for (int k = 0; k < 3; ++k) {
+    residual_axes_[static_cast<std::size_t>(k)] = Vec3::Unit(k);
+    const Vec3 a = R.col(k);
+    residual_axes_[static_cast<std::size_t>(3 + k)] = a;
+    dJointSetAMotorAxis(residual_angular_, k, 0, a.x(), a.y(), a.z());
+    // Both motors act between the pelvis (body 1) and the world: the rate is axis . pelvis velocity.
+    dJointSetLMotorParam(residual_linear_, param_id(dParamVel, k), v[k]);
+    dJointSetAMotorParam(residual_angular_, param_id(dParamVel, k), w.dot(a));
+    // Implicit springs: with the velocity asked for being error / dt, a CFM of 1 / (stiffness dt) makes
+    // the force stiffness x error (see World::set_pose_springs).
+    const double kf = residual_springs_ ? params_.residual.force_stiffness_n_per_m : 0.0;
+    const double kt = residual_springs_ ? params_.residual.torque_stiffness_nm_per_rad : 0.0;
+    dJointSetLMotorParam(residual_linear_, param_id(dParamCFM, k), kf > 0.0 ? 1.0 / (kf * dt) : params_.residual.cfm);
+    dJointSetAMotorParam(residual_angular_, param_id(dParamCFM, k), kt > 0.0 ? 1.0 / (kt * dt) : params_.residual.cfm);
+    dJointSetLMotorParam(residual_linear_, param_id(dParamFMax, k), fmax(static_cast<std::size_t>(k)));
+    dJointSetAMotorParam(residual_angular_, param_id(dParamFMax, k), fmax(static_cast<std::size_t>(3 + k)));
+  }
+}
+
+void World::read_residual() {
+  ResidualWrench r;
+  if (residual_active_) {
+    r.force_W = vec_of(residual_linear_fb_.f1);
+    r.torque_W = vec_of(residual_angular_fb_.t1) + vec_of(residual_linear_fb_.t1);
+    for (std::size_t i = 0; i < 6; ++i) {
+      const Vec3& a = residual_axes_[i];
+      r.component[i] = i < 3 ? r.force_W.dot(a) : r.torque_W.dot(a);
+      const double lim = residual_limit_[i];
+      r.saturated[i] = residual_enabled_[i] && lim > 0.0 && std::isfinite(lim) && std::abs(r.component[i]) >= 0.999 * lim;
+    }
+  }
+  residual_wrench_ = r;
+}
+
+void World::add_force_at(int segment, const Vec3& force_W, const Vec3& point_W) {
+  if (segment < 0 || segment >= static_cast<int>(bodies_.size())) fail("add_force_at: no segment {}", segment);
+  if (!force_W.allFinite() || !point_W.allFinite()) fail("external force on '{}' is not finite", model_.segments()[static_cast<std::size_t>(segment)].name);
+  dBodyAddForceAtPos(bodies_[static_cast<std::size_t>(segment)], force_W.x(), force_W.y(), force_W.z(), point_W.x(), point_W.y(), point_W.z());
+}
+
+void World::add_torque(int segment, const Vec3& torque_W) {
+  if (segment < 0 || segment >= static_cast<int>(bodies_.size())) fail("add_torque: no segment {}", segment);
+  if (!torque_W.allFinite()) fail("external torque on '{}' is not finite", model_.segments()[static_cast<std::size_t>(segment)].name);
+  dBodyAddTorque(bodies_[static_cast<std::size_t>(segment)], torque_W.x(), torque_W.y(), torque_W.z());
+}
+
+void World::add_joint_torque(int joint, const Vec3& torque_W) {
+  if (joint < 0 || joint >= static_cast<int>(joints_.size())) fail("add_joint_torque: no joint {}", joint);
+  const Joint& jt = model_.joints()[static_cast<std::size_t>(joint)];
+  add_torque(jt.child, torque_W);
+  add_torque(jt.parent, -torque_W);
+}
+
+void World::enable_joint_feedback() {
+  if (feedback_) return;
+  joint_feedback_.assign(joints_.size(), {});
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    dJointSetFeedback(joints_[j], &joint_feedback_[j][0]);
+    dJointSetFeedback(motors_[j], &joint_feedback_[j][1]);
+    dJointSetFeedback(stops_[j], &joint_feedback_[j][2]);
+  }
+  feedback_ = true;
+  pre_step_ = segment_poses();
+}
+
+JointWrench World::joint_wrench(int joint) const {
+  if (!feedback_) fail("joint_wrench: call enable_joint_feedback() before stepping");
+  if (joint < 0 || joint >= static_cast<int>(joints_.size())) fail("joint_wrench: no joint {}", joint);
+  const Joint& jt = model_.joints()[static_cast<std::size_t>(joint)];
+  const auto& fb = joint_feedback_[static_cast<std::size_t>(joint)];
+  JointWrench w;
+  // Body 2 of each of these joints is the child; its torque is about the child's centre of mass.
+  Vec3 t = Vec3::Zero();
+  for (const dJointFeedback& f : fb) {
+    w.force_W += vec_of(f.f2);
+    t += vec_of(f.t2);
+  }
+  w.actuated_torque_W = vec_of(fb[1].t2) + vec_of(fb[2].t2);
+  const Vec3 com = pre_step_.p_W[static_cast<std::size_t>(jt.child)];
+  const Vec3 anchor = joint_anchor_from_child_W(jt, pre_step_);
+  w.torque_W = t + (com - anchor).cross(w.force_W);
+  return w;
 }
 
 void World::set_solver(int quick_iterations, double over_relaxation) {

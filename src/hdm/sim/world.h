@@ -36,6 +36,22 @@ struct ContactPoint {
   Vec3 torque_W = Vec3::Zero();  // about the segment's centre of mass (N m)
 };
 
+// What one model joint transmitted during the last step: the sum over every ODE joint between its two
+// segments (the structural joint, the pose motors, the stops), as applied to the child by the parent.
+struct JointWrench {
+  Vec3 force_W = Vec3::Zero();              // joint reaction force (N)
+  Vec3 torque_W = Vec3::Zero();             // net joint torque about the joint centre (N m)
+  Vec3 actuated_torque_W = Vec3::Zero();    // the part from motors and stops alone (along the DOF)
+};
+
+// What the pelvis-world residual joint applied to the pelvis during the last step.
+struct ResidualWrench {
+  Vec3 force_W = Vec3::Zero();   // N, world axes
+  Vec3 torque_W = Vec3::Zero();  // N m
+  std::array<double, 6> component{};  // along tx, ty, tz (world) and pitch, roll, yaw (pelvis x, y, z)
+  std::array<bool, 6> saturated{};    // at its limit (within 0.1%)
+};
+
 // The complete dynamic state of a World: enough to rewind and replay a step exactly.
 struct WorldState {
   double time_s = 0.0;
@@ -93,6 +109,38 @@ class World {
   void set_solver(int quick_iterations, double over_relaxation = 1.3);
   [[nodiscard]] int solver_iterations() const { return quick_iterations_; }
 
+  // --- Inverse and forward dynamics ---------------------------------------------------------------
+  // Tracking: each following step drives every joint so that it reaches `next`'s angles at the end of
+  // the step: ball joints about three orthonormal parent-fixed axes with the rotation vector of the
+  // remaining relative rotation (no gimbal lock), universal and hinge joints along their DOF. The
+  // motors' force limits (set_motor_limits) still apply. clear_tracking_target() returns to the pose
+  // motor targets.
+  void set_tracking_target(const Pose& next);
+  void clear_tracking_target() { tracking_ = false; }
+  // Range-of-motion stops on or off (forward replay of recorded torques switches them off: the torques
+  // already contain what the stops did).
+  void set_stops_enabled(bool enabled) { stops_enabled_ = enabled; }
+  // The pelvis-world residual joint (Params::residual): each following step pulls the pelvis toward
+  // the given pose (reached within one step), each DOF limited to its force or torque limit; DOF that
+  // are disabled apply nothing. `limit` overrides Params::residual.limit when given.
+  void set_residual_target(const Vec3& pelvis_position_W, const Quat& pelvis_orientation_W);
+  void set_residual_dofs(const std::array<bool, 6>& enabled, const std::array<double, 6>& limit);
+  // Springs (stiffness from Params::residual) or, with use_springs false, servos that reach the target.
+  void set_residual_springs(bool use_springs) { residual_springs_ = use_springs; }
+  void clear_residual() { residual_active_ = false; }
+  [[nodiscard]] const ResidualWrench& residual_wrench() const { return residual_wrench_; }
+  // External loads for the next step only (ODE clears them after each step).
+  void add_force_at(int segment, const Vec3& force_W, const Vec3& point_W);
+  void add_torque(int segment, const Vec3& torque_W);
+  // A joint torque: +T on the child, -T on the parent (N m, world).
+  void add_joint_torque(int joint, const Vec3& torque_W);
+  // Joint wrenches are measured on every step after this call (the feedback costs a little).
+  void enable_joint_feedback();
+  // During the last step, with the torque taken about the joint centre at the start of the step.
+  [[nodiscard]] JointWrench joint_wrench(int joint) const;
+  // Segment poses at the start of the last step.
+  [[nodiscard]] const SegmentPoses& pre_step_segment_poses() const { return pre_step_; }
+
   // Contacts used by the last step, with the forces they applied.
   [[nodiscard]] const std::vector<ContactPoint>& contacts() const { return contacts_; }
   // Sum of all ground contact forces during the last step (N, world frame).
@@ -119,6 +167,8 @@ class World {
   void generate_contacts();
   void read_contact_forces();
   void check_finite() const;
+  void update_residual(double dt);
+  void read_residual();
 
   const BodyModel& model_;
   Params params_;
@@ -144,6 +194,28 @@ class World {
   bool springs_ = false;
   Eigen::VectorXd spring_nm_per_rad_;
   double stop_cfm_ = 0.0;
+
+  bool tracking_ = false;
+  std::vector<Mat3> tracking_R_;      // per joint: target relative rotation (parent to child)
+  Eigen::VectorXd tracking_q_;
+  bool stops_enabled_ = true;
+
+  bool feedback_ = false;
+  std::vector<std::array<dJointFeedback, 3>> joint_feedback_;  // structural, motor, stop
+  SegmentPoses pre_step_;
+
+  dJointID residual_linear_ = nullptr;
+  dJointID residual_angular_ = nullptr;
+  dJointFeedback residual_linear_fb_{};
+  dJointFeedback residual_angular_fb_{};
+  bool residual_active_ = false;
+  bool residual_springs_ = true;
+  std::array<bool, 6> residual_enabled_{};
+  std::array<double, 6> residual_limit_{};
+  Vec3 residual_p_ = Vec3::Zero();
+  Quat residual_R_ = Quat::Identity();
+  std::array<Vec3, 6> residual_axes_{};
+  ResidualWrench residual_wrench_;
 
   std::vector<ContactPoint> contacts_;
   std::vector<dJointID> contact_ids_;

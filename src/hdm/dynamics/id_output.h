@@ -1,0 +1,35 @@
+#pragma once
+// What `hdm id` writes (all SI; tables are OpenSim .sto/.mot, y up where OpenSim expects it):
+//   joint_torques.sto     generalized torque per DOF, `<dof>_moment` (N·m)
+//   grf.mot               ground reaction per foot in OpenSim's per-foot layout (y up): r_ground_force_vx..,
+//                         r_ground_force_px.. (COP, m), r_ground_torque_x.. (free moment, N·m), then l_...
+//   joint_reactions.sto   per joint, the force (N) and torque (N·m, about the joint centre) the parent
+//                         exerts on the child, world frame z up: `<joint>_on_<child>_fx` .. `_mz`
+//   residuals.sto         residual along tx ty tz (N) and pitch roll yaw (N·m), 0/1 saturation flags, and
+//                         the pelvis position (m) and orientation (rad) error at the end of each step
+//   replay.sto            forward-dynamics replay: drift RMS over DOF (rad), pelvis drift (m), per DOF drift
+//   id_summary.json       the figures and the diagnostics
+#include <nlohmann/json_fwd.hpp>
+
+#include <string>
+
+#include "hdm/dynamics/inverse_dynamics.h"
+#include "hdm/io/motion_data.h"
+
+namespace hdm {
+
+TimeSeriesTable joint_torque_table(const IdResult& id);
+TimeSeriesTable grf_foot_table(const IdResult& id);
+TimeSeriesTable joint_reaction_table(const BodyModel& model, const IdResult& id);
+TimeSeriesTable residual_table(const IdResult& id);
+TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay);
+
+// id_summary.json: frames, mean_vertical_grf_over_weight, residual_force_rms_n, residual_torque_rms_nm,
+// residual_saturated_fraction, replay_drift_rad, fps and more, with the diagnostics.
+nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source);
+
+// Writes every file listed above into `dir` (created if needed).
+void write_id_outputs(const std::string& dir, const BodyModel& model, const IdResult& id, const ReplayResult* replay,
+                      const std::string& source);
+
+}  // namespace hdm

@@ -1,0 +1,166 @@
+#include "hdm/dynamics/pose_filter.h"
+
+#include <cmath>
+#include <limits>
+
+#include "hdm/core/error.h"
+#include "hdm/io/filters.h"
+#include <algorithm>
+
+namespace hdm {
+
+std::vector<Pose> lowpass_poses(const std::vector<Pose>& poses, double rate_hz, double cutoff_hz) {
+  if (!(cutoff_hz > 0.0) || poses.size() < 2) return poses;
+  const std::size_t n = poses.size();
+  const Eigen::Index D = poses.front().q.size();
+  std::vector<Pose> out = poses;
+  std::vector<double> x(n);
+  auto run = [&](auto get, auto set) {
+    for (std::size_t k = 0; k < n; ++k) x[k] = get(poses[k]);
+    lowpass_zero_lag(x, rate_hz, cutoff_hz);
+    for (std::size_t k = 0; k < n; ++k) set(out[k], x[k]);
+  };
+  for (Eigen::Index i = 0; i < D; ++i) run([i](const Pose& p) { return p.q[i]; }, [i](Pose& p, double v) { p.q[i] = v; });
+  for (int c = 0; c < 3; ++c)
+    run([c](const Pose& p) { return p.root_position_W[c]; }, [c](Pose& p, double v) { p.root_position_W[c] = v; });
+  // Quaternions on one hemisphere, so that q and -q (the same rotation) do not fight in the filter.
+  std::vector<Eigen::Vector4d> qs(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    qs[k] = poses[k].root_orientation_W.coeffs();
+    if (k > 0 && qs[k].dot(qs[k - 1]) < 0.0) qs[k] = -qs[k];
+  }
+  for (int c = 0; c < 4; ++c) {
+    for (std::size_t k = 0; k < n; ++k) x[k] = qs[k][c];
+    lowpass_zero_lag(x, rate_hz, cutoff_hz);
+    for (std::size_t k = 0; k < n; ++k) qs[k][c] = x[k];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    Quat q;
+    q.coeffs() = qs[k];
+    out[k].root_orientation_W = q.normalized();
+  }
+  return out;
+}
+
+std::vector<ForcePlate> plates_at_frames(const std::vector<ForcePlate>& plates, double plate_start_s, double rate_hz, int frames,
+                                         double first_frame_s) {
+  if (!(rate_hz > 0.0)) fail("force plates: the angle rate must be positive, got {} Hz", rate_hz);
+  if (plates.empty()) return {};
+  const double plate_rate = plates.front().rate_hz;
+  if (!(plate_rate > 0.0)) fail("force plates: their rate is {} Hz; it must be positive", plate_rate);
+  // Resample to the angle rate over the plates' whole recording, then shift to the angle frames.
+  const int samples = plates.front().samples();
+  const int at_rate = static_cast<int>(std::floor((samples - 1) / plate_rate * rate_hz)) + 1;
+  const std::vector<ForcePlate> resampled = force_plates_at_rate(plates, rate_hz, at_rate);
+  const int shift = static_cast<int>(std::lround((first_frame_s - plate_start_s) * rate_hz));
+  std::vector<ForcePlate> out;
+  for (const ForcePlate& p : resampled) {
+    ForcePlate q = p;
+    q.force_W.assign(static_cast<std::size_t>(frames), Vec3::Zero());
+    q.moment_W.assign(static_cast<std::size_t>(frames), Vec3::Zero());
+    q.cop_W.assign(static_cast<std::size_t>(frames), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+    q.free_moment_nm.assign(static_cast<std::size_t>(frames), 0.0);
+    for (int j = 0; j < frames; ++j) {
+      const int s = j + shift;
+      if (s < 0 || s >= p.samples()) continue;
+      const auto js = static_cast<std::size_t>(j), ss = static_cast<std::size_t>(s);
+      q.force_W[js] = p.force_W[ss];
+      q.moment_W[js] = p.moment_W[ss];
+      q.cop_W[js] = p.cop_W[ss];
+      q.free_moment_nm[js] = ss < p.free_moment_nm.size() ? p.free_moment_nm[ss] : 0.0;
+    }
+    q.rate_hz = rate_hz;
+    out.push_back(std::move(q));
+  }
+  return out;
+}
+
+}  // namespace hdm
+
+#include <Eigen/Dense>
+
+#include "hdm/synth/ground_placement.h"
+
+namespace hdm {
+
+FloorAlignment align_to_floor(const BodyModel& model, std::vector<Pose>& poses) {
+  FloorAlignment out;
+  if (poses.empty() || model.contact_groups().empty()) return out;
+  std::vector<Vec3> pts;
+  pts.reserve(poses.size());
+  SegmentPoses sp;
+  for (const Pose& p : poses) {
+    forward_kinematics(model, p, sp);
+    Vec3 best = Vec3::Constant(std::numeric_limits<double>::infinity());
+    for (int g = 0; g < static_cast<int>(model.contact_groups().size()); ++g) {
+      const LowestPoint lp = lowest_contact_point(model, sp, g);
+      if (lp.point_W.z() < best.z()) best = lp.point_W;
+    }
+    if (best.allFinite()) pts.push_back(best);
+  }
+  if (pts.size() < 3) return out;
+  std::vector<char> use(pts.size(), 1);
+  Eigen::Vector3d abc = Eigen::Vector3d::Zero();  // z = a + b x + c y
+  for (int iter = 0; iter < 4; ++iter) {
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(pts.size()), 3);
+    Eigen::VectorXd z(static_cast<Eigen::Index>(pts.size()));
+    int n = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (!use[i]) continue;
+      A.row(n) << 1.0, pts[i].x(), pts[i].y();
+      z[n] = pts[i].z();
+      ++n;
+    }
+    if (n < 3) break;
+    abc = A.topRows(n).colPivHouseholderQr().solve(z.head(n));
+    double ss = 0.0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double e = pts[i].z() - (abc[0] + abc[1] * pts[i].x() + abc[2] * pts[i].y());
+      use[i] = e < 0.01;  // more than 1 cm above the plane: both feet up (a flight phase or a hop)
+      if (use[i]) ss += e * e;
+    }
+    out.stance_samples = static_cast<int>(std::count(use.begin(), use.end(), 1));
+    out.rms_m = std::sqrt(ss / std::max(1, out.stance_samples));
+  }
+  out.normal_W = Vec3(-abc[1], -abc[2], 1.0).normalized();
+  out.tilt_rad = std::acos(std::clamp(out.normal_W.z(), -1.0, 1.0));
+  if (out.tilt_rad > 5.0 * M_PI / 180.0)
+    fail("the feet's lowest points lie on a plane tilted {:.1f} deg from horizontal; that is not a floor (is the up axis right? try --up)",
+         out.tilt_rad * 180.0 / M_PI);
+  Vec3 c = Vec3::Zero();
+  for (const Pose& p : poses) c += p.root_position_W;
+  c /= static_cast<double>(poses.size());
+  const Vec3 on_plane(c.x(), c.y(), abc[0] + abc[1] * c.x() + abc[2] * c.y());
+  out.height_m = on_plane.z();
+  const Quat R = Quat::FromTwoVectors(out.normal_W, Vec3::UnitZ());
+  for (Pose& p : poses) {
+    p.root_position_W = R * (p.root_position_W - on_plane) + Vec3(on_plane.x(), on_plane.y(), 0.0);
+    p.root_orientation_W = (R * p.root_orientation_W).normalized();
+  }
+  return out;
+}
+
+}  // namespace hdm
+
+namespace hdm {
+
+double snap_to_floor(const BodyModel& model, std::vector<Pose>& poses, double rate_hz, double cutoff_hz) {
+  if (poses.size() < 2 || model.contact_groups().empty()) return 0.0;
+  std::vector<double> d(poses.size());
+  SegmentPoses sp;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    forward_kinematics(model, poses[k], sp);
+    double low = std::numeric_limits<double>::infinity();
+    for (int g = 0; g < static_cast<int>(model.contact_groups().size()); ++g) low = std::min(low, lowest_contact_point(model, sp, g).point_W.z());
+    d[k] = std::isfinite(low) ? -low : 0.0;
+  }
+  if (cutoff_hz > 0.0 && cutoff_hz < 0.4 * rate_hz) lowpass_zero_lag(d, rate_hz, cutoff_hz);
+  double ss = 0.0;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    poses[k].root_position_W.z() += d[k];
+    ss += d[k] * d[k];
+  }
+  return std::sqrt(ss / static_cast<double>(poses.size()));
+}
+
+}  // namespace hdm

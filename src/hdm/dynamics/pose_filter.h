@@ -1,0 +1,50 @@
+#pragma once
+// Conditioning of a fitted pose sequence before inverse dynamics, which differentiates it twice.
+#include <vector>
+
+#include "hdm/io/motion_data.h"
+#include "hdm/model/kinematics.h"
+
+namespace hdm {
+
+// Zero-lag 4th-order Butterworth low-pass (filters.h) of every joint angle, the root position and the
+// root orientation (quaternion components made continuous in sign, filtered, renormalized). cutoff_hz
+// <= 0 returns the poses unchanged. Throws hdm::Error when the cutoff is not below the Nyquist limit.
+std::vector<Pose> lowpass_poses(const std::vector<Pose>& poses, double rate_hz, double cutoff_hz);
+
+// Force plates (any rate, time 0 = their first sample at plate_start_s) at `frames` angle frames
+// starting at first_frame_s with rate_hz: sample j of the result is the load at first_frame_s + j /
+// rate_hz; outside the plates' recording the force is zero.
+std::vector<ForcePlate> plates_at_frames(const std::vector<ForcePlate>& plates, double plate_start_s, double rate_hz, int frames,
+                                         double first_frame_s);
+
+}  // namespace hdm
+
+namespace hdm {
+
+struct FloorAlignment {
+  Vec3 normal_W = Vec3::UnitZ();  // the fitted floor's normal before alignment
+  double height_m = 0.0;          // its height under the pelvis's mean position before alignment
+  double tilt_rad = 0.0;
+  double rms_m = 0.0;             // stance points' scatter about the fitted plane
+  int stance_samples = 0;
+};
+
+// Contact-mode inverse dynamics needs the feet to meet the floor where the recording put the floor.
+// The lower foot of every frame (its lowest contact point) is taken as standing; a plane is fitted to
+// those points (robustly: points well above it are swing), and every pose is moved by the rigid
+// motion that puts that plane at z = 0 with a vertical normal. A tilt over 5 degrees is refused
+// (hdm::Error), since that is not a floor.
+FloorAlignment align_to_floor(const BodyModel& model, std::vector<Pose>& poses);
+
+}  // namespace hdm
+
+namespace hdm {
+
+// After align_to_floor: moves the whole body vertically, frame by frame, so that its lower foot
+// touches z = 0, the correction being low-passed at cutoff_hz (zero lag) so that it adds no jerk.
+// Returns the RMS of the correction (m). Pose fitting leaves a few millimetres of scatter in the stance
+// foot's height, which stiff contact would otherwise turn into kicks of the whole body.
+double snap_to_floor(const BodyModel& model, std::vector<Pose>& poses, double rate_hz, double cutoff_hz = 4.0);
+
+}  // namespace hdm

@@ -1,0 +1,254 @@
+// Inverse dynamics against physics identities computed independently of ODE: statics of a standing
+// body from its mass properties, a swinging arm's shoulder torque from I theta'' plus gravity, the
+// power identity, the rewind-and-replay check, and a walk whose feet carry its weight.
+#include "hdm/dynamics/inverse_dynamics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "hdm/core/error.h"
+#include "hdm/model/default_model.h"
+#include "hdm/synth/ground_placement.h"
+#include "hdm/synth/walk_plan.h"
+#include "hdm/sim/world.h"
+
+namespace hdm {
+namespace {
+
+const BodyModel& model() {
+  static const BodyModel m = BodyModel::compile(default_model_spec());
+  return m;
+}
+
+// Segments in the subtree under (and including) `segment`.
+std::vector<int> subtree(const BodyModel& m, int segment) {
+  std::vector<int> out{segment};
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (const Joint& jt : m.joints())
+      if (jt.parent == out[i]) out.push_back(jt.child);
+  return out;
+}
+
+std::vector<Pose> still(const Pose& p, int frames) { return std::vector<Pose>(static_cast<std::size_t>(frames), p); }
+
+TEST(InverseDynamics, StandingWeightAndStaticsFromMassProperties) {
+  const BodyModel& m = model();
+  const Params params;
+  const Pose stand = reference_pose(m);
+  const std::vector<Pose> poses = still(stand, 121);
+  IdOptions opt;
+  const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
+  ASSERT_EQ(r.steps(), 120);
+  // Settled second half: the ground carries the weight.
+  double fz = 0.0;
+  int n = 0;
+  for (int k = 60; k < r.steps(); ++k, ++n)
+    for (const auto& g : r.grf_W) fz += g(k, 2);
+  fz /= n;
+  std::printf("standing: vertical ground force %.2f N, weight %.2f N (ratio %.5f)\n", fz, r.weight_n, fz / r.weight_n);
+  EXPECT_NEAR(fz / r.weight_n, 1.0, 0.005);
+
+  // Statics of every joint: the torque on the child's subtree about the joint centre balances gravity
+  // and the ground forces acting on that subtree.
+  const int k = r.steps() - 1;
+  const SegmentPoses sp = forward_kinematics(m, r.achieved[static_cast<std::size_t>(k)]);
+  const Vec3 g = params.world.gravity_m_s2;
+  double worst = 0.0, largest = 0.0;
+  for (std::size_t j = 0; j < m.joints().size(); ++j) {
+    const Joint& jt = m.joints()[j];
+    const Vec3 a = joint_anchor_from_child_W(jt, sp);
+    Vec3 external = Vec3::Zero();
+    const std::vector<int> sub = subtree(m, jt.child);
+    // The result gives each foot's ground force as one wrench; a joint inside a foot (the toes) sees
+    // only part of it, so its statics cannot be written from these tables.
+    bool split = false;
+    for (const ContactGroup& cg : m.contact_groups()) {
+      int in = 0;
+      for (int s : cg.segments) in += std::find(sub.begin(), sub.end(), s) != sub.end();
+      split = split || (in > 0 && in < static_cast<int>(cg.segments.size()));
+    }
+    if (split) continue;
+    for (int s : sub) external += (sp.p_W[static_cast<std::size_t>(s)] - a).cross(m.segments()[static_cast<std::size_t>(s)].mass.mass_kg * g);
+    for (std::size_t f = 0; f < m.contact_groups().size(); ++f) {
+      const bool below = std::find(sub.begin(), sub.end(), m.contact_groups()[f].segments.front()) != sub.end();
+      if (!below || !r.cop_W[f].row(k).allFinite()) continue;
+      const Vec3 F = r.grf_W[f].row(k).transpose();
+      const Vec3 c = r.cop_W[f].row(k).transpose();
+      external += (c - a).cross(F) + Vec3(0, 0, r.free_moment_nm[f][k]);
+    }
+    const Vec3 expected = -external;
+    const Vec3 got = r.joint_torque_W.block<1, 3>(k, 3 * static_cast<int>(j)).transpose();
+    worst = std::max(worst, (got - expected).norm());
+    largest = std::max(largest, expected.norm());
+  }
+  std::printf("standing statics: worst joint torque error %.4f N m (largest torque %.2f N m)\n", worst, largest);
+  EXPECT_LT(worst, 0.01 * largest + 0.05);
+}
+
+TEST(InverseDynamics, SwingingArmShoulderTorqueIsInertiaTimesAccelerationPlusGravity) {
+  const BodyModel& m = model();
+  const Params params;
+  const int dof = *m.find_dof("shoulder_flexion_r");
+  const Joint& jt = m.joints()[static_cast<std::size_t>(m.dofs()[static_cast<std::size_t>(dof)].joint)];
+  const double rate = 240.0, A = 0.8, w = 2.0 * M_PI * 0.8;
+  std::vector<Pose> poses;
+  Pose p = reference_pose(m);
+  p.root_position_W.z() += 0.2;  // in the air; the pelvis is held by the full residual
+  for (int k = 0; k <= 480; ++k) {
+    p.q[dof] = A * std::sin(w * k / rate);
+    poses.push_back(p);
+  }
+  IdOptions opt;
+  opt.measured_forces = true;  // no plates: no contact, full unlimited residual holds the pelvis
+  const IdResult r = inverse_dynamics(m, params, poses, rate, opt);
+
+  const std::vector<int> sub = subtree(m, jt.child);
+  double err2 = 0.0, ref2 = 0.0;
+  for (int k = 2; k < r.steps() - 2; ++k) {
+    const double t = k / rate;
+    const double th = A * std::sin(w * t), thdd = -A * w * w * std::sin(w * t);
+    const SegmentPoses sp = forward_kinematics(m, poses[static_cast<std::size_t>(k)]);
+    const Vec3 a = joint_anchor_from_child_W(jt, sp);
+    const Mat3 R_P = sp.R_W[static_cast<std::size_t>(jt.parent)];
+    const Vec3 u = R_P * joint_rate_axes(m, jt, poses[static_cast<std::size_t>(k)].q.data() + jt.first_dof).col(dof - jt.first_dof);
+    double I = 0.0, gravity = 0.0;
+    for (int s : sub) {
+      const auto& mp = m.segments()[static_cast<std::size_t>(s)].mass;
+      const Mat3 R = sp.R_W[static_cast<std::size_t>(s)];
+      const Vec3 rr = sp.p_W[static_cast<std::size_t>(s)] - a;
+      const Vec3 rperp = rr - rr.dot(u) * u;
+      I += u.dot(R * mp.inertia_kg_m2 * R.transpose() * u) + mp.mass_kg * rperp.squaredNorm();
+      gravity += u.dot(rr.cross(mp.mass_kg * params.world.gravity_m_s2));
+    }
+    const double expected = I * thdd - gravity;
+    (void)th;
+    const double got = r.tau_nm(k, dof);
+    err2 += (got - expected) * (got - expected);
+    ref2 += expected * expected;
+  }
+  const double rel = std::sqrt(err2 / ref2);
+  std::printf("swinging arm: shoulder flexion torque RMS error %.3f%% of RMS torque %.2f N m\n", 100.0 * rel,
+              std::sqrt(ref2 / (r.steps() - 4)));
+  EXPECT_LT(rel, 0.01);
+}
+
+std::vector<Pose> walk(const BodyModel& m, double rate = 120.0) {
+  WalkOptions wo;
+  wo.strides = 2;
+  wo.rate_hz = rate;
+  return place_on_ground(m, walk_plan(m, wo));
+}
+
+TEST(InverseDynamics, WalkFeetCarryTheWeightAndPowerIdentityHolds) {
+  const BodyModel& m = model();
+  const Params params;
+  const std::vector<Pose> poses = walk(m);
+  IdOptions opt;
+  const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
+  std::printf("synthetic walk: mean vertical GRF / weight %.4f, residual saturated %.1f%% of steps, residual torque RMS %.2f N m, "
+              "tracking max %.2e rad, %.0f steps/s\n",
+              r.mean_vertical_grf_over_weight, 100.0 * r.residual_saturated_fraction, r.residual_torque_rms_nm, r.tracking_max_rad, r.fps);
+  EXPECT_NEAR(r.mean_vertical_grf_over_weight, 1.0, 0.05);
+  EXPECT_LT(r.tracking_max_rad, 1e-3);
+
+  // sum_i tau_i qdot_i = T . omega_rel per ball joint and step (a universal or hinge joint's omega_rel
+  // also holds its constraint drift, against which its structural torque does no real work).
+  double worst = 0.0, scale = 0.0;
+  for (int k = 0; k < r.steps(); ++k) {
+    for (std::size_t j = 0; j < r.joint_names.size(); ++j) {
+      if (m.joints()[j].type != JointType::kBall) continue;
+      double p_dof = 0.0;
+      for (int i : r.joint_dofs[j]) p_dof += r.tau_nm(k, i) * r.qdot_rad_s(k, i);
+      const Vec3 T = r.joint_torque_W.block<1, 3>(k, 3 * static_cast<int>(j)).transpose();
+      const Vec3 wr = r.omega_rel_W.block<1, 3>(k, 3 * static_cast<int>(j)).transpose();
+      worst = std::max(worst, std::abs(p_dof - T.dot(wr)));
+      scale = std::max(scale, T.norm() * wr.norm());
+    }
+  }
+  std::printf("power identity: worst |sum tau qdot - T.omega| %.3e W (largest |T||omega| %.1f W)\n", worst, scale);
+  EXPECT_LT(worst, 1e-9 * scale);
+
+  // The DOF rates agree with finite differences of the angles the model reached.
+  double rate_err = 0.0, rate_scale = 0.0;
+  for (int k = 1; k + 1 < r.steps(); ++k) {
+    const Eigen::VectorXd fd = (r.achieved[static_cast<std::size_t>(k + 1)].q - r.achieved[static_cast<std::size_t>(k)].q) * 120.0;
+    rate_err = std::max(rate_err, (fd - r.qdot_rad_s.row(k).transpose()).cwiseAbs().maxCoeff());
+    rate_scale = std::max(rate_scale, fd.cwiseAbs().maxCoeff());
+  }
+  std::printf("DOF rates vs finite differences of the reached angles: worst %.3e rad/s (largest rate %.2f rad/s)\n", rate_err, rate_scale);
+  EXPECT_LT(rate_err, 0.02 * rate_scale);
+
+  // Rewind and replay each checked step with the recovered torques and no motors.
+  std::printf("step check: %d steps, worst angle difference %.2e rad, worst ground force difference %.2e N\n", r.steps_checked,
+              r.step_check_max_rad, r.step_check_max_grf_n);
+  std::printf("step check: median %.2e rad\n", r.step_check_median_rad);
+  EXPECT_GT(r.steps_checked, 10);
+  // Most steps replay to round-off; where a foot's several contacts share its load in more than one
+  // way the solver may pick another split without the motors, and the light toes then move.
+  EXPECT_LT(r.step_check_median_rad, 1e-9);
+}
+
+TEST(InverseDynamics, ForwardReplayOfStandingTorquesStaysStanding) {
+  const BodyModel& m = model();
+  const Params params;
+  const std::vector<Pose> poses = still(reference_pose(m), 121);
+  IdOptions opt;
+  const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
+  const ReplayResult rep = replay_forward(m, params, poses, 120.0, opt, r);
+  std::printf("forward replay of standing: drift RMS %.2e rad after 1 s (%d frames), pelvis %.2e m, fell at %.2f s\n", rep.replay_drift_rad,
+              rep.frames_replayed, rep.pelvis_drift_m[rep.frames_replayed - 1], rep.fell_at_s);
+  for (int f : {1, 10, 20, 30, 60}) if (f < rep.frames_replayed) std::printf("  frame %d: drift RMS %.3e rad\n", f, rep.drift_rms_rad[f]);
+  // Open loop, nothing corrects the round-off: the replay follows for the first frames and then the
+  // unstable standing posture (and the light toes on their several contacts) take it away. The drift
+  // and the fall time are what the report shows; here the start must be exact.
+  ASSERT_GT(rep.frames_replayed, 10);
+  EXPECT_LT(rep.drift_rms_rad[10], 1e-5);
+}
+
+TEST(InverseDynamics, BadInputIsAnError) {
+  const BodyModel& m = model();
+  const Params params;
+  std::vector<Pose> poses = still(reference_pose(m), 2);
+  EXPECT_THROW(inverse_dynamics(m, params, poses, 120.0, {}), Error);
+  poses = still(reference_pose(m), 10);
+  poses[4].q[3] = std::nan("");
+  try {
+    inverse_dynamics(m, params, poses, 120.0, {});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 4"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(inverse_dynamics(m, params, still(reference_pose(m), 10), 0.0, {}), Error);
+}
+
+}  // namespace
+}  // namespace hdm
+
+namespace hdm {
+namespace {
+
+TEST(Residual, PullsThePelvisTowardItsTargetWithinItsLimit) {
+  const BodyModel& m = model();
+  Params params;
+  params.world.gravity_m_s2 = Vec3::Zero();
+  World w(m, params, SimMode::kDynamics);
+  w.set_contacts_enabled(false);
+  Pose p = reference_pose(m);
+  p.root_position_W.z() += 0.5;
+  w.set_pose(p);
+  w.set_all_motor_limits(0.0);
+  const Quat target = p.root_orientation_W * Quat(Eigen::AngleAxisd(0.01, Vec3::UnitX()));
+  w.set_residual_dofs({false, false, false, true, true, false}, {0, 0, 0, 1e6, 1e6, 0});
+  w.set_residual_target(p.root_position_W, target);
+  w.set_residual_springs(false);  // servo: reaches the target within the step
+  w.step(0.01);
+  const Quat got = w.pose().root_orientation_W;
+  std::printf("residual: pelvis %.5f rad from its target after one step (started 0.01 rad away)\n", got.angularDistance(target));
+  EXPECT_LT(got.angularDistance(target), 1e-3);
+  EXPECT_GT(w.residual_wrench().component[3], 0.0);
+}
+
+}  // namespace
+}  // namespace hdm
