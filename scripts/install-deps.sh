@@ -17,6 +17,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # fuzzing and sanitizers (optional CMake targets)
   clang-14 libclang-rt-14-dev
+  # report rendering check (headless browser for tests/report and scripts/render-report.sh)
+  chromium
 )
 
 missing=()
