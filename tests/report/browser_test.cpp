@@ -86,6 +86,24 @@ Html sample_report() {
   h.heading("Model and parameters");
   h.key_values({{"model", "default (21 segments, 48 DOF)"}, {"parameters", "defaults & --set contact.cfm=1e-5"}});
   h.preformatted("[contact]\ncfm = 1e-5\nerp = 0.2\nfriction = 1.0\n\n[residuals]\nmax_force_N = 200.0\n");
+  h.heading("Edge cases");
+  LinePlot tiny{"Residual moment, eight series", "time (s)", "moment (N·m)", {}, {}};
+  for (int k = 0; k < 8; ++k) {
+    Series s{"residual <" + std::to_string(k) + ">", {}, {}, k % 3 == 2 ? "points" : (k % 3 == 1 ? "dashed" : "")};
+    for (int i = 0; i < 10000; ++i) {
+      s.x.push_back(i * 1e-3);
+      s.y.push_back(1e-4 * (k + 1) * std::sin(i * 1e-3 * (k + 1)) + (i % 997 == 0 ? 3e-4 : 0.0));
+    }
+    tiny.series.push_back(s);
+  }
+  h.raw_svg(svg_line_plot(tiny, 1000, 340));
+  h.raw_svg(svg_line_plot(LinePlot{"No data", "time (s)", "power (W)", {{"empty", {}, {}, ""}}, {}}, 480, 220));
+  h.raw_svg(svg_bar_chart(BarChart{"Long category names",
+                                   "work (J)",
+                                   {"left_hip_flexion_extension", "left_knee_flexion", "right_ankle_plantarflexion", "lumbar_bending"},
+                                   {},
+                                   {{12000, -3500, 800, 15000}}},
+                          640, 320));
   h.footer("hdm analyze walk_01.c3d --out report");
   return h;
 }
@@ -116,7 +134,7 @@ void expect_report_dom(const std::string& dom) {
   EXPECT_THAT(dom, Not(HasSubstr("parsererror")));
   std::size_t svgs = 0;
   for (std::size_t i = dom.find("<svg"); i != std::string::npos; i = dom.find("<svg", i + 1)) ++svgs;
-  EXPECT_EQ(svgs, 2u + 1u + 12u) << "line plot, bar chart, grid with 12 nested cells";
+  EXPECT_EQ(svgs, 5u + 1u + 12u) << "4 line plots and bar charts, a grid with 12 nested cells";
   EXPECT_THAT(dom, HasSubstr("<path"));
   EXPECT_THAT(dom, HasSubstr("<rect"));
   for (const char* id :

@@ -182,7 +182,7 @@ void draw_series(std::string& out, const Series& s, const std::string& colour, c
                     lines, colour, dash_attribute(s.style), title);
   // Zero-length subpaths with round caps render as dots: compact for thousands of points.
   if (!dots.empty())
-    out += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="4.5" stroke-linecap="round">{}</path>)", dots, colour, title);
+    out += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="3.5" stroke-linecap="round">{}</path>)", dots, colour, title);
 }
 
 struct Area {
@@ -228,6 +228,20 @@ double max_label_width(const Ticks& t, double font) {
   return w;
 }
 
+// About one tick per 38 px of height, at least four.
+Ticks value_ticks(double lo, double hi, double height_px) {
+  return nice_ticks(lo, hi, std::max(4, static_cast<int>(height_px / 38)), true);
+}
+
+// About one tick per 70 px of width, fewer when the labels would touch.
+Ticks x_ticks(double lo, double hi, double width_px, double font) {
+  for (int target = std::max(3, static_cast<int>(width_px / 70));; --target) {
+    Ticks t = nice_ticks(lo, hi, target, false);
+    const double spacing = width_px * t.step / (0.5 * t.hi - 0.5 * t.lo) / 2.0;
+    if (target <= 2 || max_label_width(t, font) + 10 < spacing) return t;
+  }
+}
+
 void draw_title(std::string& out, const std::string& title, double x, double y, const Fonts& f) {
   if (title.empty()) return;
   out += fmt::format(R"(<text x="{}" y="{}" font-size="{}" font-weight="600" text-anchor="middle" fill="{}">{}</text>)", px(x), px(y),
@@ -236,8 +250,8 @@ void draw_title(std::string& out, const std::string& title, double x, double y, 
 
 void draw_y_label(std::string& out, const std::string& label, double x, double y, const Fonts& f) {
   if (label.empty()) return;
-  out += fmt::format(R"svg(<text transform="translate({},{}) rotate(-90)" font-size="{}" text-anchor="middle" fill="{}">{}</text>)svg", px(x), px(y),
-                     px(f.label), kTextColour, escape(label));
+  out += fmt::format(R"svg(<text transform="translate({},{}) rotate(-90)" font-size="{}" text-anchor="middle" fill="{}">{}</text>)svg",
+                     px(x), px(y), px(f.label), kTextColour, escape(label));
 }
 
 void draw_no_data(std::string& out, const Area& a, const Fonts& f) {
@@ -283,11 +297,11 @@ std::string line_plot_body(const LinePlot& plot, int width, int height) {
   const double top = legend_top + legend.rows * f.tick * 1.45 + f.tick * 0.8;
   const double bottom = height - pad - (plot.x_label.empty() ? 0 : f.label * 1.5) - f.tick * 1.6 - 4;
 
-  const Ticks yt = nice_ticks(ylo, yhi, std::max(2, static_cast<int>((bottom - top) / 42)), true);
+  const Ticks yt = value_ticks(ylo, yhi, bottom - top);
   const double left = pad + (plot.y_label.empty() ? 0 : f.label * 1.6) + max_label_width(yt, f.tick) + 9;
   const double right = width - pad - 10;
   Area a{left, top, right, bottom};
-  const Ticks xt = nice_ticks(xlo, xhi, std::max(2, static_cast<int>(a.width() / 85)), false);
+  const Ticks xt = x_ticks(xlo, xhi, a.width(), f.tick);
   const Scale sx{xt.lo, xt.hi, a.left, a.right};
   const Scale sy{yt.lo, yt.hi, a.bottom, a.top};
 
@@ -403,7 +417,7 @@ std::string svg_bar_chart(const BarChart& chart, int width_px, int height_px) {
   const double label_height = rotate ? std::min(widest * std::sin(kAngle * M_PI / 180.0) + f.tick, height_px * 0.35) : f.tick * 1.6;
   const double bottom = height_px - pad - label_height - 6;
 
-  const Ticks yt = nice_ticks(lo, hi, std::max(2, static_cast<int>((bottom - top) / 42)), true);
+  const Ticks yt = value_ticks(lo, hi, bottom - top);
   const double left = pad + (chart.y_label.empty() ? 0 : f.label * 1.6) + max_label_width(yt, f.tick) + 9;
   const Area a{left, top, static_cast<double>(width_px) - pad - 4, bottom};
   const Scale sy{yt.lo, yt.hi, a.bottom, a.top};
@@ -427,8 +441,8 @@ std::string svg_bar_chart(const BarChart& chart, int width_px, int height_px) {
     }
     const double cx = slot_left + 0.5 * slot;
     if (rotate) {
-      out += fmt::format(R"svg(<text transform="translate({},{}) rotate(-{})" font-size="{}" text-anchor="end" fill="{}">{}</text>)svg", px(cx + 3),
-                         px(a.bottom + 8), kAngle, px(f.tick), kTextColour, escape(chart.categories[c]));
+      out += fmt::format(R"svg(<text transform="translate({},{}) rotate(-{})" font-size="{}" text-anchor="end" fill="{}">{}</text>)svg",
+                         px(cx + 3), px(a.bottom + 8), kAngle, px(f.tick), kTextColour, escape(chart.categories[c]));
     } else {
       out += fmt::format(R"(<text x="{}" y="{}" font-size="{}" text-anchor="middle" fill="{}">{}</text>)", px(cx),
                          px(a.bottom + 6 + f.tick), px(f.tick), kTextColour, escape(chart.categories[c]));
