@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# The README's main command: installs the Debian packages, builds, and runs the main job.
-# Until the analysis pipeline lands, the main job is the standing demo.
+# The README's main command: installs the Debian packages, builds, makes a synthetic walking trial
+# with the built-in walk plan (no external data needed) and runs the whole analysis on it.
+# Output: out/walk.c3d and out/analysis/ (subject.toml, ik/, id/, power.sto, summary.json, report.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh
-./build/hdm demo stand "$@"
+mkdir -p out
+./build/hdm synth --motion walk -o out/walk.c3d
+./build/hdm analyze out/walk.c3d --mass 75 -o out/analysis "$@"
+echo "report: $(pwd)/out/analysis/report.html"

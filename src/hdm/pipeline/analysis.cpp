@@ -1,0 +1,171 @@
+#include "hdm/pipeline/analysis.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "hdm/analysis/gait_events.h"
+#include "hdm/core/error.h"
+#include "hdm/dynamics/pose_filter.h"
+
+namespace hdm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string side_of(const std::string& foot) {
+  if (foot.ends_with("_r")) return "right";
+  if (foot.ends_with("_l")) return "left";
+  return foot;
+}
+
+}  // namespace
+
+AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const Trial* static_trial, const Params& params,
+                             const AnalysisOptions& options, const std::function<void(const std::string&, int, int)>& progress) {
+  AnalysisResult r;
+  auto report = [&](const std::string& stage) {
+    return [&progress, stage](int done, int total) {
+      if (progress) progress(stage, done, total);
+    };
+  };
+
+  // 1. Calibration.
+  if (options.calibrate) {
+    const auto t0 = Clock::now();
+    CalibrationOptions co = options.calibration;
+    co.fit = options.fit;
+    co.fit.first_frame = 0;
+    co.fit.last_frame = -1;
+    r.calibration = calibrate_subject(start, trial.markers, static_trial ? &static_trial->markers : nullptr, params, co,
+                                      [&](int round, int rounds, const std::string&) {
+                                        if (progress) progress("calibration", round, rounds + 1);
+                                      });
+    r.spec = r.calibration->spec;
+    r.diagnostics.append(r.calibration->diagnostics);
+    r.stages.push_back({"calibration", since(t0), trial.markers.frames()});
+  } else {
+    r.spec = start;
+  }
+  r.model = std::make_shared<const BodyModel>(BodyModel::compile(r.spec));
+  const BodyModel& model = *r.model;
+
+  // 2. Pose fitting.
+  {
+    r.fit = fit_poses(model, trial.markers, params, options.fit, report("pose fitting"));
+    r.diagnostics.append(r.fit.diagnostics);
+    r.stages.push_back({"pose fitting", r.fit.fit_seconds + r.fit.settle_seconds, r.fit.frames()});
+  }
+
+  // 3. Inverse dynamics.
+  {
+    const auto t0 = Clock::now();
+    r.id_poses = lowpass_poses(r.fit.poses, r.fit.rate_hz, options.filter_hz);
+    IdOptions io = options.id;
+    if (io.measured_forces) {
+      r.plates_at_frames = io.force_plates;
+    } else if (options.align_floor && io.contacts) {
+      const FloorAlignment floor = align_to_floor(model, r.id_poses);
+      const double snap = snap_to_floor(model, r.id_poses, r.fit.rate_hz);
+      r.diagnostics.info("floor", fmt::format("the stance feet lay {:.1f} mm from z = 0, tilted {:.2f} deg (scatter {:.1f} mm RMS); "
+                                              "aligned, lower foot kept on the floor ({:.1f} mm RMS correction)",
+                                              floor.height_m * 1e3, floor.tilt_rad * 180.0 / M_PI, floor.rms_m * 1e3, snap * 1e3));
+    }
+    r.id = inverse_dynamics(model, params, r.id_poses, r.fit.rate_hz, io, report("inverse dynamics"));
+    for (double& t : r.id.time_s) t += r.fit.time_s.front();
+    r.diagnostics.append(r.id.diagnostics);
+    r.stages.push_back({"inverse dynamics", since(t0), r.id.steps()});
+    if (options.replay) {
+      const auto t1 = Clock::now();
+      r.replay = replay_forward(model, params, r.id_poses, r.fit.rate_hz, io, r.id);
+      for (double& t : r.replay->time_s) t += r.fit.time_s.front();
+      r.stages.push_back({"forward replay", since(t1), r.replay->frames_replayed});
+    }
+  }
+
+  // 4. Energetics.
+  {
+    const auto t0 = Clock::now();
+    PowerInput& p = r.power;
+    p.time_s = r.id.time_s;
+    p.dof_names = r.id.dof_names;
+    p.tau_nm = r.id.tau_nm;
+    p.qdot_rad_s = r.id.qdot_rad_s;
+    p.joint_names = r.id.joint_names;
+    p.joint_dofs = r.id.joint_dofs;
+    p.joint_torque_W = r.id.joint_torque_W;
+    p.omega_rel_W = r.id.omega_rel_W;
+    p.residual_wrench.resize(r.id.steps(), 6);
+    p.residual_wrench << r.id.residual_force_W, r.id.residual_torque_W;
+    p.pelvis_twist = r.id.pelvis_twist;
+    p.body_mass_kg = model.total_mass_kg();
+    std::vector<Stride> strides;
+    const bool has_events = std::any_of(trial.events.begin(), trial.events.end(), [](const Event& e) {
+      std::string l = e.label;
+      std::transform(l.begin(), l.end(), l.begin(), ::tolower);
+      return l == "foot strike";
+    });
+    if (has_events) {
+      strides = strides_from_events(p.time_s, trial.events, &r.diagnostics);
+    } else {
+      for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
+        const Eigen::VectorXd fz = r.id.grf_W[g].col(2);
+        const auto strikes = foot_strikes_from_force(p.time_s, fz, options.strike_threshold_fraction * r.id.weight_n);
+        const auto s = strides_from_strikes(p.time_s, side_of(r.id.foot_names[g]), strikes);
+        strides.insert(strides.end(), s.begin(), s.end());
+      }
+      std::sort(strides.begin(), strides.end(), [](const Stride& a, const Stride& b) { return a.start_s < b.start_s; });
+    }
+    // The joints' own check: the power identity holds for ball joints; a universal or hinge joint's
+    // constraint drift shows as a small mismatch the energetics stage reports.
+    r.energetics = compute_energetics(p, strides, &r.diagnostics);
+    r.stages.push_back({"energetics", since(t0), r.id.steps()});
+  }
+  return r;
+}
+
+nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string& trial_path) {
+  nlohmann::json work_by_joint = nlohmann::json::object();
+  for (std::size_t j = 0; j < r.power.joint_names.size(); ++j) {
+    const Work& w = r.energetics.joint_work[j];
+    work_by_joint[r.power.joint_names[j]] = {{"positive_j", w.positive_j}, {"negative_j", w.negative_j}, {"net_j", w.net_j}, {"absolute_j", w.absolute_j}};
+  }
+  nlohmann::json stages = nlohmann::json::object();
+  double total_s = 0.0;
+  for (const StageTiming& s : r.stages) {
+    stages[s.name] = {{"fps", s.fps()}, {"seconds", s.seconds}, {"frames", s.frames}};
+    total_s += s.seconds;
+  }
+  const double mass = r.model->total_mass_kg();
+  nlohmann::json j = {{"trial", trial_path},
+                      {"frames", r.fit.frames()},
+                      {"rate_hz", r.fit.rate_hz},
+                      {"mass_kg", mass},
+                      {"marker_rms_m", r.fit.marker_rms_m},
+                      {"marker_max_m", r.fit.marker_max_m},
+                      {"mean_vertical_grf_over_weight", r.id.mean_vertical_grf_over_weight},
+                      {"residual_force_rms_n", r.id.residual_force_rms_n},
+                      {"residual_torque_rms_nm", r.id.residual_torque_rms_nm},
+                      {"residual_saturated_fraction", r.id.residual_saturated_fraction},
+                      {"replay_drift_rad", r.replay ? nlohmann::json(r.replay->replay_drift_rad) : nlohmann::json(nullptr)},
+                      {"total_positive_work_j", r.energetics.total_work.positive_j},
+                      {"total_negative_work_j", r.energetics.total_work.negative_j},
+                      {"total_net_work_j", r.energetics.total_work.net_j},
+                      {"total_absolute_work_j", r.energetics.total_work.absolute_j},
+                      {"total_positive_work_j_per_kg", mass > 0 ? r.energetics.total_work.positive_j / mass : 0.0},
+                      {"residual_work_j", {{"positive_j", r.energetics.residual_work.positive_j}, {"negative_j", r.energetics.residual_work.negative_j}}},
+                      {"strides", r.energetics.strides.size()},
+                      {"work_by_joint", work_by_joint},
+                      {"stages", stages},
+                      {"total_seconds", total_s},
+                      {"energetics", energetics_to_json(r.energetics, r.power)},
+                      {"diagnostics", to_json(r.diagnostics)}};
+  if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
+  return j;
+}
+
+}  // namespace hdm

@@ -1,0 +1,83 @@
+// hdm id and hdm analyze end to end on a synthetic walk: the files and JSON keys the issues name.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include "support/test_support.h"
+
+namespace hdm {
+namespace {
+
+struct CmdRun {
+  int status = -1;
+  std::string out;
+};
+
+CmdRun run(const std::string& args) {
+  const std::string cmd = test::hdm_executable() + " " + args + " 2>/dev/null";
+  CmdRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
+  const std::string dir = test::temp_dir("analyze_cli");
+  ASSERT_EQ(run("synth --motion walk --strides 2 -o " + dir + "/walk.c3d").status, 0);
+  const CmdRun a = run("analyze " + dir + "/walk.c3d --mass 75 -o " + dir + "/out --json");
+  ASSERT_EQ(a.status, 0) << a.out;
+  const nlohmann::json s = nlohmann::json::parse(a.out);
+  for (const char* key : {"marker_rms_m", "mean_vertical_grf_over_weight", "total_positive_work_j", "total_negative_work_j", "work_by_joint", "stages"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_TRUE(s["work_by_joint"].contains("knee_r"));
+  EXPECT_TRUE(s["stages"].contains("pose fitting"));
+  EXPECT_TRUE(s["stages"]["inverse dynamics"].contains("fps"));
+  EXPECT_LT(s["marker_rms_m"].get<double>(), 0.002);
+  EXPECT_NEAR(s["mean_vertical_grf_over_weight"].get<double>(), 1.0, 0.1);
+  EXPECT_GT(s["total_positive_work_j"].get<double>(), 0.0);
+  EXPECT_LT(s["total_negative_work_j"].get<double>(), 0.0);
+  for (const char* f : {"report.html", "summary.json", "power.sto", "subject.toml", "ik/angles.mot", "id/joint_torques.sto", "id/grf.mot",
+                        "id/joint_reactions.sto", "id/residuals.sto", "id/replay.sto", "id/id_summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+  std::ifstream html(dir + "/out/report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(page, ::testing::HasSubstr("<svg"));
+  EXPECT_THAT(page, ::testing::HasSubstr("Work by joint"));
+
+  // hdm id on the angles hdm ik wrote, with the subject model: the id_summary.json contract.
+  const CmdRun i = run("id " + dir + "/out/ik/angles.mot --model " + dir + "/out/subject.toml -o " + dir + "/id --json");
+  ASSERT_EQ(i.status, 0) << i.out;
+  const nlohmann::json j = nlohmann::json::parse(i.out);
+  for (const char* key : {"frames", "mean_vertical_grf_over_weight", "residual_force_rms_n", "residual_torque_rms_nm", "residual_saturated_fraction",
+                          "replay_drift_rad", "fps"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  std::ifstream sto(dir + "/id/joint_torques.sto");
+  const std::string table((std::istreambuf_iterator<char>(sto)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(table, ::testing::HasSubstr("knee_flexion_r_moment"));
+  std::ifstream grf(dir + "/id/grf.mot");
+  const std::string g((std::istreambuf_iterator<char>(grf)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(g, ::testing::HasSubstr("r_ground_force_vy"));
+  EXPECT_THAT(g, ::testing::HasSubstr("l_ground_torque_y"));
+}
+
+TEST(AnalyzeCli, BadInputIsAClearError) {
+  const std::string dir = test::temp_dir("analyze_cli_bad");
+  { std::ofstream(dir + "/empty.c3d") << ""; }
+  const CmdRun a = run("analyze " + dir + "/empty.c3d --mass 70 -o " + dir + "/out");
+  EXPECT_NE(a.status, 0);
+  const CmdRun b = run("id " + dir + "/empty.c3d -o " + dir + "/out");
+  EXPECT_NE(b.status, 0);
+}
+
+}  // namespace
+}  // namespace hdm
