@@ -40,6 +40,8 @@ const std::vector<Entry>& entries() {
         HDM_PARAM("contact.erp", "", "foot-ground contact error reduction (0..1)", Kind::kNumber, p.contact.erp),
         HDM_PARAM("contact.friction", "", "Coulomb friction coefficient mu", Kind::kNumber, p.contact.friction),
         HDM_PARAM("contact.max_points_per_foot", "", "contact points kept per foot", Kind::kInteger, p.contact.max_points_per_foot),
+        HDM_PARAM("contact.slip_m_s_per_n", "m/(s N)", "force-dependent slip of the feet (0: stick)", Kind::kNumber, p.contact.slip_m_s_per_n),
+        HDM_PARAM("contact.margin_m", "m", "dynamics: contacts start this far above the floor (touching, no push)", Kind::kNumber, p.contact.margin_m),
         HDM_PARAM("fit.joint_cfm", "", "pose fitting: internal joint softness", Kind::kNumber, p.fit.joint_cfm),
         HDM_PARAM("fit.marker_cfm", "", "pose fitting: marker link softness", Kind::kNumber, p.fit.marker_cfm),
         HDM_PARAM("fit.pose_motor_cfm", "", "pose fitting: softness of the motors pulling to the preferred pose", Kind::kNumber, p.fit.pose_motor_cfm),
@@ -264,6 +266,8 @@ void validate(const Params& p) {
   cfm(p.contact.cfm, "contact.cfm");
   erp(p.contact.erp, "contact.erp");
   nonneg(p.contact.friction, "contact.friction");
+  if (!(p.contact.slip_m_s_per_n >= 0.0)) fail("parameter contact.slip_m_s_per_n = {}: must be >= 0", p.contact.slip_m_s_per_n);
+  if (!(p.contact.margin_m >= 0.0 && p.contact.margin_m < 0.05)) fail("parameter contact.margin_m = {}: must be in [0, 0.05) m", p.contact.margin_m);
   if (p.contact.max_points_per_foot < 1 || p.contact.max_points_per_foot > 16)
     fail("parameter contact.max_points_per_foot = {}: must be between 1 and 16", p.contact.max_points_per_foot);
   cfm(p.fit.joint_cfm, "fit.joint_cfm");

@@ -28,7 +28,14 @@ struct Params {
     double cfm = 1e-5;
     double erp = 0.2;
     double friction = 1.0;         // Coulomb coefficient mu (the original HDM effectively used 0.01)
-    int max_points_per_foot = 3;   // contact points kept per contact group (foot)
+    int max_points_per_foot = 3;   // contact points kept per contact group (foot), chosen to span the
+                                   // largest support area (the deepest, the farthest from it, then the
+                                   // one making the largest triangle)
+    double slip_m_s_per_n = 0.0;   // force-dependent slip (ODE dContactSlip): tangential speed per
+                                   // newton of friction; 0 = the foot sticks until friction saturates
+    double margin_m = 0.001;       // dynamics: a foot point this close above the floor already gets a
+                                   // (touching) contact, so a foot placed on the floor does not first
+                                   // fall into it
   } contact;
 
   // Pose fitting (paper §2.3): markers drag the body.

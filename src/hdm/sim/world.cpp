@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include "hdm/core/error.h"
 #include "hdm/sim/ode_support.h"
@@ -332,22 +333,69 @@ void World::generate_contacts() {
   contact_ids_.clear();
   if (!contacts_enabled_) return;
   const int max_points = params_.contact.max_points_per_foot;
-  std::vector<std::pair<int, dContactGeom>> found;
+  // In dynamics the floor is probed a margin higher: a point within the margin gets a contact of
+  // depth 0 (ODE clamps negative depth), which only stops it from moving further down.
+  const double margin = mode_ == SimMode::kDynamics ? params_.contact.margin_m : 0.0;
+  if (margin != ground_offset_) {
+    dGeomPlaneSetParams(ground_, 0, 0, 1, margin);
+    ground_offset_ = margin;
+  }
+  std::vector<std::pair<int, dContactGeom>>& found = contact_scratch_;
+  std::vector<std::pair<int, dContactGeom>> chosen;
   for (std::size_t g = 0; g < model_.contact_groups().size(); ++g) {
     found.clear();
     for (int s : model_.contact_groups()[g].segments) {
       dContactGeom cg[8];
       const int n = dCollide(geoms_[static_cast<std::size_t>(s)], ground_, 8, cg, sizeof(dContactGeom));
-      for (int k = 0; k < n; ++k) found.emplace_back(s, cg[k]);
+      for (int k = 0; k < n; ++k) {
+        cg[k].depth -= margin;
+        found.emplace_back(s, cg[k]);
+      }
     }
     std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.second.depth > b.second.depth; });
-    if (static_cast<int>(found.size()) > max_points) found.resize(static_cast<std::size_t>(max_points));
-    for (const auto& [s, cg] : found) {
+    // Keep the points that span the largest support: the deepest, the farthest from it, then the one
+    // making the largest triangle with those two, then (beyond 3) the farthest from all chosen.
+    chosen.clear();
+    auto xy = [](const dContactGeom& c) { return Eigen::Vector2d(c.pos[0], c.pos[1]); };
+    std::vector<char> used(found.size(), 0);
+    while (static_cast<int>(chosen.size()) < max_points && chosen.size() < found.size()) {
+      std::size_t best = 0;
+      double best_score = -1.0;
+      for (std::size_t i = 0; i < found.size(); ++i) {
+        if (used[i]) continue;
+        double score = 0.0;
+        const Eigen::Vector2d p = xy(found[i].second);
+        if (chosen.empty()) {
+          score = found.size() - i;  // the deepest (sorted)
+        } else if (chosen.size() == 1) {
+          score = (p - xy(chosen[0].second)).norm();
+        } else if (chosen.size() == 2) {
+          const Eigen::Vector2d a = xy(chosen[0].second), b = xy(chosen[1].second);
+          const Eigen::Vector2d u = b - a, v = p - a;
+          score = std::abs(u.x() * v.y() - u.y() * v.x());
+          if (score < 1e-9) score = 1e-9 * (p - a).norm();  // collinear: prefer the farther
+        } else {
+          score = std::numeric_limits<double>::infinity();
+          for (const auto& c : chosen) score = std::min(score, (p - xy(c.second)).norm());
+        }
+        if (score > best_score) {
+          best_score = score;
+          best = i;
+        }
+      }
+      used[best] = 1;
+      chosen.push_back(found[best]);
+    }
+    for (const auto& [s, cg] : chosen) {
       dContact c{};
       c.surface.mode = dContactSoftCFM | dContactSoftERP | dContactApprox1;
       c.surface.mu = params_.contact.friction;
       c.surface.soft_cfm = params_.contact.cfm;
       c.surface.soft_erp = params_.contact.erp;
+      if (params_.contact.slip_m_s_per_n > 0.0) {
+        c.surface.mode |= dContactSlip1 | dContactSlip2;
+        c.surface.slip1 = c.surface.slip2 = params_.contact.slip_m_s_per_n;
+      }
       c.geom = cg;
       dJointID id = dJointCreateContact(world_, contact_joints_, &c);
       dJointAttach(id, bodies_[static_cast<std::size_t>(s)], nullptr);
@@ -441,7 +489,15 @@ void World::update_residual(double dt) {
   const Vec3 p = vec_of(dBodyGetPosition(pelvis));
   const Mat3 R = quat_of(pelvis).normalized().toRotationMatrix();
   const Vec3 v = (residual_p_ - p) / dt;
-  const Vec3 w = log_so3(residual_R_.toRotationMatrix() * R.transpose()) / dt;
+  Mat3 R_target = residual_R_.toRotationMatrix();
+  if (!residual_enabled_[5]) {
+    // Without a yaw residual the body may turn about the vertical as its feet make it; pitch and roll
+    // then aim at the fitted tilt about the current heading, not at the fitted heading.
+    const Vec3 f_now = R.col(1), f_target = R_target.col(1);
+    const double yaw = std::atan2(f_target.x() * f_now.y() - f_target.y() * f_now.x(), f_target.x() * f_now.x() + f_target.y() * f_now.y());
+    R_target = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * R_target;
+  }
+  const Vec3 w = log_so3(R_target * R.transpose()) / dt;
   auto fmax = [&](std::size_t i) {
     if (!residual_enabled_[i]) return 0.0;
     return (residual_limit_[i] > 0.0 && std::isfinite(residual_limit_[i])) ? residual_limit_[i] : dInfinity;

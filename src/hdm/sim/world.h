@@ -217,6 +217,8 @@ class World {
   std::array<Vec3, 6> residual_axes_{};
   ResidualWrench residual_wrench_;
 
+  double ground_offset_ = 0.0;
+  std::vector<std::pair<int, dContactGeom>> contact_scratch_;
   std::vector<ContactPoint> contacts_;
   std::vector<dJointID> contact_ids_;
   std::vector<dJointFeedback> contact_feedback_;
