@@ -7,6 +7,9 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "hdm/calibrate/calibrate.h"
+#include "hdm/dynamics/inverse_dynamics.h"
+#include "hdm/dynamics/pose_filter.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
@@ -33,6 +36,7 @@ void register_bench_command(CLI::App& app) {
   struct Opts {
     std::string trial;
     int repeats = 3;
+    bool calibrate = true;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -41,18 +45,28 @@ void register_bench_command(CLI::App& app) {
                                    "(dense dWorldStep) in the same run, on one thread, and what the shipped one trades in accuracy");
   bench->add_option("--trial", o->trial, "marker trial to fit (default: the CMU 02_01 walk from ../shared/data, else a synthetic walk)");
   bench->add_option("--repeats", o->repeats, "runs of each configuration; the fastest counts")->check(CLI::Range(1, 20))->capture_default_str();
-  bench->add_flag("--json", o->json, "print JSON: ik_fps, ik_fps_plain, ik_speedup, ...");
+  bench->add_flag("!--no-calibrate", o->calibrate, "fit the default model as it is instead of calibrating it to the trial first");
+  bench->add_flag("--json", o->json, "print JSON: ik_fps, ik_fps_plain, ik_speedup, id_fps, id_fps_plain, id_speedup, ...");
   bench->callback([o] {
-    const BodyModel model = BodyModel::compile(default_model_spec());
+    const BodyModel default_body = BodyModel::compile(default_model_spec());
     const Params params;
     std::string trial_name = o->trial.empty() ? find_shared_file("cmu-02_01-walk/examples/cooper-motion.c3d") : o->trial;
     MarkerData markers;
+    bool calibrated = false;
     if (trial_name.empty()) {
       trial_name = "synthetic walk (shared data absent)";
-      markers = synthesize_walk(model, WalkOptions{}).markers;
+      markers = synthesize_walk(default_body, WalkOptions{}).markers;
     } else {
       markers = read_trial(trial_name).markers;
     }
+    // Real trials are fitted with the subject's calibrated body, as a user would.
+    ModelSpec spec = default_model_spec();
+    if (o->calibrate && !trial_name.starts_with("synthetic")) {
+      if (!o->json) fmt::print("calibrating the body to {} first...\n", trial_name);
+      spec = calibrate_subject(spec, markers, nullptr, params, CalibrationOptions{}).spec;
+      calibrated = true;
+    }
+    const BodyModel model = BodyModel::compile(spec);
     FitOptions shipped;  // dense solver, pose springs only where markers leave DOF open
     FitOptions plain;    // the paper: dense solver, force-limited pose motors on every DOF
     plain.solver_iterations = 0;
@@ -76,7 +90,34 @@ void register_bench_command(CLI::App& app) {
     const double err = mean_angle_error(fit_poses(model, synth.markers, params, shipped), synth.poses);
     const double err_plain = mean_angle_error(fit_poses(model, synth.markers, params, plain), synth.poses);
     const double err_quick = mean_angle_error(fit_poses(model, synth.markers, params, quick), synth.poses);
+    // Inverse dynamics (contact mode) on the shipped fit: unlimited motors (shipped) against the
+    // paper's force-limited ones, both with the dense solver (iterative solvers are never used for
+    // torques). With no torque at a limit both give the same torques; the largest difference is shown.
+    std::vector<Pose> poses = lowpass_poses(fs.poses, fs.rate_hz, 6.0);
+    align_to_floor(model, poses);
+    snap_to_floor(model, poses, fs.rate_hz);
+    IdOptions id_shipped, id_plain;
+    id_shipped.step_check_every = id_plain.step_check_every = 0;
+    id_plain.unlimited_motors = false;
+    IdResult is, ip;
+    double id_fps = 0.0, id_fps_plain = 0.0;
+    for (int i = 0; i < o->repeats; ++i) {
+      is = inverse_dynamics(model, params, poses, fs.rate_hz, id_shipped);
+      id_fps = std::max(id_fps, is.fps);
+      ip = inverse_dynamics(model, params, poses, fs.rate_hz, id_plain);
+      id_fps_plain = std::max(id_fps_plain, ip.fps);
+    }
+    const int id_steps_compared = std::min(is.steps(), ip.steps());
+    const double id_torque_diff = (is.tau_nm.topRows(id_steps_compared) - ip.tau_nm.topRows(id_steps_compared)).cwiseAbs().maxCoeff();
     const nlohmann::json j{{"trial", trial_name},
+                           {"calibrated", calibrated},
+                           {"id_fps", id_fps},
+                           {"id_fps_plain", id_fps_plain},
+                           {"id_speedup", id_fps / id_fps_plain},
+                           {"id_configuration", "dense dWorldStep, contact, tracking motors without force limit"},
+                           {"id_configuration_plain", "dense dWorldStep, contact, force-limited tracking motors (the paper)"},
+                           {"id_max_torque_difference_nm", id_torque_diff},
+                           {"id_motor_over_limit_steps", is.motor_over_limit_steps},
                            {"frames", markers.frames()},
                            {"threads", 1},
                            {"ik_fps", fps},
@@ -104,6 +145,11 @@ void register_bench_command(CLI::App& app) {
     fmt::print("  quick   (QuickStep {} iterations):            {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
                quick.solver_iterations, fps_quick, fq.marker_rms_m * 1e3, err_quick);
     fmt::print("  speed-up of the shipped configuration {:.2f}x\n", fps / fps_plain);
+    fmt::print("inverse dynamics with contact, one thread, best of {}:\n", o->repeats);
+    fmt::print("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", id_fps);
+    fmt::print("  plain   (dense, force-limited motors, paper): {:7.0f} frames/s\n", id_fps_plain);
+    fmt::print("  speed-up {:.2f}x; largest torque difference {:.3g} N m ({} steps needed more than the plain limit)\n", id_fps / id_fps_plain,
+               id_torque_diff, is.motor_over_limit_steps);
   });
 }
 
