@@ -37,6 +37,7 @@ void register_id_command(CLI::App& app) {
     int check_every = 10;
     bool replay = true;
     bool plain = false;
+    bool flatten_feet = false;
     ModelOptions model;
     ParamOptions params;
     TrialOptions trial_options;
@@ -60,6 +61,9 @@ void register_id_command(CLI::App& app) {
   cmd->add_option("--filter-hz", o->filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")->capture_default_str();
   cmd->add_option("--check-every", o->check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();
   cmd->add_flag("!--no-replay", o->replay, "skip the forward-dynamics replay");
+  cmd->add_flag("--flatten-feet", o->flatten_feet,
+                "contact mode: turn each foot about its ankle by the constant angle that puts its sole flat on the floor in stance "
+                "(for a model calibrated without a static trial)");
   cmd->add_flag("--plain", o->plain, "the paper's force-limited motors (dynamics.motor_fmax_nm) instead of unlimited ones");
   add_model_options(cmd, o->model);
   add_param_options(cmd, o->params);
@@ -97,6 +101,13 @@ void register_id_command(CLI::App& app) {
     poses = lowpass_poses(poses, rate, o->filter_hz);
     if (o->fit.contacts && o->grf.empty() && !o->force_plates) {
       const FloorAlignment floor = align_to_floor(model, poses);
+      if (o->flatten_feet) {
+        for (const FootFlattening& f : flatten_feet(model, poses))
+          if (!o->json)
+            fmt::print("{}: sole tilted {:+.1f} deg over {} stance frames; foot turned {:+.1f} deg about the ankle\n", f.foot,
+                       f.tilt_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI);
+        align_to_floor(model, poses);
+      }
       const double snap = snap_to_floor(model, poses, rate);
       if (!o->json)
         fmt::print("floor: the stance feet lie {:.1f} mm from z = 0 under the pelvis, tilted {:.2f} deg, scatter {:.1f} mm RMS; aligned, "

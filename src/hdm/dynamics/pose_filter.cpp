@@ -164,3 +164,104 @@ double snap_to_floor(const BodyModel& model, std::vector<Pose>& poses, double ra
 }
 
 }  // namespace hdm
+
+namespace hdm {
+
+namespace {
+
+// The lowest point (world) of one segment's contact shape.
+Vec3 lowest_point_of(const BodyModel& model, const SegmentPoses& sp, int s) {
+  const Segment& seg = model.segments()[static_cast<std::size_t>(s)];
+  const Vec3 p = sp.p_W[static_cast<std::size_t>(s)];
+  const Mat3& R = sp.R_W[static_cast<std::size_t>(s)];
+  switch (seg.shape.type) {
+    case ShapeType::kSphere: return p - Vec3(0, 0, seg.shape.radius_m);
+    case ShapeType::kCapsule: {
+      const Vec3 a = R.col(seg.shape.axis) * (seg.shape.length_m / 2);
+      const Vec3 end = (p + a).z() < (p - a).z() ? Vec3(p + a) : Vec3(p - a);
+      return end - Vec3(0, 0, seg.shape.radius_m);
+    }
+    case ShapeType::kBox: {
+      Vec3 best = p;
+      double z = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < 8; ++i) {
+        const Vec3 c = p + R * Vec3((i & 1 ? 0.5 : -0.5) * seg.shape.size_m.x(), (i & 2 ? 0.5 : -0.5) * seg.shape.size_m.y(),
+                                    (i & 4 ? 0.5 : -0.5) * seg.shape.size_m.z());
+        if (c.z() < z) z = c.z(), best = c;
+      }
+      return best;
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses) {
+  std::vector<FootFlattening> out;
+  const auto& groups = model.contact_groups();
+  if (groups.size() < 1 || poses.empty()) return out;
+  SegmentPoses sp;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const ContactGroup& grp = groups[g];
+    FootFlattening f;
+    f.foot = grp.name;
+    if (grp.segments.size() < 2) {
+      out.push_back(f);
+      continue;
+    }
+    const int first = grp.segments.front(), last = grp.segments.back();
+    // The ankle: the joint whose child is the group's first segment; its first DOF turns the foot.
+    int dof = -1;
+    for (const Joint& jt : model.joints())
+      if (jt.child == first) dof = jt.first_dof;
+    if (dof < 0) {
+      out.push_back(f);
+      continue;
+    }
+    // Stance frames of this foot.
+    std::vector<std::size_t> stance;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      forward_kinematics(model, poses[k], sp);
+      double mine = std::numeric_limits<double>::infinity(), other = mine;
+      for (std::size_t h = 0; h < groups.size(); ++h) {
+        const double z = lowest_contact_point(model, sp, static_cast<int>(h)).point_W.z();
+        if (h == g) mine = z;
+        else other = std::min(other, z);
+      }
+      if (mine < 0.01 && mine <= other + 0.005) stance.push_back(k);
+    }
+    f.stance_frames = static_cast<int>(stance.size());
+    if (stance.size() < 5) {
+      out.push_back(f);
+      continue;
+    }
+    auto median_tilt = [&](double offset) {
+      std::vector<double> tilt;
+      for (std::size_t k : stance) {
+        Pose p = poses[k];
+        p.q[dof] += offset;
+        forward_kinematics(model, p, sp);
+        const Vec3 a = lowest_point_of(model, sp, first), b = lowest_point_of(model, sp, last);
+        tilt.push_back(std::atan2(b.z() - a.z(), std::hypot(b.x() - a.x(), b.y() - a.y())));
+      }
+      std::nth_element(tilt.begin(), tilt.begin() + static_cast<std::ptrdiff_t>(tilt.size() / 2), tilt.end());
+      return tilt[tilt.size() / 2];
+    };
+    f.tilt_before_rad = median_tilt(0.0);
+    // Secant iterations on the offset (the tilt is close to linear in it).
+    double x0 = 0.0, y0 = f.tilt_before_rad, x1 = 0.02, y1 = median_tilt(x1);
+    for (int it = 0; it < 8 && std::abs(y1) > 1e-4; ++it) {
+      if (std::abs(y1 - y0) < 1e-12) break;
+      const double x2 = std::clamp(x1 - y1 * (x1 - x0) / (y1 - y0), -0.6, 0.6);
+      x0 = x1, y0 = y1, x1 = x2, y1 = median_tilt(x1);
+    }
+    f.offset_rad = x1;
+    f.tilt_after_rad = y1;
+    for (Pose& p : poses) p.q[dof] += f.offset_rad;
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace hdm

@@ -1,5 +1,6 @@
 #pragma once
 // Conditioning of a fitted pose sequence before inverse dynamics, which differentiates it twice.
+#include <string>
 #include <vector>
 
 #include "hdm/io/motion_data.h"
@@ -46,5 +47,25 @@ namespace hdm {
 // Returns the RMS of the correction (m). Pose fitting leaves a few millimetres of scatter in the stance
 // foot's height, which stiff contact would otherwise turn into kicks of the whole body.
 double snap_to_floor(const BodyModel& model, std::vector<Pose>& poses, double rate_hz, double cutoff_hz = 4.0);
+
+}  // namespace hdm
+
+namespace hdm {
+
+struct FootFlattening {
+  std::string foot;
+  double offset_rad = 0.0;      // added to the foot's first ankle DOF over the whole trial
+  double tilt_before_rad = 0.0; // median heel-to-toe tilt of the sole over the stance frames
+  double tilt_after_rad = 0.0;
+  int stance_frames = 0;
+};
+
+// Pose fitting places the feet by their markers, and a marker set without a static trial cannot tell
+// where the sole is: a fitted stance foot can stand on its heel with its toes centimetres above the
+// floor, and contact-mode inverse dynamics then balances the body on a point. For each contact group
+// this finds its stance frames (its lowest point within 1 cm of z = 0 and the other foot higher), and
+// turns the foot about its ankle by the constant angle that makes the median tilt of the sole (the
+// lowest points of its first and last segments) over those frames zero. Call before snap_to_floor.
+std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses);
 
 }  // namespace hdm
