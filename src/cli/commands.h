@@ -14,6 +14,7 @@ void register_bench_command(CLI::App& app);
 void register_calibrate_command(CLI::App& app);
 void register_id_command(CLI::App& app);
 void register_analyze_command(CLI::App& app);
+void register_experiment_command(CLI::App& app);
 void register_info_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 

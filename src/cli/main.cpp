@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   hdm::cli::register_calibrate_command(app);
   hdm::cli::register_id_command(app);
   hdm::cli::register_analyze_command(app);
+  hdm::cli::register_experiment_command(app);
   hdm::cli::register_info_command(app);
   hdm::cli::register_convert_command(app);
 

@@ -1,0 +1,156 @@
+// hdm experiment noise|stiff-arm|reduced-markers: the paper's experiments (Fig. 6, 10, 11/12).
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/common.h"
+#include "hdm/calibrate/calibrate.h"
+#include "hdm/core/error.h"
+#include "hdm/core/file_util.h"
+#include "hdm/fit/marker_selection.h"
+#include "hdm/io/trial_io.h"
+#include "hdm/pipeline/experiments.h"
+
+namespace hdm::cli {
+
+namespace {
+
+struct Common {
+  std::string trial;
+  std::string out;
+  ModelOptions model;
+  ParamOptions params;
+  TrialOptions trial_options;
+  FitOptions fit;
+  std::string solver = "dense";
+  bool json = false;
+};
+
+void add_common(CLI::App* cmd, Common& c, const std::string& default_out) {
+  c.out = default_out;
+  cmd->add_option("TRIAL", c.trial, "marker trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("-o,--out", c.out, "output folder (the SVG plot and the JSON summary)")->capture_default_str();
+  add_model_options(cmd, c.model);
+  add_param_options(cmd, c.params);
+  add_trial_options(cmd, c.trial_options);
+  add_fit_options(cmd, c.fit, c.solver);
+  cmd->add_flag("--json", c.json, "print the JSON summary to stdout");
+}
+
+// The subject's body: the given model, or the default one calibrated to the trial.
+BodyModel subject_model(Common& c, const MarkerData& markers, const Params& params) {
+  finish_fit_options(c.fit, c.solver, c.trial_options.strict);
+  if (!c.model.model_path.empty()) return load_model(c.model);
+  ModelOptions start = c.model;
+  start.mass_kg.reset();
+  CalibrationOptions co;
+  co.mass_kg = c.model.mass_kg;
+  co.height_m = c.model.height_m;
+  co.fit = c.fit;
+  if (!c.json) fmt::print("calibrating the body to the trial (give --model to skip)...\n");
+  return BodyModel::compile(calibrate_subject(load_model_spec(start), markers, nullptr, params, co).spec);
+}
+
+void write_outputs(const Common& c, const std::string& name, const nlohmann::json& j, const std::string& svg) {
+  std::error_code ec;
+  std::filesystem::create_directories(c.out, ec);
+  if (ec) fail("{}: cannot create the output folder: {}", c.out, ec.message());
+  write_text_file(c.out + "/" + name + ".json", j.dump(2) + "\n");
+  write_text_file(c.out + "/" + name + ".svg", svg + "\n");
+}
+
+}  // namespace
+
+void register_experiment_command(CLI::App& app) {
+  auto* exp = app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12)");
+  exp->require_subcommand(1);
+
+  auto noise = std::make_shared<Common>();
+  auto sigmas = std::make_shared<std::vector<double>>(NoiseOptions{}.sigmas_mm);
+  auto seeds = std::make_shared<int>(5);
+  auto* n = exp->add_subcommand("noise",
+                                "Fig. 6: ground truth made by physics from the fitted trial, Gaussian marker noise of each sigma (mm) with "
+                                "several seeds, recovered by pose fitting and inverse dynamics; prints mean joint-angle (rad) and torque (N·m) errors");
+  add_common(n, *noise, "experiment_noise");
+  n->add_option("--sigmas", *sigmas, "noise levels (mm)")->delimiter(',')->capture_default_str();
+  n->add_option("--seeds", *seeds, "noise seeds per level")->check(CLI::Range(1, 100))->capture_default_str();
+  n->callback([noise, sigmas, seeds] {
+    const Params params = load_params(noise->params);
+    const Trial trial = read_trial(noise->trial, read_options(noise->trial_options));
+    const BodyModel model = subject_model(*noise, trial.markers, params);
+    NoiseOptions o;
+    o.sigmas_mm = *sigmas;
+    o.seeds = *seeds;
+    o.fit = noise->fit;
+    const NoiseResult r = run_noise_experiment(model, trial.markers, params, o);
+    const nlohmann::json j = noise_to_json(r);
+    write_outputs(*noise, "noise", j, noise_svg(r));
+    if (noise->json) {
+      print_json(j);
+      return;
+    }
+    fmt::print("noise experiment on {} ({} frames, {} seeds per level); truth: mean |torque| {:.2f} N·m\n", noise->trial, r.frames, o.seeds,
+               r.truth_torque_mean_abs_nm);
+    fmt::print("  sigma (mm)   angle error (rad)   torque error (N·m)   marker RMS (mm)   completed\n");
+    for (const NoiseRow& row : r.rows)
+      fmt::print("  {:9.1f}   {:17.4f}   {:18.3f}   {:15.2f}   {}/{}\n", row.sigma_mm, row.angle_error_rad, row.torque_error_nm, row.marker_rms_m * 1e3,
+                 row.completed, row.runs);
+    fmt::print("wrote {}/noise.svg and noise.json\n", noise->out);
+  });
+
+  auto stiff = std::make_shared<Common>();
+  auto* s = exp->add_subcommand("stiff-arm",
+                                "Fig. 10: the walk with the arms held by markers that move with the trunk but do not swing, against the normal "
+                                "walk; prints the change of total positive and absolute joint work (%)");
+  add_common(s, *stiff, "experiment_stiff_arm");
+  s->callback([stiff] {
+    const Params params = load_params(stiff->params);
+    const Trial trial = read_trial(stiff->trial, read_options(stiff->trial_options));
+    const BodyModel model = subject_model(*stiff, trial.markers, params);
+    const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit);
+    const nlohmann::json j = stiff_arm_to_json(r);
+    write_outputs(*stiff, "stiff_arm", j, stiff_arm_svg(r));
+    if (stiff->json) {
+      print_json(j);
+      return;
+    }
+    fmt::print("stiff-arm experiment on {}:\n", stiff->trial);
+    fmt::print("  total positive joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.positive_work_normal_j, r.positive_work_stiff_j,
+               r.positive_change_percent);
+    fmt::print("  total absolute joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.absolute_work_normal_j, r.absolute_work_stiff_j,
+               r.absolute_change_percent);
+    fmt::print("  absolute work of the pelvis residual (the support): normal {:.1f} J, arms held {:.1f} J\n", r.residual_absolute_work_normal_j,
+               r.residual_absolute_work_stiff_j);
+    fmt::print("wrote {}/stiff_arm.svg and stiff_arm.json\n", stiff->out);
+  });
+
+  auto reduced = std::make_shared<Common>();
+  auto markers = std::make_shared<std::string>("head,hands,feet");
+  auto* rm = exp->add_subcommand("reduced-markers", "Fig. 11/12: per-DOF angle RMS difference (rad) between a reduced marker set and all markers");
+  add_common(rm, *reduced, "experiment_reduced_markers");
+  rm->remove_option(rm->get_option("--markers"));
+  rm->add_option("--markers", *markers, "the reduced set: marker names or groups, comma separated")->capture_default_str();
+  rm->callback([reduced, markers] {
+    const Params params = load_params(reduced->params);
+    const Trial trial = read_trial(reduced->trial, read_options(reduced->trial_options));
+    const BodyModel model = subject_model(*reduced, trial.markers, params);
+    const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, split_list(*markers));
+    const nlohmann::json j = reduced_markers_to_json(r);
+    write_outputs(*reduced, "reduced_markers", j, reduced_markers_svg(r));
+    if (reduced->json) {
+      print_json(j);
+      return;
+    }
+    fmt::print("reduced markers on {}: {} of {} markers ({}); marker RMS {:.2f} mm (all) / {:.2f} mm (reduced)\n", reduced->trial, r.markers_reduced,
+               r.markers_full, *markers, r.marker_rms_full_m * 1e3, r.marker_rms_reduced_m * 1e3);
+    fmt::print("  mean per-DOF angle RMS difference {:.4f} rad ({:.2f} deg)\n", r.mean_rms_difference_rad, r.mean_rms_difference_rad * 180.0 / M_PI);
+    for (std::size_t i = 0; i < r.dof_names.size(); ++i)
+      fmt::print("  {:<24} {:.4f} rad\n", r.dof_names[i], r.rms_difference_rad[i]);
+    fmt::print("wrote {}/reduced_markers.svg and reduced_markers.json\n", reduced->out);
+  });
+}
+
+}  // namespace hdm::cli

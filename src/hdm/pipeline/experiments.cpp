@@ -1,0 +1,259 @@
+#include "hdm/pipeline/experiments.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "hdm/analysis/energetics.h"
+#include "hdm/core/error.h"
+#include "hdm/dynamics/inverse_dynamics.h"
+#include "hdm/dynamics/pose_filter.h"
+#include "hdm/report/svg_plot.h"
+#include "hdm/synth/synthetic_trial.h"
+
+namespace hdm {
+
+namespace {
+
+// The residual carries the ground: feet off the floor, all six residual DOF unlimited servos.
+IdOptions support_by_residual() {
+  IdOptions o;
+  o.measured_forces = true;  // with no plates: contacts off, full unlimited residual
+  o.step_check_every = 0;
+  return o;
+}
+
+IdResult dynamics_of(const BodyModel& model, const Params& params, const std::vector<Pose>& poses, double rate) {
+  return inverse_dynamics(model, params, poses, rate, support_by_residual());
+}
+
+PowerInput power_input(const IdResult& id, double mass) {
+  PowerInput p;
+  p.time_s = id.time_s;
+  p.dof_names = id.dof_names;
+  p.tau_nm = id.tau_nm;
+  p.qdot_rad_s = id.qdot_rad_s;
+  p.joint_names = id.joint_names;
+  p.joint_dofs = id.joint_dofs;
+  p.joint_torque_W = id.joint_torque_W;
+  p.omega_rel_W = id.omega_rel_W;
+  p.residual_wrench.resize(id.steps(), 6);
+  p.residual_wrench << id.residual_force_W, id.residual_torque_W;
+  p.pelvis_twist = id.pelvis_twist;
+  p.body_mass_kg = mass;
+  return p;
+}
+
+}  // namespace
+
+NoiseResult run_noise_experiment(const BodyModel& model, const MarkerData& trial, const Params& params, const NoiseOptions& options) {
+  if (options.seeds < 1) fail("noise experiment: at least one seed is needed, got {}", options.seeds);
+  const FitResult fit = fit_poses(model, trial, params, options.fit);
+  const double rate = fit.rate_hz;
+  // Ground truth by physics: the body driven through the fitted (smoothed) motion; what it does is the truth.
+  const IdResult truth = dynamics_of(model, params, lowpass_poses(fit.poses, rate, options.filter_hz), rate);
+  NoiseResult out;
+  out.frames = static_cast<int>(truth.achieved.size());
+  out.truth_torque_mean_abs_nm = truth.tau_nm.cwiseAbs().mean();
+  FitOptions fo = options.fit;
+  fo.first_frame = 0;
+  fo.last_frame = -1;
+  fo.contacts = false;  // the truth was made without a floor, so the recovery does without one too
+  for (double sigma : options.sigmas_mm) {
+    NoiseRow row;
+    row.sigma_mm = sigma;
+    double angle_sum = 0.0, torque_sum = 0.0, rms_sum = 0.0;
+    for (int seed = 1; seed <= options.seeds; ++seed) {
+      ++row.runs;
+      try {
+        const MarkerData noisy = markers_from_poses(model, truth.achieved, rate, sigma * 1e-3, static_cast<std::uint64_t>(seed));
+        const FitResult rec = fit_poses(model, noisy, params, fo);
+        const std::vector<Pose> smooth = lowpass_poses(rec.poses, rate, options.filter_hz);
+        const IdResult id = dynamics_of(model, params, smooth, rate);
+        double a = 0.0;
+        for (std::size_t k = 0; k < smooth.size(); ++k) a += (smooth[k].q - truth.achieved[k].q).cwiseAbs().mean();
+        angle_sum += a / static_cast<double>(smooth.size());
+        // The first and last steps carry the filter's and the start's edge effects in both.
+        const int skip = std::min(5, id.steps() / 4);
+        const int n = id.steps() - 2 * skip;
+        torque_sum += (id.tau_nm.middleRows(skip, n) - truth.tau_nm.middleRows(skip, n)).cwiseAbs().mean();
+        rms_sum += rec.marker_rms_m;
+        ++row.completed;
+      } catch (const Error&) {
+        // A run that fails counts as not completed; the table shows it.
+      }
+    }
+    if (row.completed > 0) {
+      row.angle_error_rad = angle_sum / row.completed;
+      row.torque_error_nm = torque_sum / row.completed;
+      row.marker_rms_m = rms_sum / row.completed;
+    }
+    out.rows.push_back(row);
+  }
+  return out;
+}
+
+nlohmann::json noise_to_json(const NoiseResult& r) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const NoiseRow& row : r.rows)
+    rows.push_back({{"sigma_mm", row.sigma_mm},
+                    {"runs", row.runs},
+                    {"completed", row.completed},
+                    {"angle_error_rad", row.angle_error_rad},
+                    {"torque_error_nm", row.torque_error_nm},
+                    {"marker_rms_m", row.marker_rms_m}});
+  return {{"experiment", "noise"}, {"frames", r.frames}, {"truth_torque_mean_abs_nm", r.truth_torque_mean_abs_nm}, {"rows", rows}};
+}
+
+std::string noise_svg(const NoiseResult& r) {
+  report::LinePlot a{"joint-angle error against marker noise", "marker noise sigma (mm)", "mean |error| (rad)", {}, {}};
+  report::LinePlot t{"joint-torque error against marker noise", "marker noise sigma (mm)", "mean |error| (N·m)", {}, {}};
+  report::Series sa{"angle", {}, {}, ""}, st{"torque", {}, {}, ""};
+  for (const NoiseRow& row : r.rows) {
+    sa.x.push_back(row.sigma_mm);
+    sa.y.push_back(row.completed ? row.angle_error_rad : std::nan(""));
+    st.x.push_back(row.sigma_mm);
+    st.y.push_back(row.completed ? row.torque_error_nm : std::nan(""));
+  }
+  a.series.push_back(sa);
+  t.series.push_back(st);
+  return report::svg_grid({a, t}, 2, 460, 300);
+}
+
+ReducedMarkersResult run_reduced_markers(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
+                                         const std::vector<std::string>& markers) {
+  if (markers.empty()) fail("reduced-markers: give the reduced set with --markers (names or groups such as head,hands,feet)");
+  FitOptions full = fit;
+  full.markers.clear();
+  FitOptions reduced = fit;
+  reduced.markers = markers;
+  const FitResult a = fit_poses(model, trial, params, full);
+  const FitResult b = fit_poses(model, trial, params, reduced);
+  ReducedMarkersResult r;
+  r.markers_full = a.markers();
+  r.markers_reduced = b.markers();
+  r.marker_rms_full_m = a.marker_rms_m;
+  r.marker_rms_reduced_m = b.marker_rms_m;
+  for (const Dof& d : model.dofs()) r.dof_names.push_back(d.name);
+  r.rms_difference_rad.assign(r.dof_names.size(), 0.0);
+  for (int f = 0; f < a.frames(); ++f)
+    for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
+      const double e = a.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)] - b.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)];
+      r.rms_difference_rad[i] += e * e;
+    }
+  double sum = 0.0;
+  for (double& v : r.rms_difference_rad) {
+    v = std::sqrt(v / a.frames());
+    sum += v;
+  }
+  r.mean_rms_difference_rad = sum / static_cast<double>(r.rms_difference_rad.size());
+  return r;
+}
+
+nlohmann::json reduced_markers_to_json(const ReducedMarkersResult& r) {
+  nlohmann::json per = nlohmann::json::object();
+  for (std::size_t i = 0; i < r.dof_names.size(); ++i) per[r.dof_names[i]] = r.rms_difference_rad[i];
+  return {{"experiment", "reduced-markers"},
+          {"markers_full", r.markers_full},
+          {"markers_reduced", r.markers_reduced},
+          {"marker_rms_full_m", r.marker_rms_full_m},
+          {"marker_rms_reduced_m", r.marker_rms_reduced_m},
+          {"mean_rms_difference_rad", r.mean_rms_difference_rad},
+          {"rms_difference_rad", per}};
+}
+
+std::string reduced_markers_svg(const ReducedMarkersResult& r) {
+  report::BarChart b{fmt::format("angle RMS difference, {} markers against all {}", r.markers_reduced, r.markers_full), "deg", r.dof_names, {"RMS difference"}, {{}}};
+  for (double v : r.rms_difference_rad) b.values[0].push_back(v * 180.0 / M_PI);
+  return report::svg_bar_chart(b, 1200, 360);
+}
+
+StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit, double filter_hz) {
+  const FitResult normal = fit_poses(model, trial, params, fit);
+  // The arm segments: everything below each shoulder joint (the joint whose parent is a collar, or
+  // the segments named upper_arm / forearm / hand).
+  std::set<int> arm;
+  for (std::size_t s = 0; s < model.segments().size(); ++s) {
+    const std::string& n = model.segments()[s].name;
+    if (n.starts_with("upper_arm") || n.starts_with("forearm") || n.starts_with("hand")) arm.insert(static_cast<int>(s));
+  }
+  if (arm.empty()) fail("stiff-arm: the model has no segments named upper_arm_*, forearm_* or hand_*");
+  std::vector<int> arm_dofs;
+  for (const Joint& jt : model.joints())
+    if (arm.count(jt.child))
+      for (int k = 0; k < jt.dof_count; ++k) arm_dofs.push_back(jt.first_dof + k);
+  // Arms held at their mean pose relative to the trunk: markers that move with the stride, no swing.
+  std::vector<Pose> held = normal.poses;
+  for (int d : arm_dofs) {
+    double mean = 0.0;
+    for (const Pose& p : normal.poses) mean += p.q[d];
+    mean /= static_cast<double>(normal.poses.size());
+    for (Pose& p : held) p.q[d] = mean;
+  }
+  const MarkerData model_markers = markers_from_poses(model, held, normal.rate_hz);
+  MarkerData stiff = trial;
+  int replaced = 0;
+  for (int m = 0; m < stiff.markers(); ++m) {
+    int mm = -1;
+    for (std::size_t i = 0; i < model.markers().size(); ++i)
+      if (model.markers()[i].name == stiff.labels[static_cast<std::size_t>(m)] && arm.count(model.markers()[i].segment)) mm = static_cast<int>(i);
+    if (mm < 0) continue;
+    ++replaced;
+    for (int f = normal.first_frame; f < normal.first_frame + normal.frames() && f < stiff.frames(); ++f)
+      stiff.at(f, m) = model_markers.at(f - normal.first_frame, mm);
+  }
+  if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
+  const FitResult stiff_fit = fit_poses(model, stiff, params, fit);
+
+  auto work = [&](const FitResult& f, std::vector<double>& by_joint, double& absolute, double& residual_absolute) {
+    const IdResult id = dynamics_of(model, params, lowpass_poses(f.poses, f.rate_hz, filter_hz), f.rate_hz);
+    const PowerInput p = power_input(id, model.total_mass_kg());
+    const EnergeticsResult e = compute_energetics(p, {});
+    by_joint.clear();
+    for (const Work& w : e.joint_work) by_joint.push_back(w.positive_j);
+    absolute = e.total_work.absolute_j;
+    residual_absolute = e.residual_work.absolute_j;
+    return e.total_work.positive_j;
+  };
+  StiffArmResult r;
+  for (const Joint& jt : model.joints()) r.joint_names.push_back(jt.name);
+  r.positive_work_normal_j = work(normal, r.positive_work_by_joint_normal_j, r.absolute_work_normal_j, r.residual_absolute_work_normal_j);
+  r.positive_work_stiff_j = work(stiff_fit, r.positive_work_by_joint_stiff_j, r.absolute_work_stiff_j, r.residual_absolute_work_stiff_j);
+  r.positive_change_percent = 100.0 * (r.positive_work_stiff_j / r.positive_work_normal_j - 1.0);
+  r.absolute_change_percent = 100.0 * (r.absolute_work_stiff_j / r.absolute_work_normal_j - 1.0);
+  r.marker_rms_normal_m = normal.marker_rms_m;
+  r.marker_rms_stiff_m = stiff_fit.marker_rms_m;
+  return r;
+}
+
+nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
+  nlohmann::json normal = nlohmann::json::object(), stiff = nlohmann::json::object();
+  for (std::size_t j = 0; j < r.joint_names.size(); ++j) {
+    normal[r.joint_names[j]] = r.positive_work_by_joint_normal_j[j];
+    stiff[r.joint_names[j]] = r.positive_work_by_joint_stiff_j[j];
+  }
+  return {{"experiment", "stiff-arm"},
+          {"positive_work_normal_j", r.positive_work_normal_j},
+          {"positive_work_stiff_j", r.positive_work_stiff_j},
+          {"positive_work_change_percent", r.positive_change_percent},
+          {"absolute_work_normal_j", r.absolute_work_normal_j},
+          {"absolute_work_stiff_j", r.absolute_work_stiff_j},
+          {"absolute_work_change_percent", r.absolute_change_percent},
+          {"residual_absolute_work_normal_j", r.residual_absolute_work_normal_j},
+          {"residual_absolute_work_stiff_j", r.residual_absolute_work_stiff_j},
+          {"marker_rms_normal_m", r.marker_rms_normal_m},
+          {"marker_rms_stiff_m", r.marker_rms_stiff_m},
+          {"positive_work_by_joint_normal_j", normal},
+          {"positive_work_by_joint_stiff_j", stiff}};
+}
+
+std::string stiff_arm_svg(const StiffArmResult& r) {
+  report::BarChart b{fmt::format("positive joint work: normal walk {:.0f} J, arms held {:.0f} J ({:+.1f}%)", r.positive_work_normal_j,
+                                 r.positive_work_stiff_j, r.positive_change_percent),
+                     "J", r.joint_names, {"normal", "arms held"}, {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j}};
+  return report::svg_bar_chart(b, 1200, 360);
+}
+
+}  // namespace hdm

@@ -1,0 +1,74 @@
+#pragma once
+// The paper's experiments as library calls (what `hdm experiment ...` runs).
+//
+// Inverse dynamics in these experiments holds the body by the full 6-DOF pelvis residual with the feet
+// off the floor (the classic "residual carries the ground" set-up), because contact-mode inverse
+// dynamics does not yet keep a calibrated real-data body upright (issue 6 note). Joint torques and
+// joint work do not depend on that choice beyond what the ground would add at the feet.
+#include <nlohmann/json_fwd.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hdm/fit/pose_fitter.h"
+#include "hdm/io/motion_data.h"
+#include "hdm/model/body_model.h"
+#include "hdm/sim/params.h"
+
+namespace hdm {
+
+// Fig. 6/7: ground truth made by physics from the fitted trial, Gaussian marker noise, recovered by
+// pose fitting and inverse dynamics.
+struct NoiseOptions {
+  std::vector<double> sigmas_mm{0, 0.5, 1, 2, 4, 8, 16};
+  int seeds = 5;
+  double filter_hz = 6.0;
+  FitOptions fit;
+};
+struct NoiseRow {
+  double sigma_mm = 0.0;
+  int runs = 0;
+  int completed = 0;
+  double angle_error_rad = 0.0;   // mean absolute joint-angle error over DOF, frames and seeds
+  double torque_error_nm = 0.0;   // mean absolute joint-torque error
+  double marker_rms_m = 0.0;
+};
+struct NoiseResult {
+  std::vector<NoiseRow> rows;
+  int frames = 0;
+  double truth_torque_mean_abs_nm = 0.0;
+};
+NoiseResult run_noise_experiment(const BodyModel& model, const MarkerData& trial, const Params& params, const NoiseOptions& options);
+nlohmann::json noise_to_json(const NoiseResult& r);
+std::string noise_svg(const NoiseResult& r);
+
+// Fig. 11/12: per-DOF RMS difference between the angles fitted with a reduced marker set and with all.
+struct ReducedMarkersResult {
+  std::vector<std::string> dof_names;
+  std::vector<double> rms_difference_rad;  // per DOF
+  double mean_rms_difference_rad = 0.0;
+  int markers_full = 0, markers_reduced = 0;
+  double marker_rms_full_m = 0.0, marker_rms_reduced_m = 0.0;
+};
+ReducedMarkersResult run_reduced_markers(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
+                                         const std::vector<std::string>& markers);
+nlohmann::json reduced_markers_to_json(const ReducedMarkersResult& r);
+std::string reduced_markers_svg(const ReducedMarkersResult& r);
+
+// Fig. 10: the same walk with the arm markers replaced by markers that move with the trunk but do not
+// swing (the arms held at their mean pose relative to the trunk), against the normal walk.
+struct StiffArmResult {
+  double positive_work_normal_j = 0.0, positive_work_stiff_j = 0.0;
+  double absolute_work_normal_j = 0.0, absolute_work_stiff_j = 0.0;
+  double positive_change_percent = 0.0, absolute_change_percent = 0.0;
+  double residual_absolute_work_normal_j = 0.0, residual_absolute_work_stiff_j = 0.0;  // what the pelvis residual did
+  std::vector<std::string> joint_names;
+  std::vector<double> positive_work_by_joint_normal_j, positive_work_by_joint_stiff_j;
+  double marker_rms_normal_m = 0.0, marker_rms_stiff_m = 0.0;
+};
+StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit, double filter_hz = 6.0);
+nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
+std::string stiff_arm_svg(const StiffArmResult& r);
+
+}  // namespace hdm
