@@ -30,6 +30,7 @@ void register_analyze_command(CLI::App& app) {
     std::string out = "analysis";
     std::string grf;
     bool force_plates = false;
+    std::string support = "contact";
     double filter_hz = 6.0;
     bool replay = true;
     ModelOptions model;
@@ -49,6 +50,11 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   auto* grf = cmd->add_option("--grf", o->grf, "measured ground forces: an OpenSim GRF .mot applied to the feet")->check(CLI::ExistingFile);
   cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);
+  cmd->add_option("--support", o->support,
+                  "what holds the body up without force plates: 'contact' (the feet on the floor, a weak limited pitch/roll residual; "
+                  "the paper's method) or 'residual' (feet off the floor, the full 6-DOF pelvis residual carries the ground's share)")
+      ->check(CLI::IsMember({"contact", "residual"}))
+      ->capture_default_str();
   cmd->add_option("--filter-hz", o->filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")->capture_default_str();
   cmd->add_flag("!--no-replay", o->replay, "skip the forward-dynamics replay");
   add_model_options(cmd, o->model);
@@ -90,6 +96,8 @@ void register_analyze_command(CLI::App& app) {
       if (trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o->trial);
       ao.id.force_plates = plates_at_frames(trial.force_plates, 0.0, rate, frames, first_time);
       ao.id.measured_forces = true;
+    } else if (o->support == "residual") {
+      ao.id.measured_forces = true;  // no plates: the full residual carries the ground's share
     }
 
     std::string current;

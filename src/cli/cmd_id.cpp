@@ -33,6 +33,7 @@ void register_id_command(CLI::App& app) {
     std::string out = "id_out";
     std::string grf;
     bool force_plates = false;
+    std::string support = "contact";
     double filter_hz = 6.0;
     int check_every = 10;
     bool replay = true;
@@ -58,6 +59,11 @@ void register_id_command(CLI::App& app) {
   auto* grf = cmd->add_option("--grf", o->grf, "measured-force mode: an OpenSim GRF .mot (per-foot or per-plate columns) applied to the feet")
                   ->check(CLI::ExistingFile);
   cmd->add_flag("--force-plates", o->force_plates, "measured-force mode with the trial's own C3D force plates")->excludes(grf);
+  cmd->add_option("--support", o->support,
+                  "what holds the body up without force plates: 'contact' (the feet on the floor, a weak limited pitch/roll residual; "
+                  "the paper's method) or 'residual' (feet off the floor, the full 6-DOF pelvis residual carries the ground's share)")
+      ->check(CLI::IsMember({"contact", "residual"}))
+      ->capture_default_str();
   cmd->add_option("--filter-hz", o->filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")->capture_default_str();
   cmd->add_option("--check-every", o->check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();
   cmd->add_flag("!--no-replay", o->replay, "skip the forward-dynamics replay");
@@ -99,7 +105,7 @@ void register_id_command(CLI::App& app) {
       if (!o->json) fmt::print("pose fitting: {} frames, marker RMS {:.2f} mm, {:.0f} frames/s\n", fit.frames(), fit.marker_rms_m * 1e3, fit.fps);
     }
     poses = lowpass_poses(poses, rate, o->filter_hz);
-    if (o->fit.contacts && o->grf.empty() && !o->force_plates) {
+    if (o->fit.contacts && o->grf.empty() && !o->force_plates && o->support == "contact") {
       const FloorAlignment floor = align_to_floor(model, poses);
       if (o->flatten_feet) {
         for (const FootFlattening& f : flatten_feet(model, poses))
@@ -129,6 +135,8 @@ void register_id_command(CLI::App& app) {
       if (trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o->input);
       id_options.force_plates = plates_at_frames(trial.force_plates, 0.0, rate, static_cast<int>(poses.size()), first_time);
       id_options.measured_forces = true;
+    } else if (o->support == "residual") {
+      id_options.measured_forces = true;  // no plates: the full residual carries the ground's share
     }
 
     Progress progress("inverse dynamics", !o->json);
@@ -148,7 +156,7 @@ void register_id_command(CLI::App& app) {
       print_json(id_summary_json(id, o->replay ? &replay : nullptr, o->input));
       return;
     }
-    fmt::print("{}: {} frames at {:g} Hz, {} mode\n", o->input, poses.size(), rate, id_options.measured_forces ? "measured-force" : "contact");
+    fmt::print("{}: {} frames at {:g} Hz, {} mode\n", o->input, poses.size(), rate, !id_options.force_plates.empty() ? "measured-force" : id_options.measured_forces ? "residual-support" : "contact");
     fmt::print("mean vertical ground force / weight {:.3f}; residual force RMS {:.1f} N, torque RMS {:.1f} N·m, saturated in {:.1f}% of steps\n",
                id.mean_vertical_grf_over_weight, id.residual_force_rms_n, id.residual_torque_rms_nm, 100.0 * id.residual_saturated_fraction);
     fmt::print("step check: {} steps, median {:.1e} rad, worst {:.1e} rad\n", id.steps_checked, id.step_check_median_rad, id.step_check_max_rad);

@@ -322,6 +322,18 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
   }
   r.tracking_rms_rad = std::sqrt(sq / (static_cast<double>(frames) * D));
 
+  if (!options.measured_forces) {
+    int lost = -1;
+    for (int k = 0; k < frames && lost < 0; ++k)
+      if (r.pelvis_position_error_m[k] > 0.05 || r.pelvis_orientation_error_rad[k] > 0.1) lost = k;
+    if (lost >= 0)
+      r.diagnostics.warn("id.lost_track",
+                         fmt::format("from frame {} ({:.2f} s) the model no longer follows the fitted pelvis (more than 5 cm or 0.1 rad away; worst "
+                                     "{:.2f} m, {:.2f} rad): the feet and the limited residual do not hold it, and torques and ground forces after "
+                                     "that frame do not describe the recorded motion (try --support residual, or force plates)",
+                                     lost, lost * dt, r.pelvis_position_error_m.maxCoeff(), r.pelvis_orientation_error_rad.maxCoeff()),
+                         lost);
+  }
   if (r.motor_over_limit_steps > 0)
     r.diagnostics.warn("id.motor_limit", fmt::format("{} of {} steps needed a joint torque over dynamics.motor_fmax_nm = {} N m", r.motor_over_limit_steps,
                        steps, fmax));

@@ -8,6 +8,7 @@
 #include "hdm/analysis/gait_events.h"
 #include "hdm/core/error.h"
 #include "hdm/dynamics/pose_filter.h"
+#include "hdm/synth/ground_placement.h"
 
 namespace hdm {
 
@@ -112,8 +113,21 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     if (has_events) {
       strides = strides_from_events(p.time_s, trial.events, &r.diagnostics);
     } else {
+      // Without foot forces (the residual carried the body) the feet's heights tell the contacts: a
+      // foot whose lowest point is within 2 cm of the floor counts as loaded.
+      const bool no_foot_forces = std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) { return g.col(2).cwiseAbs().maxCoeff() < 1e-6; });
+      std::vector<Eigen::VectorXd> loaded(r.id.foot_names.size(), Eigen::VectorXd::Zero(r.id.steps()));
+      if (no_foot_forces) {
+        SegmentPoses sp;
+        for (int k = 0; k < r.id.steps(); ++k) {
+          forward_kinematics(model, r.id_poses[static_cast<std::size_t>(k)], sp);
+          for (std::size_t g = 0; g < loaded.size(); ++g)
+            loaded[g][k] = lowest_contact_point(model, sp, static_cast<int>(g)).point_W.z() < 0.02 ? r.id.weight_n : 0.0;
+        }
+        r.diagnostics.info("strides", "no foot forces (residual support): foot strikes found from the feet's heights (within 2 cm of the floor)");
+      }
       for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
-        const Eigen::VectorXd fz = r.id.grf_W[g].col(2);
+        const Eigen::VectorXd fz = no_foot_forces ? loaded[g] : Eigen::VectorXd(r.id.grf_W[g].col(2));
         const auto strikes = foot_strikes_from_force(p.time_s, fz, options.strike_threshold_fraction * r.id.weight_n);
         const auto s = strides_from_strikes(p.time_s, side_of(r.id.foot_names[g]), strikes);
         strides.insert(strides.end(), s.begin(), s.end());
