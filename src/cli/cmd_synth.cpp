@@ -5,7 +5,11 @@
 #include <filesystem>
 #include <memory>
 
+#include <optional>
+
 #include "cli/commands.h"
+#include "hdm/dynamics/id_output.h"
+#include "hdm/dynamics/inverse_dynamics.h"
 #include "cli/common.h"
 #include "hdm/core/error.h"
 #include "hdm/fit/fit_output.h"
@@ -25,6 +29,7 @@ void register_synth_command(CLI::App& app) {
     std::uint64_t seed = 1;
     WalkOptions walk;
     ModelOptions model;
+    std::string physics;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -44,6 +49,11 @@ void register_synth_command(CLI::App& app) {
   synth->add_option("--rate", o->walk.rate_hz, "frame rate (Hz)")->check(CLI::Range(10.0, 2000.0))->capture_default_str();
   synth->add_option("--seconds", o->static_seconds, "static: duration (s)")->check(CLI::Range(0.05, 600.0))->capture_default_str();
   add_model_options(synth, o->model);
+  synth->add_option("--physics", o->physics,
+                    "dynamically consistent ground truth (paper Fig. 6): follow the motion with physics ('residual': the pelvis residual "
+                    "carries the body, feet off the floor; 'contact': the feet and the weak residual, see docs/dynamics.md) and write the "
+                    "markers, angles, torques (<out>_true_torques.sto) and ground forces (<out>_true_grf.mot) the model produced")
+      ->check(CLI::IsMember({"residual", "contact"}));
   synth->add_flag("--json", o->json, "print a JSON summary");
   synth->callback([o] {
     const BodyModel model = load_model(o->model);
@@ -83,6 +93,15 @@ void register_synth_command(CLI::App& app) {
         poses = place_on_ground(model, seq, &placement);
       }
     }
+    std::optional<IdResult> physics;
+    if (!o->physics.empty()) {
+      IdOptions io;
+      io.measured_forces = o->physics == "residual";  // no plates: the full residual carries the body
+      io.step_check_every = 0;
+      physics = inverse_dynamics(model, Params{}, poses, rate, io);
+      poses = physics->achieved;  // the truth is what the model did
+      for (const auto& d : physics->diagnostics.items()) diagnostics.warn(d.code, d.message);
+    }
     Trial trial;
     trial.markers = markers_from_poses(model, poses, rate, o->noise_mm * 1e-3, o->seed);
     trial.metadata["generator"] = "hdm synth --motion " + o->motion;
@@ -95,6 +114,11 @@ void register_synth_command(CLI::App& app) {
     truth.metadata["source"] = "hdm synth ground truth";
     write_sto(stem + "_true.mot", truth);
     write_table_csv(stem + "_true.csv", joint_angle_table(model, poses, time_s, false));
+    if (physics) {
+      write_sto(stem + "_true_torques.sto", joint_torque_table(*physics));
+      write_sto(stem + "_true_grf.mot", grf_foot_table(*physics));
+      write_sto(stem + "_true_residuals.sto", residual_table(*physics));
+    }
     const double distance = (poses.back().root_position_W - poses.front().root_position_W).norm();
     if (o->json) {
       print_json({{"trial", o->out},
@@ -107,11 +131,13 @@ void register_synth_command(CLI::App& app) {
                   {"distance_m", distance},
                   {"max_penetration_m", placement.max_penetration_m},
                   {"max_float_m", placement.max_float_m},
+                  {"physics", o->physics.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->physics)},
                   {"diagnostics", to_json(diagnostics)}});
       return;
     }
     fmt::print("wrote {} ({} frames at {:g} Hz, {} markers, noise {:g} mm) and {}_true.mot/.csv\n", o->out, trial.markers.frames(), rate,
                trial.markers.markers(), o->noise_mm, stem);
+    if (physics) fmt::print("physics ({}): truth torques, ground forces and residuals in {}_true_torques.sto, _true_grf.mot, _true_residuals.sto\n", o->physics, stem);
     fmt::print("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", distance, placement.max_penetration_m,
                placement.max_float_m);
     for (const auto& d : diagnostics.items()) fmt::print("  warning: {}\n", d.message);

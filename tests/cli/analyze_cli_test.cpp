@@ -70,6 +70,17 @@ TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
   EXPECT_THAT(g, ::testing::HasSubstr("l_ground_torque_y"));
 }
 
+TEST(AnalyzeCli, SynthPhysicsWritesTheTruthTheModelProduced) {
+  const std::string dir = test::temp_dir("synth_physics");
+  const CmdRun r = run("synth --motion walk --strides 1 --physics residual -o " + dir + "/w.c3d --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f : {"w.c3d", "w_true.mot", "w_true_torques.sto", "w_true_grf.mot", "w_true_residuals.sto"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  std::ifstream sto(dir + "/w_true_torques.sto");
+  const std::string table((std::istreambuf_iterator<char>(sto)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(table, ::testing::HasSubstr("hip_flexion_r_moment"));
+}
+
 TEST(AnalyzeCli, BadInputIsAClearError) {
   const std::string dir = test::temp_dir("analyze_cli_bad");
   { std::ofstream(dir + "/empty.c3d") << ""; }
