@@ -108,10 +108,11 @@ void register_id_command(CLI::App& app) {
     if (o->fit.contacts && o->grf.empty() && !o->force_plates && o->support == "contact") {
       const FloorAlignment floor = align_to_floor(model, poses);
       if (o->flatten_feet) {
-        for (const FootFlattening& f : flatten_feet(model, poses))
+        for (const FootFlattening& f : flatten_feet(model, poses, rate))
           if (!o->json)
-            fmt::print("{}: sole tilted {:+.1f} deg over {} stance frames; foot turned {:+.1f} deg about the ankle\n", f.foot,
-                       f.tilt_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI);
+            fmt::print("{}: sole tilted {:+.1f} deg along, {:+.1f} deg across over {} stance frames; foot turned {:+.1f} / {:+.1f} deg at the ankle\n",
+                       f.foot, f.tilt_before_rad * 180.0 / M_PI, f.roll_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI,
+                       f.roll_offset_rad * 180.0 / M_PI);
         align_to_floor(model, poses);
       }
       const double snap = snap_to_floor(model, poses, rate);

@@ -197,68 +197,96 @@ Vec3 lowest_point_of(const BodyModel& model, const SegmentPoses& sp, int s) {
 
 }  // namespace
 
-std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses) {
+std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses, double rate_hz) {
   std::vector<FootFlattening> out;
   const auto& groups = model.contact_groups();
-  if (groups.size() < 1 || poses.empty()) return out;
-  SegmentPoses sp;
+  if (groups.empty() || poses.size() < 3) return out;
+  SegmentPoses sp, sp_next;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const ContactGroup& grp = groups[g];
     FootFlattening f;
     f.foot = grp.name;
-    if (grp.segments.size() < 2) {
-      out.push_back(f);
-      continue;
-    }
     const int first = grp.segments.front(), last = grp.segments.back();
-    // The ankle: the joint whose child is the group's first segment; its first DOF turns the foot.
-    int dof = -1;
+    const Joint* ankle = nullptr;
     for (const Joint& jt : model.joints())
-      if (jt.child == first) dof = jt.first_dof;
-    if (dof < 0) {
+      if (jt.child == first) ankle = &jt;
+    if (grp.segments.size() < 2 || !ankle) {
       out.push_back(f);
       continue;
     }
-    // Stance frames of this foot.
+    // Stance: the foot's lowest point within 1 cm of the floor and nearly still (under 0.3 m/s).
     std::vector<std::size_t> stance;
-    for (std::size_t k = 0; k < poses.size(); ++k) {
+    for (std::size_t k = 0; k + 1 < poses.size(); ++k) {
       forward_kinematics(model, poses[k], sp);
-      double mine = std::numeric_limits<double>::infinity(), other = mine;
-      for (std::size_t h = 0; h < groups.size(); ++h) {
-        const double z = lowest_contact_point(model, sp, static_cast<int>(h)).point_W.z();
-        if (h == g) mine = z;
-        else other = std::min(other, z);
-      }
-      if (mine < 0.01 && mine <= other + 0.005) stance.push_back(k);
+      forward_kinematics(model, poses[k + 1], sp_next);
+      const Vec3 a = lowest_contact_point(model, sp, static_cast<int>(g)).point_W;
+      // Nearly still: the foot's first segment moves slower than 0.3 m/s.
+      const double moved = (sp_next.p_W[static_cast<std::size_t>(first)] - sp.p_W[static_cast<std::size_t>(first)]).norm();
+      if (a.z() < 0.01 && moved * rate_hz < 0.3) stance.push_back(k);
     }
     f.stance_frames = static_cast<int>(stance.size());
     if (stance.size() < 5) {
       out.push_back(f);
       continue;
     }
-    auto median_tilt = [&](double offset) {
-      std::vector<double> tilt;
+    // Tilt of the sole in the foot's sagittal direction (first to last segment's lowest points) and,
+    // when the last segment is a capsule across the foot, across it (its two ends' lowest points).
+    auto tilts = [&](const Pose& p, double& pitch, double& roll) {
+      forward_kinematics(model, p, sp);
+      const Vec3 a = lowest_point_of(model, sp, first), b = lowest_point_of(model, sp, last);
+      pitch = std::atan2(b.z() - a.z(), std::hypot(b.x() - a.x(), b.y() - a.y()));
+      roll = 0.0;
+      const Segment& seg = model.segments()[static_cast<std::size_t>(last)];
+      if (seg.shape.type == ShapeType::kCapsule) {
+        const Vec3 c = sp.p_W[static_cast<std::size_t>(last)];
+        const Vec3 h = sp.R_W[static_cast<std::size_t>(last)].col(seg.shape.axis) * (seg.shape.length_m / 2);
+        const Vec3 e1 = c + h, e2 = c - h;
+        roll = std::atan2(e1.z() - e2.z(), std::hypot(e1.x() - e2.x(), e1.y() - e2.y()));
+      }
+    };
+    auto median = [](std::vector<double> v) {
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    auto measure = [&](const Eigen::Vector2d& off, Eigen::Vector2d& m) {
+      std::vector<double> ps, rs;
       for (std::size_t k : stance) {
         Pose p = poses[k];
-        p.q[dof] += offset;
-        forward_kinematics(model, p, sp);
-        const Vec3 a = lowest_point_of(model, sp, first), b = lowest_point_of(model, sp, last);
-        tilt.push_back(std::atan2(b.z() - a.z(), std::hypot(b.x() - a.x(), b.y() - a.y())));
+        p.q[ankle->first_dof] += off[0];
+        if (ankle->dof_count > 1) p.q[ankle->first_dof + 1] += off[1];
+        double pitch = 0, roll = 0;
+        tilts(p, pitch, roll);
+        ps.push_back(pitch);
+        rs.push_back(roll);
       }
-      std::nth_element(tilt.begin(), tilt.begin() + static_cast<std::ptrdiff_t>(tilt.size() / 2), tilt.end());
-      return tilt[tilt.size() / 2];
+      m = Eigen::Vector2d(median(ps), ankle->dof_count > 1 ? median(rs) : 0.0);
     };
-    f.tilt_before_rad = median_tilt(0.0);
-    // Secant iterations on the offset (the tilt is close to linear in it).
-    double x0 = 0.0, y0 = f.tilt_before_rad, x1 = 0.02, y1 = median_tilt(x1);
-    for (int it = 0; it < 8 && std::abs(y1) > 1e-4; ++it) {
-      if (std::abs(y1 - y0) < 1e-12) break;
-      const double x2 = std::clamp(x1 - y1 * (x1 - x0) / (y1 - y0), -0.6, 0.6);
-      x0 = x1, y0 = y1, x1 = x2, y1 = median_tilt(x1);
+    Eigen::Vector2d off = Eigen::Vector2d::Zero(), m;
+    measure(off, m);
+    f.tilt_before_rad = m[0];
+    f.roll_before_rad = m[1];
+    // Newton steps with a finite-difference Jacobian of the two median tilts.
+    for (int it = 0; it < 6 && m.cwiseAbs().maxCoeff() > 1e-4; ++it) {
+      Eigen::Matrix2d Jm = Eigen::Matrix2d::Identity();
+      for (int c = 0; c < (ankle->dof_count > 1 ? 2 : 1); ++c) {
+        Eigen::Vector2d o2 = off, m2;
+        o2[c] += 0.01;
+        measure(o2, m2);
+        Jm.col(c) = (m2 - m) / 0.01;
+      }
+      if (ankle->dof_count < 2) Jm(1, 1) = 1.0;
+      if (std::abs(Jm.determinant()) < 1e-6) break;
+      off = (off - Jm.inverse() * m).cwiseMax(-0.6).cwiseMin(0.6);
+      measure(off, m);
     }
-    f.offset_rad = x1;
-    f.tilt_after_rad = y1;
-    for (Pose& p : poses) p.q[dof] += f.offset_rad;
+    f.offset_rad = off[0];
+    f.roll_offset_rad = off[1];
+    f.tilt_after_rad = m[0];
+    f.roll_after_rad = m[1];
+    for (Pose& p : poses) {
+      p.q[ankle->first_dof] += off[0];
+      if (ankle->dof_count > 1) p.q[ankle->first_dof + 1] += off[1];
+    }
     out.push_back(f);
   }
   return out;

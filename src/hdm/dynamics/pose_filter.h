@@ -57,15 +57,19 @@ struct FootFlattening {
   double offset_rad = 0.0;      // added to the foot's first ankle DOF over the whole trial
   double tilt_before_rad = 0.0; // median heel-to-toe tilt of the sole over the stance frames
   double tilt_after_rad = 0.0;
+  double roll_offset_rad = 0.0;  // added to its second ankle DOF (inversion), levelling the sole across
+  double roll_before_rad = 0.0;
+  double roll_after_rad = 0.0;
   int stance_frames = 0;
 };
 
 // Pose fitting places the feet by their markers, and a marker set without a static trial cannot tell
 // where the sole is: a fitted stance foot can stand on its heel with its toes centimetres above the
 // floor, and contact-mode inverse dynamics then balances the body on a point. For each contact group
-// this finds its stance frames (its lowest point within 1 cm of z = 0 and the other foot higher), and
-// turns the foot about its ankle by the constant angle that makes the median tilt of the sole (the
-// lowest points of its first and last segments) over those frames zero. Call before snap_to_floor.
-std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses);
+// this finds its stance frames (its lowest point within 1 cm of z = 0, the foot nearly still) and turns
+// the foot about its ankle by the constant angles (both ankle DOF) that make the median tilt of the
+// sole over those frames zero, along the foot (the lowest points of its first and last segments) and
+// across it (the ends of a capsule last segment). Call before snap_to_floor.
+std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses, double rate_hz);
 
 }  // namespace hdm
