@@ -19,6 +19,11 @@ void Diagnostics::warn(std::string code, std::string message, std::int64_t frame
 
 void Diagnostics::append(const Diagnostics& other) {
   for (const auto& d : other.items_) {
+    // The same diagnostic from two stages (a calibration's last fit and the fit itself) says nothing new.
+    const bool seen = std::any_of(items_.begin(), items_.end(), [&](const Diagnostic& e) {
+      return e.severity == d.severity && e.code == d.code && e.message == d.message && e.frame == d.frame && e.subject == d.subject;
+    });
+    if (seen) continue;
     if (d.severity == Severity::kWarning) {
       warn(d.code, d.message, d.frame, d.subject);
     } else {

@@ -27,6 +27,7 @@ class Diagnostics {
   void info(std::string code, std::string message, std::int64_t frame = -1, std::string subject = {});
   // Records a warning; in strict mode throws hdm::Error carrying the message instead.
   void warn(std::string code, std::string message, std::int64_t frame = -1, std::string subject = {});
+  // Adds the other's items, skipping any identical to one already here.
   void append(const Diagnostics& other);
 
   [[nodiscard]] const std::vector<Diagnostic>& items() const { return items_; }

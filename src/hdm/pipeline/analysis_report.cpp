@@ -1,6 +1,7 @@
 // report.html of `hdm analyze`: every figure of the analysis on one self-contained page.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -107,8 +108,12 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
 
   // Ground forces.
   h.heading("Ground reaction forces");
-  h.paragraph(r.plates_at_frames.empty() ? "Per foot, from the foot-ground contact forces (N); stance shaded."
-                                         : "Per foot, the measured force plates applied to the feet (N).");
+  const bool residual_support = r.plates_at_frames.empty() && std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) {
+                                  return g.cwiseAbs().maxCoeff() < 1e-9;
+                                });
+  h.paragraph(residual_support ? "No foot forces: the pelvis residual carried the body (--support residual); its forces are under Residuals."
+              : r.plates_at_frames.empty() ? "Per foot, from the foot-ground contact forces (N); stance shaded."
+                                           : "Per foot, the measured force plates applied to the feet (N).");
   for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
     LinePlot p{fmt::format("{}", r.id.foot_names[g]), "time (s)", "force (N)", {}, {}};
     p.shaded_x = stance_ranges(r.id.time_s, r.id.grf_W[g], 0.05 * r.id.weight_n);
