@@ -103,17 +103,19 @@ class SizeFit {
         Eigen::MatrixXd S = Hss;
         Eigen::VectorXd b = -gs;
         S.diagonal() += lambda * (Hss.diagonal().array() + 1e-9).matrix();
-        std::vector<Eigen::MatrixXd> X(frames_.size());  // (Hpp + damping)^-1 Hps
-        std::vector<Eigen::VectorXd> y(frames_.size());  // (Hpp + damping)^-1 gp
+        std::vector<Eigen::LLT<Eigen::MatrixXd>> inv(frames_.size());  // of Hpp + damping, per frame
+        std::vector<Eigen::VectorXd> y(frames_.size());                 // (Hpp + damping)^-1 gp
         for (std::size_t f = 0; f < frames_.size(); ++f) {
           Eigen::MatrixXd A = Hpp[f];
           A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
-          const Eigen::LLT<Eigen::MatrixXd> inv(A);
-          X[f] = inv.solve(Hps[f]);
-          y[f] = inv.solve(gp[f]);
-          S.noalias() -= Hps[f].transpose() * X[f];
+          inv[f].compute(A);
+          y[f] = inv[f].solve(gp[f]);
+          // S -= Hps^T A^-1 Hps as a symmetric rank update with Z = L^-1 Hps (half the work of the product).
+          const Eigen::MatrixXd Z = inv[f].matrixL().solve(Hps[f]);
+          S.selfadjointView<Eigen::Lower>().rankUpdate(Z.transpose(), -1.0);
           b.noalias() += Hps[f].transpose() * y[f];
         }
+        S.triangularView<Eigen::StrictlyUpper>() = S.transpose();
         const Eigen::VectorXd ds = S.ldlt().solve(b);
         if (!ds.allFinite()) {
           lambda *= 10;
@@ -126,7 +128,7 @@ class SizeFit {
         for (int m = 0; m < nm_; ++m) off_new[static_cast<std::size_t>(m)] += ds.segment<3>(ns_ + 3 * m);
         std::vector<Pose> poses_new(frames_.size());
         for (std::size_t f = 0; f < frames_.size(); ++f) {
-          const Eigen::VectorXd dp = -(y[f] + X[f] * ds);
+          const Eigen::VectorXd dp = -(y[f] + inv[f].solve(Hps[f] * ds));
           poses_new[f] = perturbed(frames_[f].pose, dp);
         }
         const double new_cost = total_cost(s_new, off_new, &poses_new);
@@ -219,34 +221,55 @@ class SizeFit {
     SegmentPoses sp;
     Eigen::VectorXd r0;
     residuals(fr, anchors, fr.pose, offsets_, r0, sp);
-    const auto nr = r0.size();
     const int nmk = static_cast<int>(fr.markers.size());
     const int nd = model_.dof_count();
-    Eigen::MatrixXd Jp = Eigen::MatrixXd::Zero(nr, nq_);
-    Eigen::MatrixXd Js = Eigen::MatrixXd::Zero(nr, nsh_);
+    const int nm3 = 3 * nmk;
+    // The Jacobian is sparse: a marker's rows touch the pose, the size factors and that marker's own
+    // offset (w R of its segment); the penalty rows are diagonal in the angles and touch nothing shared.
+    // The normal equations are assembled block by block rather than from dense products.
+    Eigen::MatrixXd Jpm(nm3, nq_);  // marker rows over the pose
+    Eigen::MatrixXd Jsm(nm3, ns_);  // marker rows over the size factors
+    std::vector<Mat3> Wo(static_cast<std::size_t>(nmk));  // marker rows over the own offset
     const double w = 1.0 / o_.marker_sigma_m;
     Eigen::MatrixXd Jm;
     for (int i = 0; i < nmk; ++i) {
       const int m = fr.markers[static_cast<std::size_t>(i)];
       marker_jacobian(model_, scaling_, anchors, sp, fr.pose, m, offsets_[static_cast<std::size_t>(m)], Jm);
-      Jp.middleRows(3 * i, 3) = w * Jm.leftCols(nq_);
-      Js.block(3 * i, 0, 3, ns_) = w * Jm.rightCols(ns_);
+      Jpm.middleRows(3 * i, 3) = w * Jm.leftCols(nq_);
+      Jsm.middleRows(3 * i, 3) = w * Jm.rightCols(ns_);
       const auto seg = static_cast<std::size_t>(model_.markers()[static_cast<std::size_t>(m)].segment);
-      Js.block<3, 3>(3 * i, ns_ + 3 * m) = w * sp.R_W[seg];
+      Wo[static_cast<std::size_t>(i)] = w * sp.R_W[seg];
     }
-    // Penalty rows are diagonal in the angles.
+    const auto rm = r0.head(nm3);
+    Hpp.noalias() = Jpm.transpose() * Jpm;
+    gp.noalias() = Jpm.transpose() * rm;
+    // Penalty rows (diagonal in the angles).
     for (int d = 0; d < nd; ++d) {
       const Dof& dof = model_.dofs()[static_cast<std::size_t>(d)];
       const double q = fr.pose.q[d];
-      if (q < dof.lo_rad - kLimitMargin || q > dof.hi_rad + kLimitMargin) Jp(3 * nmk + d, kPoseDim + d) = 1.0 / o_.limit_sigma_rad;
-      Jp(3 * nmk + nd + d, kPoseDim + d) = 1.0 / kUnseenDofSigma;
-      if (fr.pose_prior_rad > 0) Jp(3 * nmk + 2 * nd + d, kPoseDim + d) = 1.0 / fr.pose_prior_rad;
+      const int col = kPoseDim + d;
+      auto add = [&](Eigen::Index row, double coef) {
+        Hpp(col, col) += coef * coef;
+        gp[col] += coef * r0[row];
+      };
+      if (q < dof.lo_rad - kLimitMargin || q > dof.hi_rad + kLimitMargin) add(nm3 + d, 1.0 / o_.limit_sigma_rad);
+      add(nm3 + nd + d, 1.0 / kUnseenDofSigma);
+      if (fr.pose_prior_rad > 0) add(nm3 + 2 * nd + d, 1.0 / fr.pose_prior_rad);
     }
-    Hpp = Jp.transpose() * Jp;
-    Hps = Jp.transpose() * Js;
-    gp = Jp.transpose() * r0;
-    Hss.noalias() += Js.transpose() * Js;
-    gs.noalias() += Js.transpose() * r0;
+    Hps = Eigen::MatrixXd::Zero(nq_, nsh_);
+    Hps.leftCols(ns_).noalias() = Jpm.transpose() * Jsm;
+    Hss.topLeftCorner(ns_, ns_).noalias() += Jsm.transpose() * Jsm;
+    gs.head(ns_).noalias() += Jsm.transpose() * rm;
+    for (int i = 0; i < nmk; ++i) {
+      const int oc = ns_ + 3 * fr.markers[static_cast<std::size_t>(i)];
+      const Mat3& W = Wo[static_cast<std::size_t>(i)];
+      Hps.middleCols(oc, 3).noalias() += Jpm.middleRows(3 * i, 3).transpose() * W;
+      const Eigen::MatrixXd so = Jsm.middleRows(3 * i, 3).transpose() * W;  // ns x 3
+      Hss.block(0, oc, ns_, 3) += so;
+      Hss.block(oc, 0, 3, ns_) += so.transpose();
+      Hss.block<3, 3>(oc, oc) += W.transpose() * W;
+      gs.segment<3>(oc) += W.transpose() * r0.segment<3>(3 * i);
+    }
   }
 
   // Priors: size factors near 1, and each marker offset near its template scaled with its segment, so
@@ -267,15 +290,19 @@ class SizeFit {
     for (int m = 0; m < nm_; ++m) {
       const int seg = model_.markers()[static_cast<std::size_t>(m)].segment;
       const Vec3 r = w * (offsets_[static_cast<std::size_t>(m)] - scaled_template(m, s_));
-      // Jacobian rows (3) over the shared parameters: +w on the offset, -w * template on its scales.
-      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, nsh_);
-      J.block<3, 3>(0, ns_ + 3 * m) = w * Mat3::Identity();
+      // Row a: +w on offset component a, -w * template_a on the scale of axis a (if that axis scales).
+      const int oc = ns_ + 3 * m;
       for (int a = 0; a < 3; ++a) {
+        Hss(oc + a, oc + a) += w * w;
+        gs[oc + a] += w * r[a];
         const int k = scaling_.parameter_index(seg, a);
-        if (k >= 0) J(a, k) = -w * template_[static_cast<std::size_t>(m)][a];
+        if (k < 0) continue;
+        const double js = -w * template_[static_cast<std::size_t>(m)][a];
+        Hss(k, k) += js * js;
+        Hss(k, oc + a) += js * w;
+        Hss(oc + a, k) += js * w;
+        gs[k] += js * r[a];
       }
-      Hss.noalias() += J.transpose() * J;
-      gs.noalias() += J.transpose() * r;
     }
   }
 
