@@ -140,12 +140,9 @@ void register_analyze_command(CLI::App& app) {
                r.id.mean_vertical_grf_over_weight, r.id.residual_torque_rms_nm, 100.0 * r.id.residual_saturated_fraction);
     fmt::print("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j, r.energetics.total_work.negative_j,
                r.energetics.strides.size());
-    double total = 0.0;
-    for (const StageTiming& s : r.stages) {
-      fmt::print("  {:<17} {:7.3f} s  {:8.0f} frames/s\n", s.name, s.seconds, s.fps());
-      total += s.seconds;
-    }
-    fmt::print("  {:<17} {:7.3f} s\n", "total", total);
+    for (const StageTiming& s : r.stages)
+      fmt::print("  {:<17} {:7.3f} s  {:8.0f} frames/s{}\n", s.name, s.seconds, s.fps(), s.within_previous ? "  (within the previous stage)" : "");
+    fmt::print("  {:<17} {:7.3f} s (wall)\n", "total", r.total_seconds);
     int warnings = 0;
     for (const auto& di : r.diagnostics.items()) warnings += di.severity == Severity::kWarning;
     if (warnings > 0) fmt::print("{} warnings (listed in the report)\n", warnings);

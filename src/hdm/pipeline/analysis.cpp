@@ -29,6 +29,7 @@ std::string side_of(const std::string& foot) {
 AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const Trial* static_trial, const Params& params,
                              const AnalysisOptions& options, const std::function<void(const std::string&, int, int)>& progress) {
   AnalysisResult r;
+  const auto t_start = Clock::now();
   auto report = [&](const std::string& stage) {
     return [&progress, stage](int done, int total) {
       if (progress) progress(stage, done, total);
@@ -55,11 +56,12 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   r.model = std::make_shared<const BodyModel>(BodyModel::compile(r.spec));
   const BodyModel& model = *r.model;
 
-  // 2. Pose fitting.
+  // 2. Pose fitting (the calibration's last fit is this very fit when it covered the same frames).
   {
-    r.fit = fit_poses(model, trial.markers, params, options.fit, report("pose fitting"));
+    const bool reuse = r.calibration && options.fit.first_frame == 0 && options.fit.last_frame < 0;
+    r.fit = reuse ? r.calibration->final_fit : fit_poses(model, trial.markers, params, options.fit, report("pose fitting"));
     r.diagnostics.append(r.fit.diagnostics);
-    r.stages.push_back({"pose fitting", r.fit.fit_seconds + r.fit.settle_seconds, r.fit.frames()});
+    r.stages.push_back({"pose fitting", r.fit.fit_seconds + r.fit.settle_seconds, r.fit.frames(), reuse});
   }
 
   // 3. Inverse dynamics.
@@ -139,6 +141,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     r.energetics = compute_energetics(p, strides, &r.diagnostics);
     r.stages.push_back({"energetics", since(t0), r.id.steps()});
   }
+  r.total_seconds = since(t_start);
   return r;
 }
 
@@ -149,11 +152,11 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
     work_by_joint[r.power.joint_names[j]] = {{"positive_j", w.positive_j}, {"negative_j", w.negative_j}, {"net_j", w.net_j}, {"absolute_j", w.absolute_j}};
   }
   nlohmann::json stages = nlohmann::json::object();
-  double total_s = 0.0;
   for (const StageTiming& s : r.stages) {
     stages[s.name] = {{"fps", s.fps()}, {"seconds", s.seconds}, {"frames", s.frames}};
-    total_s += s.seconds;
+    if (s.within_previous) stages[s.name]["within_previous_stage"] = true;
   }
+  const double total_s = r.total_seconds;
   const double mass = r.model->total_mass_kg();
   nlohmann::json j = {{"trial", trial_path},
                       {"frames", r.fit.frames()},

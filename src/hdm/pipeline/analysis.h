@@ -35,6 +35,7 @@ struct StageTiming {
   std::string name;
   double seconds = 0.0;
   int frames = 0;
+  bool within_previous = false;  // done inside the previous stage (its time is counted there)
   [[nodiscard]] double fps() const { return seconds > 0.0 ? frames / seconds : 0.0; }
 };
 
@@ -50,6 +51,7 @@ struct AnalysisResult {
   EnergeticsResult energetics;
   std::vector<ForcePlate> plates_at_frames;  // measured plates at the angle frames (for the report)
   std::vector<StageTiming> stages;
+  double total_seconds = 0.0;  // wall time of the whole analysis
   Diagnostics diagnostics;
 };
 

@@ -51,8 +51,7 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
   const double deg = 180.0 / std::numbers::pi;
 
   h.heading("Summary");
-  double total_s = 0.0;
-  for (const StageTiming& s : r.stages) total_s += s.seconds;
+  const double total_s = r.total_seconds;
   std::vector<std::pair<std::string, std::string>> kv{
       {"trial", trial_path},
       {"frames", fmt::format("{} at {:g} Hz ({:.2f} s)", r.fit.frames(), r.fit.rate_hz, r.fit.frames() / r.fit.rate_hz)},
@@ -74,7 +73,8 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
   h.key_values(kv);
   report::Table stages{{"stage", "seconds", "frames", "frames/s"}, {}};
   for (const StageTiming& s : r.stages)
-    stages.rows.push_back({s.name, fmt::format("{:.3f}", s.seconds), fmt::format("{}", s.frames), fmt::format("{:.0f}", s.fps())});
+    stages.rows.push_back({s.within_previous ? s.name + " (within the previous stage)" : s.name, fmt::format("{:.3f}", s.seconds),
+                           fmt::format("{}", s.frames), fmt::format("{:.0f}", s.fps())});
   h.table(stages);
 
   h.heading("Diagnostics");
