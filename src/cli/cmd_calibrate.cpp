@@ -41,6 +41,8 @@ void register_calibrate_command(CLI::App& app) {
   add_trial_options(cal, o->trial_options);
   add_fit_options(cal, o->calibration.fit, o->solver);
   cal->add_flag("--no-symmetry", o->no_symmetry, "fit left and right segments separately");
+  cal->add_flag("!--no-sole-floor", o->calibration.sole_floor,
+                "do not hold a standing foot's sole on the floor (z = 0) during the size update (for trials without a level floor)");
   cal->add_option("--frames", o->calibration.frames, "movement frames in each size update")->check(CLI::Range(3, 5000))->capture_default_str();
   cal->add_option("--rounds", o->calibration.max_rounds, "most pose-fit / update rounds")->check(CLI::Range(1, 50))->capture_default_str();
   cal->add_flag("--json", o->json, "print the calibration report as JSON");

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "hdm/calibrate/segment_scaling.h"
+#include "hdm/dynamics/pose_filter.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
 #include "hdm/model/model_file.h"
@@ -119,6 +120,16 @@ TEST(Calibrate, CmuWalkFitsWithinTenMillimetres) {
   EXPECT_LE(r.marker_rms_m, 0.010);
   EXPECT_LT(r.marker_rms_m, 0.5 * r.marker_rms_m_start);
   EXPECT_EQ(r.final_fit.frames(), 343);
+  // The feet's frames: the CMU trial has no static trial, and the foot markers alone let a foot's frame
+  // turn against them; a standing foot's sole must lie flat (measured here by the inverse-dynamics
+  // preprocessing's own sole-tilt measure on the calibrated fit, not by the calibration's residual).
+  const BodyModel model = BodyModel::compile(r.spec);
+  std::vector<Pose> poses = r.final_fit.poses;
+  for (const FootFlattening& f : flatten_feet(model, poses, r.final_fit.rate_hz)) {
+    std::printf("  %s: sole tilt in stance %+.1f deg along, %+.1f deg across (%d stance frames)\n", f.foot.c_str(), f.tilt_before_rad * 180 / M_PI,
+                f.roll_before_rad * 180 / M_PI, f.stance_frames);
+    EXPECT_LT(std::abs(f.tilt_before_rad), 5.0 * M_PI / 180.0) << f.foot;
+  }
 }
 
 TEST(Calibrate, OpenSimSubject01WithItsOwnMarkerNames) {

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "hdm/calibrate/segment_scaling.h"
+#include "hdm/synth/ground_placement.h"
 #include "hdm/core/error.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/kinematics.h"
@@ -49,6 +50,8 @@ double marker_height_extent(const MarkerData& md) {
 }
 
 // One frame of the joint least-squares problem.
+constexpr double kSoleSigmaM = 0.005;  // how far a standing foot's sole may sit off the floor before it costs
+
 struct Frame {
   const MarkerData* trial = nullptr;
   int trial_frame = 0;
@@ -57,6 +60,15 @@ struct Frame {
   std::vector<int> columns;  // their trial columns
   double pose_prior_rad = 0.0;  // > 0: the angles are pulled toward the preferred pose (static trials)
   Eigen::VectorXd start_q;      // the pose fit's angles: DOF no marker sees stay near them
+  // Sole points of a foot standing still in this frame: (segment, body-local point, its height above
+  // the floor when it touches: the radius of the shape around it). Pins how each foot's frame is turned,
+  // which the foot markers alone leave open.
+  struct Sole {
+    int segment;
+    Vec3 point_S;
+    double touch_height_m;
+  };
+  std::vector<Sole> soles;
 };
 
 class SizeFit {
@@ -194,7 +206,14 @@ class SizeFit {
     forward_kinematics(model_, anchors, pose, sp);
     const int nmk = static_cast<int>(fr.markers.size());
     const int nd = model_.dof_count();
-    r.resize(3 * nmk + 2 * nd + (fr.pose_prior_rad > 0 ? nd : 0));
+    const int nsole = static_cast<int>(fr.soles.size());
+    r.resize(3 * nmk + 2 * nd + (fr.pose_prior_rad > 0 ? nd : 0) + nsole);
+    const int sole_row = 3 * nmk + 2 * nd + (fr.pose_prior_rad > 0 ? nd : 0);
+    for (int i = 0; i < nsole; ++i) {
+      const auto& so = fr.soles[static_cast<std::size_t>(i)];
+      const auto seg = static_cast<std::size_t>(so.segment);
+      r[sole_row + i] = ((sp.p_W[seg] + sp.R_W[seg] * so.point_S).z() - so.touch_height_m) / kSoleSigmaM;
+    }
     const double w = 1.0 / o_.marker_sigma_m;
     for (int i = 0; i < nmk; ++i)
       r.segment<3>(3 * i) = w * (marker_point(sp, fr.markers[static_cast<std::size_t>(i)], offsets) -
@@ -256,8 +275,29 @@ class SizeFit {
       add(nm3 + nd + d, 1.0 / kUnseenDofSigma);
       if (fr.pose_prior_rad > 0) add(nm3 + 2 * nd + d, 1.0 / fr.pose_prior_rad);
     }
+    // Sole rows: heights of foot points, over the pose and the size factors.
+    const int nsole = static_cast<int>(fr.soles.size());
+    Eigen::MatrixXd Jpf(nsole, nq_), Jsf(nsole, ns_);
+    Eigen::VectorXd rf(nsole);
+    if (nsole > 0) {
+      const Eigen::Index row0 = r0.size() - nsole;
+      for (int i = 0; i < nsole; ++i) {
+        const auto& so = fr.soles[static_cast<std::size_t>(i)];
+        point_jacobian(model_, scaling_, anchors, sp, fr.pose, so.segment, so.point_S, Jm);
+        Jpf.row(i) = Jm.row(2).head(nq_) / kSoleSigmaM;
+        Jsf.row(i) = Jm.row(2).tail(ns_) / kSoleSigmaM;
+        rf[i] = r0[row0 + i];
+      }
+      Hpp.noalias() += Jpf.transpose() * Jpf;
+      gp.noalias() += Jpf.transpose() * rf;
+    }
     Hps = Eigen::MatrixXd::Zero(nq_, nsh_);
     Hps.leftCols(ns_).noalias() = Jpm.transpose() * Jsm;
+    if (nsole > 0) {
+      Hps.leftCols(ns_).noalias() += Jpf.transpose() * Jsf;
+      Hss.topLeftCorner(ns_, ns_).noalias() += Jsf.transpose() * Jsf;
+      gs.head(ns_).noalias() += Jsf.transpose() * rf;
+    }
     Hss.topLeftCorner(ns_, ns_).noalias() += Jsm.transpose() * Jsm;
     gs.head(ns_).noalias() += Jsm.transpose() * rm;
     for (int i = 0; i < nmk; ++i) {
@@ -334,8 +374,38 @@ class SizeFit {
 };
 
 // Frames spread evenly over a fit, with their fitted poses and tied markers.
+// A foot stands in frame f when its lowest point is within 1.5 cm of the floor (z = 0, where pose
+// fitting's contact put it) and it moves slower than 0.3 m/s; its shapes' bottom points then go in.
+void add_soles(const BodyModel& model, const FitResult& fit, int f, Frame& fr) {
+  if (fit.frames() < 3 || model.contact_groups().empty()) return;
+  const int f0 = std::max(0, f - 1), f1 = std::min(fit.frames() - 1, f + 1);
+  const SegmentPoses a = forward_kinematics(model, fit.poses[static_cast<std::size_t>(f0)]);
+  const SegmentPoses b = forward_kinematics(model, fit.poses[static_cast<std::size_t>(f1)]);
+  const SegmentPoses c = forward_kinematics(model, fit.poses[static_cast<std::size_t>(f)]);
+  for (int g = 0; g < static_cast<int>(model.contact_groups().size()); ++g) {
+    const ContactGroup& grp = model.contact_groups()[static_cast<std::size_t>(g)];
+    const double low = lowest_contact_point(model, c, g).point_W.z();
+    const auto first = static_cast<std::size_t>(grp.segments.front());
+    const double speed = (b.p_W[first] - a.p_W[first]).norm() * fit.rate_hz / std::max(1, f1 - f0);
+    if (!(low < 0.015 && speed < 0.3)) continue;
+    for (int s : grp.segments) {
+      const Segment& seg = model.segments()[static_cast<std::size_t>(s)];
+      switch (seg.shape.type) {
+        case ShapeType::kSphere: fr.soles.push_back({s, Vec3::Zero(), seg.shape.radius_m}); break;
+        case ShapeType::kCapsule: {
+          const Vec3 h = Vec3::Unit(seg.shape.axis) * (seg.shape.length_m / 2);
+          fr.soles.push_back({s, h, seg.shape.radius_m});
+          fr.soles.push_back({s, -h, seg.shape.radius_m});
+          break;
+        }
+        case ShapeType::kBox: break;  // a box sole would need its lowest corner per frame; left out
+      }
+    }
+  }
+}
+
 void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerData& trial, int count, double pose_prior_rad,
-                    std::vector<Frame>& out) {
+                    std::vector<Frame>& out, bool with_soles = false) {
   if (fit.frames() == 0 || count <= 0) return;
   const int n = std::min(count, fit.frames());
   for (int k = 0; k < n; ++k) {
@@ -351,7 +421,7 @@ void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerDa
       fr.markers.push_back(fit.model_marker[static_cast<std::size_t>(i)]);
       fr.columns.push_back(fit.trial_marker[static_cast<std::size_t>(i)]);
     }
-    (void)model;
+    if (with_soles) add_soles(model, fit, f, fr);
     if (fr.markers.size() >= 3) out.push_back(std::move(fr));
   }
 }
@@ -360,10 +430,14 @@ void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerDa
 
 void marker_jacobian(const BodyModel& model, const SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
                      const Pose& pose, int marker, const Vec3& offset_S, Eigen::MatrixXd& J) {
+  point_jacobian(model, scaling, anchors, sp, pose, model.markers()[static_cast<std::size_t>(marker)].segment, offset_S, J);
+}
+
+void point_jacobian(const BodyModel& model, const SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
+                    const Pose& pose, int segment, const Vec3& offset_S, Eigen::MatrixXd& J) {
   const int nq = kPoseDim + model.dof_count();
   J.setZero(3, nq + scaling.size());
-  const Marker& mk = model.markers()[static_cast<std::size_t>(marker)];
-  const auto seg = static_cast<std::size_t>(mk.segment);
+  const auto seg = static_cast<std::size_t>(segment);
   const Vec3 p = sp.p_W[seg] + sp.R_W[seg] * offset_S;
   const auto root = static_cast<std::size_t>(model.root_segment());
   J.block<3, 3>(0, 0) = Mat3::Identity();
@@ -467,11 +541,11 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     offsets = update_marker_offsets(model, fit, motion);
     model = BodyModel::compile(scaling.apply(s, offsets));
     std::vector<Frame> frames;
-    collect_frames(model, fit, motion, o.frames, 0.0, frames);
+    collect_frames(model, fit, motion, o.frames, 0.0, frames, o.fit.contacts && o.sole_floor);
     FitResult static_fit;
     if (static_trial) {
       static_fit = fit_poses(model, *static_trial, params, o.fit);
-      collect_frames(model, static_fit, *static_trial, o.static_frames, o.static_pose_sigma_rad, frames);
+      collect_frames(model, static_fit, *static_trial, o.static_frames, o.static_pose_sigma_rad, frames, o.fit.contacts && o.sole_floor);
     }
     if (progress) progress(round, o.max_rounds, fmt::format("round {}: sizes and offsets from {} frames", round, frames.size()));
     SizeFit size_fit(base, scaling, frames, s, offsets, templ, s0, o);

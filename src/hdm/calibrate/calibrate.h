@@ -46,6 +46,7 @@ struct CalibrationOptions {
   double scale_max = 1.5;
   double proportion_min = 0.8;       // each segment's factors stay within these multiples of the overall
   double proportion_max = 1.2;       // size factor (the spread of adult body proportions)
+  bool sole_floor = true;           // a standing foot's sole lies on the floor (pins the feet's frames)
   FitOptions fit;                   // pose fitting used in each round
 };
 
@@ -79,6 +80,9 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
 // analytic Jacobian the size update uses; exposed for its test.
 void marker_jacobian(const BodyModel& model, const class SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
                      const Pose& pose, int marker, const Vec3& offset_S, Eigen::MatrixXd& J);
+// The same for any body-local point of a segment.
+void point_jacobian(const BodyModel& model, const class SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
+                    const Pose& pose, int segment, const Vec3& offset_S, Eigen::MatrixXd& J);
 
 // One anchor update: every marker's offset becomes the median, over the tied frames of `fit`, of the
 // measured marker position in its segment's frame (fit.poses placed with `model`). Markers never tied
