@@ -42,9 +42,10 @@ void register_analyze_command(CLI::App& app) {
     std::string command_line;
   };
   auto o = std::make_shared<Opts>();
-  auto* cmd = app.add_subcommand("analyze",
-                                 "the whole analysis: calibration (unless --model), pose fitting, inverse dynamics with foot contact (or "
-                                 "measured forces), forward replay, joint power and work; writes every stage's files, summary.json and report.html");
+  auto* cmd = app.add_subcommand(
+      "analyze",
+      "the whole analysis: calibration (unless --model), pose fitting, inverse dynamics with foot contact (or "
+      "measured forces), forward replay, joint power and work; writes every stage's files, summary.json and report.html");
   cmd->add_option("TRIAL", o->trial, "movement trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--static", o->static_trial, "static trial for calibration")->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
@@ -55,7 +56,8 @@ void register_analyze_command(CLI::App& app) {
                   "the paper's method) or 'residual' (feet off the floor, the full 6-DOF pelvis residual carries the ground's share)")
       ->check(CLI::IsMember({"contact", "residual"}))
       ->capture_default_str();
-  cmd->add_option("--filter-hz", o->filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")->capture_default_str();
+  cmd->add_option("--filter-hz", o->filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")
+      ->capture_default_str();
   cmd->add_flag("!--no-replay", o->replay, "skip the forward-dynamics replay");
   add_model_options(cmd, o->model);
   add_param_options(cmd, o->params);
@@ -102,15 +104,15 @@ void register_analyze_command(CLI::App& app) {
 
     std::string current;
     std::unique_ptr<Progress> bar;
-    const AnalysisResult r = analyze_trial(spec, trial, o->static_trial.empty() ? nullptr : &still, params, ao,
-                                           [&](const std::string& stage, int done, int total) {
-                                             if (stage != current) {
-                                               if (bar) bar->done();
-                                               bar = std::make_unique<Progress>(stage, !o->json);
-                                               current = stage;
-                                             }
-                                             bar->update(total > 0 ? static_cast<double>(done) / total : 0.0, stage == "calibration" ? -1 : done);
-                                           });
+    const AnalysisResult r = analyze_trial(
+        spec, trial, o->static_trial.empty() ? nullptr : &still, params, ao, [&](const std::string& stage, int done, int total) {
+          if (stage != current) {
+            if (bar) bar->done();
+            bar = std::make_unique<Progress>(stage, !o->json);
+            current = stage;
+          }
+          bar->update(total > 0 ? static_cast<double>(done) / total : 0.0, stage == "calibration" ? -1 : done);
+        });
     if (bar) bar->done();
 
     std::error_code ec;
@@ -134,14 +136,17 @@ void register_analyze_command(CLI::App& app) {
     }
     fmt::print("{}: {} frames at {:g} Hz, {:.1f} kg\n", o->trial, r.fit.frames(), r.fit.rate_hz, r.model->total_mass_kg());
     if (r.calibration)
-      fmt::print("calibration: marker RMS {:.2f} mm -> {:.2f} mm\n", r.calibration->marker_rms_m_start * 1e3, r.calibration->marker_rms_m * 1e3);
+      fmt::print("calibration: marker RMS {:.2f} mm -> {:.2f} mm\n", r.calibration->marker_rms_m_start * 1e3,
+                 r.calibration->marker_rms_m * 1e3);
     fmt::print("pose fitting: marker RMS {:.2f} mm\n", r.fit.marker_rms_m * 1e3);
-    fmt::print("inverse dynamics: mean vertical ground force / weight {:.3f}, residual torque RMS {:.1f} N·m, at its limit {:.1f}% of steps\n",
-               r.id.mean_vertical_grf_over_weight, r.id.residual_torque_rms_nm, 100.0 * r.id.residual_saturated_fraction);
-    fmt::print("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j, r.energetics.total_work.negative_j,
-               r.energetics.strides.size());
+    fmt::print(
+        "inverse dynamics: mean vertical ground force / weight {:.3f}, residual torque RMS {:.1f} N·m, at its limit {:.1f}% of steps\n",
+        r.id.mean_vertical_grf_over_weight, r.id.residual_torque_rms_nm, 100.0 * r.id.residual_saturated_fraction);
+    fmt::print("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j,
+               r.energetics.total_work.negative_j, r.energetics.strides.size());
     for (const StageTiming& s : r.stages)
-      fmt::print("  {:<17} {:7.3f} s  {:8.0f} frames/s{}\n", s.name, s.seconds, s.fps(), s.within_previous ? "  (within the previous stage)" : "");
+      fmt::print("  {:<17} {:7.3f} s  {:8.0f} frames/s{}\n", s.name, s.seconds, s.fps(),
+                 s.within_previous ? "  (within the previous stage)" : "");
     fmt::print("  {:<17} {:7.3f} s (wall)\n", "total", r.total_seconds);
     int warnings = 0;
     for (const auto& di : r.diagnostics.items()) warnings += di.severity == Severity::kWarning;

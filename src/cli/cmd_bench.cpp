@@ -40,11 +40,14 @@ void register_bench_command(CLI::App& app) {
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
-  auto* bench = app.add_subcommand("bench",
-                                   "measure frames per second of pose fitting with the shipped configuration and with the paper's plain one "
-                                   "(dense dWorldStep) in the same run, on one thread, and what the shipped one trades in accuracy");
+  auto* bench =
+      app.add_subcommand("bench",
+                         "measure frames per second of pose fitting with the shipped configuration and with the paper's plain one "
+                         "(dense dWorldStep) in the same run, on one thread, and what the shipped one trades in accuracy");
   bench->add_option("--trial", o->trial, "marker trial to fit (default: the CMU 02_01 walk from ../shared/data, else a synthetic walk)");
-  bench->add_option("--repeats", o->repeats, "runs of each configuration; the fastest counts")->check(CLI::Range(1, 20))->capture_default_str();
+  bench->add_option("--repeats", o->repeats, "runs of each configuration; the fastest counts")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
   bench->add_flag("!--no-calibrate", o->calibrate, "fit the default model as it is instead of calibrating it to the trial first");
   bench->add_flag("--json", o->json, "print JSON: ik_fps, ik_fps_plain, ik_speedup, id_fps, id_fps_plain, id_speedup, ...");
   bench->callback([o] {
@@ -71,7 +74,7 @@ void register_bench_command(CLI::App& app) {
     FitOptions plain;    // the paper: dense solver, force-limited pose motors on every DOF
     plain.solver_iterations = 0;
     plain.prior = PosePrior::kMotors;
-    FitOptions quick;    // the iterative solver, for what it trades
+    FitOptions quick;  // the iterative solver, for what it trades
     quick.solver_iterations = 50;
     auto best_fps = [&](const FitOptions& fo, FitResult& last) {
       double best = 0.0;
@@ -138,18 +141,21 @@ void register_bench_command(CLI::App& app) {
       return;
     }
     fmt::print("pose fitting on {} ({} frames), one thread, best of {}:\n", trial_name, markers.frames(), o->repeats);
-    fmt::print("  shipped (dense, pose springs where unmarked): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n", fps,
-               fs.marker_rms_m * 1e3, err);
-    fmt::print("  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-               fps_plain, fp.marker_rms_m * 1e3, err_plain);
-    fmt::print("  quick   (QuickStep {} iterations):            {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-               quick.solver_iterations, fps_quick, fq.marker_rms_m * 1e3, err_quick);
+    fmt::print(
+        "  shipped (dense, pose springs where unmarked): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+        fps, fs.marker_rms_m * 1e3, err);
+    fmt::print(
+        "  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+        fps_plain, fp.marker_rms_m * 1e3, err_plain);
+    fmt::print(
+        "  quick   (QuickStep {} iterations):            {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+        quick.solver_iterations, fps_quick, fq.marker_rms_m * 1e3, err_quick);
     fmt::print("  speed-up of the shipped configuration {:.2f}x\n", fps / fps_plain);
     fmt::print("inverse dynamics with contact, one thread, best of {}:\n", o->repeats);
     fmt::print("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", id_fps);
     fmt::print("  plain   (dense, force-limited motors, paper): {:7.0f} frames/s\n", id_fps_plain);
-    fmt::print("  speed-up {:.2f}x; largest torque difference {:.3g} N m ({} steps needed more than the plain limit)\n", id_fps / id_fps_plain,
-               id_torque_diff, is.motor_over_limit_steps);
+    fmt::print("  speed-up {:.2f}x; largest torque difference {:.3g} N m ({} steps needed more than the plain limit)\n",
+               id_fps / id_fps_plain, id_torque_diff, is.motor_over_limit_steps);
   });
 }
 

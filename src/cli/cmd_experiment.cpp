@@ -65,15 +65,17 @@ void write_outputs(const Common& c, const std::string& name, const nlohmann::jso
 }  // namespace
 
 void register_experiment_command(CLI::App& app) {
-  auto* exp = app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12)");
+  auto* exp =
+      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12)");
   exp->require_subcommand(1);
 
   auto noise = std::make_shared<Common>();
   auto sigmas = std::make_shared<std::vector<double>>(NoiseOptions{}.sigmas_mm);
   auto seeds = std::make_shared<int>(5);
-  auto* n = exp->add_subcommand("noise",
-                                "Fig. 6: ground truth made by physics from the fitted trial, Gaussian marker noise of each sigma (mm) with "
-                                "several seeds, recovered by pose fitting and inverse dynamics; prints mean joint-angle (rad) and torque (N·m) errors");
+  auto* n = exp->add_subcommand(
+      "noise",
+      "Fig. 6: ground truth made by physics from the fitted trial, Gaussian marker noise of each sigma (mm) with "
+      "several seeds, recovered by pose fitting and inverse dynamics; prints mean joint-angle (rad) and torque (N·m) errors");
   add_common(n, *noise, "experiment_noise");
   n->add_option("--sigmas", *sigmas, "noise levels (mm)")->delimiter(',')->capture_default_str();
   n->add_option("--seeds", *seeds, "noise seeds per level")->check(CLI::Range(1, 100))->capture_default_str();
@@ -96,15 +98,16 @@ void register_experiment_command(CLI::App& app) {
                r.truth_torque_mean_abs_nm);
     fmt::print("  sigma (mm)   angle error (rad)   torque error (N·m)   marker RMS (mm)   completed\n");
     for (const NoiseRow& row : r.rows)
-      fmt::print("  {:9.1f}   {:17.4f}   {:18.3f}   {:15.2f}   {}/{}\n", row.sigma_mm, row.angle_error_rad, row.torque_error_nm, row.marker_rms_m * 1e3,
-                 row.completed, row.runs);
+      fmt::print("  {:9.1f}   {:17.4f}   {:18.3f}   {:15.2f}   {}/{}\n", row.sigma_mm, row.angle_error_rad, row.torque_error_nm,
+                 row.marker_rms_m * 1e3, row.completed, row.runs);
     fmt::print("wrote {}/noise.svg and noise.json\n", noise->out);
   });
 
   auto stiff = std::make_shared<Common>();
-  auto* s = exp->add_subcommand("stiff-arm",
-                                "Fig. 10: the walk with the arms held by markers that move with the trunk but do not swing, against the normal "
-                                "walk; prints the change of total positive and absolute joint work (%)");
+  auto* s =
+      exp->add_subcommand("stiff-arm",
+                          "Fig. 10: the walk with the arms held by markers that move with the trunk but do not swing, against the normal "
+                          "walk; prints the change of total positive and absolute joint work (%)");
   add_common(s, *stiff, "experiment_stiff_arm");
   s->callback([stiff] {
     const Params params = load_params(stiff->params);
@@ -118,18 +121,19 @@ void register_experiment_command(CLI::App& app) {
       return;
     }
     fmt::print("stiff-arm experiment on {}:\n", stiff->trial);
-    fmt::print("  total positive joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.positive_work_normal_j, r.positive_work_stiff_j,
-               r.positive_change_percent);
-    fmt::print("  total absolute joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.absolute_work_normal_j, r.absolute_work_stiff_j,
-               r.absolute_change_percent);
-    fmt::print("  absolute work of the pelvis residual (the support): normal {:.1f} J, arms held {:.1f} J\n", r.residual_absolute_work_normal_j,
-               r.residual_absolute_work_stiff_j);
+    fmt::print("  total positive joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.positive_work_normal_j,
+               r.positive_work_stiff_j, r.positive_change_percent);
+    fmt::print("  total absolute joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.absolute_work_normal_j,
+               r.absolute_work_stiff_j, r.absolute_change_percent);
+    fmt::print("  absolute work of the pelvis residual (the support): normal {:.1f} J, arms held {:.1f} J\n",
+               r.residual_absolute_work_normal_j, r.residual_absolute_work_stiff_j);
     fmt::print("wrote {}/stiff_arm.svg and stiff_arm.json\n", stiff->out);
   });
 
   auto reduced = std::make_shared<Common>();
   auto markers = std::make_shared<std::string>("head,hands,feet");
-  auto* rm = exp->add_subcommand("reduced-markers", "Fig. 11/12: per-DOF angle RMS difference (rad) between a reduced marker set and all markers");
+  auto* rm =
+      exp->add_subcommand("reduced-markers", "Fig. 11/12: per-DOF angle RMS difference (rad) between a reduced marker set and all markers");
   add_common(rm, *reduced, "experiment_reduced_markers");
   rm->remove_option(rm->get_option("--markers"));
   rm->add_option("--markers", *markers, "the reduced set: marker names or groups, comma separated")->capture_default_str();
@@ -144,11 +148,11 @@ void register_experiment_command(CLI::App& app) {
       print_json(j);
       return;
     }
-    fmt::print("reduced markers on {}: {} of {} markers ({}); marker RMS {:.2f} mm (all) / {:.2f} mm (reduced)\n", reduced->trial, r.markers_reduced,
-               r.markers_full, *markers, r.marker_rms_full_m * 1e3, r.marker_rms_reduced_m * 1e3);
-    fmt::print("  mean per-DOF angle RMS difference {:.4f} rad ({:.2f} deg)\n", r.mean_rms_difference_rad, r.mean_rms_difference_rad * 180.0 / M_PI);
-    for (std::size_t i = 0; i < r.dof_names.size(); ++i)
-      fmt::print("  {:<24} {:.4f} rad\n", r.dof_names[i], r.rms_difference_rad[i]);
+    fmt::print("reduced markers on {}: {} of {} markers ({}); marker RMS {:.2f} mm (all) / {:.2f} mm (reduced)\n", reduced->trial,
+               r.markers_reduced, r.markers_full, *markers, r.marker_rms_full_m * 1e3, r.marker_rms_reduced_m * 1e3);
+    fmt::print("  mean per-DOF angle RMS difference {:.4f} rad ({:.2f} deg)\n", r.mean_rms_difference_rad,
+               r.mean_rms_difference_rad * 180.0 / M_PI);
+    for (std::size_t i = 0; i < r.dof_names.size(); ++i) fmt::print("  {:<24} {:.4f} rad\n", r.dof_names[i], r.rms_difference_rad[i]);
     fmt::print("wrote {}/reduced_markers.svg and reduced_markers.json\n", reduced->out);
   });
 }

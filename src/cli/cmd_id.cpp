@@ -56,15 +56,17 @@ void register_id_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
-  auto* grf = cmd->add_option("--grf", o->grf, "measured-force mode: an OpenSim GRF .mot (per-foot or per-plate columns) applied to the feet")
-                  ->check(CLI::ExistingFile);
+  auto* grf =
+      cmd->add_option("--grf", o->grf, "measured-force mode: an OpenSim GRF .mot (per-foot or per-plate columns) applied to the feet")
+          ->check(CLI::ExistingFile);
   cmd->add_flag("--force-plates", o->force_plates, "measured-force mode with the trial's own C3D force plates")->excludes(grf);
   cmd->add_option("--support", o->support,
                   "what holds the body up without force plates: 'contact' (the feet on the floor, a weak limited pitch/roll residual; "
                   "the paper's method) or 'residual' (feet off the floor, the full 6-DOF pelvis residual carries the ground's share)")
       ->check(CLI::IsMember({"contact", "residual"}))
       ->capture_default_str();
-  cmd->add_option("--filter-hz", o->filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")->capture_default_str();
+  cmd->add_option("--filter-hz", o->filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")
+      ->capture_default_str();
   cmd->add_option("--check-every", o->check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();
   cmd->add_flag("!--no-replay", o->replay, "skip the forward-dynamics replay");
   cmd->add_flag("--flatten-feet", o->flatten_feet,
@@ -94,15 +96,15 @@ void register_id_command(CLI::App& app) {
     } else {
       trial = read_trial(o->input, read_options(o->trial_options));
       Progress progress("pose fitting", !o->json);
-      const FitResult fit = fit_poses(model, trial.markers, params, o->fit, [&](int done, int total) {
-        progress.update(static_cast<double>(done) / total, done);
-      });
+      const FitResult fit = fit_poses(model, trial.markers, params, o->fit,
+                                      [&](int done, int total) { progress.update(static_cast<double>(done) / total, done); });
       progress.done();
       poses = fit.poses;
       rate = fit.rate_hz;
       first_time = fit.time_s.front();
       diagnostics.append(fit.diagnostics);
-      if (!o->json) fmt::print("pose fitting: {} frames, marker RMS {:.2f} mm, {:.0f} frames/s\n", fit.frames(), fit.marker_rms_m * 1e3, fit.fps);
+      if (!o->json)
+        fmt::print("pose fitting: {} frames, marker RMS {:.2f} mm, {:.0f} frames/s\n", fit.frames(), fit.marker_rms_m * 1e3, fit.fps);
     }
     poses = lowpass_poses(poses, rate, o->filter_hz);
     if (o->fit.contacts && o->grf.empty() && !o->force_plates && o->support == "contact") {
@@ -110,16 +112,19 @@ void register_id_command(CLI::App& app) {
       if (o->flatten_feet) {
         for (const FootFlattening& f : flatten_feet(model, poses, rate))
           if (!o->json)
-            fmt::print("{}: sole tilted {:+.1f} deg along, {:+.1f} deg across over {} stance frames; foot turned {:+.1f} / {:+.1f} deg at the ankle\n",
-                       f.foot, f.tilt_before_rad * 180.0 / M_PI, f.roll_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI,
-                       f.roll_offset_rad * 180.0 / M_PI);
+            fmt::print(
+                "{}: sole tilted {:+.1f} deg along, {:+.1f} deg across over {} stance frames; foot turned {:+.1f} / {:+.1f} deg at the "
+                "ankle\n",
+                f.foot, f.tilt_before_rad * 180.0 / M_PI, f.roll_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI,
+                f.roll_offset_rad * 180.0 / M_PI);
         align_to_floor(model, poses);
       }
       const double snap = snap_to_floor(model, poses, rate);
       if (!o->json)
-        fmt::print("floor: the stance feet lie {:.1f} mm from z = 0 under the pelvis, tilted {:.2f} deg, scatter {:.1f} mm RMS; aligned, "
-                   "lower foot kept on the floor ({:.1f} mm RMS correction)\n",
-                   floor.height_m * 1e3, floor.tilt_rad * 180.0 / M_PI, floor.rms_m * 1e3, snap * 1e3);
+        fmt::print(
+            "floor: the stance feet lie {:.1f} mm from z = 0 under the pelvis, tilted {:.2f} deg, scatter {:.1f} mm RMS; aligned, "
+            "lower foot kept on the floor ({:.1f} mm RMS correction)\n",
+            floor.height_m * 1e3, floor.tilt_rad * 180.0 / M_PI, floor.rms_m * 1e3, snap * 1e3);
     }
 
     IdOptions id_options;
@@ -129,8 +134,8 @@ void register_id_command(CLI::App& app) {
     if (!o->grf.empty()) {
       const Trial g = read_grf_trial(o->grf, read_options(o->trial_options));
       const TimeSeriesTable raw = read_sto(o->grf);
-      id_options.force_plates = plates_at_frames(g.force_plates, raw.time_s.empty() ? 0.0 : raw.time_s.front(), rate,
-                                                 static_cast<int>(poses.size()), first_time);
+      id_options.force_plates =
+          plates_at_frames(g.force_plates, raw.time_s.empty() ? 0.0 : raw.time_s.front(), rate, static_cast<int>(poses.size()), first_time);
       id_options.measured_forces = true;
     } else if (o->force_plates) {
       if (trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o->input);
@@ -141,9 +146,8 @@ void register_id_command(CLI::App& app) {
     }
 
     Progress progress("inverse dynamics", !o->json);
-    IdResult id = inverse_dynamics(model, params, poses, rate, id_options, [&](int done, int total) {
-      progress.update(static_cast<double>(done) / total, done);
-    });
+    IdResult id = inverse_dynamics(model, params, poses, rate, id_options,
+                                   [&](int done, int total) { progress.update(static_cast<double>(done) / total, done); });
     progress.done();
     for (std::size_t k = 0; k < id.time_s.size(); ++k) id.time_s[k] += first_time;
     id.diagnostics.append(diagnostics);
@@ -157,10 +161,15 @@ void register_id_command(CLI::App& app) {
       print_json(id_summary_json(id, o->replay ? &replay : nullptr, o->input));
       return;
     }
-    fmt::print("{}: {} frames at {:g} Hz, {} mode\n", o->input, poses.size(), rate, !id_options.force_plates.empty() ? "measured-force" : id_options.measured_forces ? "residual-support" : "contact");
-    fmt::print("mean vertical ground force / weight {:.3f}; residual force RMS {:.1f} N, torque RMS {:.1f} N·m, saturated in {:.1f}% of steps\n",
-               id.mean_vertical_grf_over_weight, id.residual_force_rms_n, id.residual_torque_rms_nm, 100.0 * id.residual_saturated_fraction);
-    fmt::print("step check: {} steps, median {:.1e} rad, worst {:.1e} rad\n", id.steps_checked, id.step_check_median_rad, id.step_check_max_rad);
+    fmt::print("{}: {} frames at {:g} Hz, {} mode\n", o->input, poses.size(), rate,
+               !id_options.force_plates.empty() ? "measured-force"
+               : id_options.measured_forces     ? "residual-support"
+                                                : "contact");
+    fmt::print(
+        "mean vertical ground force / weight {:.3f}; residual force RMS {:.1f} N, torque RMS {:.1f} N·m, saturated in {:.1f}% of steps\n",
+        id.mean_vertical_grf_over_weight, id.residual_force_rms_n, id.residual_torque_rms_nm, 100.0 * id.residual_saturated_fraction);
+    fmt::print("step check: {} steps, median {:.1e} rad, worst {:.1e} rad\n", id.steps_checked, id.step_check_median_rad,
+               id.step_check_max_rad);
     if (o->replay)
       fmt::print("forward replay: drift {:.3f} rad RMS at the end of {} frames{}\n", replay.replay_drift_rad, replay.frames_replayed,
                  replay.fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", replay.fell_at_s) : std::string());

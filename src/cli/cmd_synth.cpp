@@ -4,14 +4,13 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
-
 #include <optional>
 
 #include "cli/commands.h"
-#include "hdm/dynamics/id_output.h"
-#include "hdm/dynamics/inverse_dynamics.h"
 #include "cli/common.h"
 #include "hdm/core/error.h"
+#include "hdm/dynamics/id_output.h"
+#include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/fit/fit_output.h"
 #include "hdm/io/sto.h"
 #include "hdm/io/table_csv.h"
@@ -36,23 +35,29 @@ void register_synth_command(CLI::App& app) {
   auto* synth = app.add_subcommand("synth",
                                    "make a synthetic marker trial by forward kinematics from a joint-angle sequence, with the true angles "
                                    "written beside it (<out>_true.mot in deg, <out>_true.csv in rad)");
-  synth->add_option("--motion", o->motion,
-                    "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'rom' (a range-of-motion calibration trial: "
-                    "each joint group in turn), 'static' (standing still in the neutral pose) or an angle table (.mot/.sto with hdm DOF names, "
-                    "as hdm ik writes; without pelvis columns it is placed on the floor)")
+  synth
+      ->add_option(
+          "--motion", o->motion,
+          "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'rom' (a range-of-motion calibration trial: "
+          "each joint group in turn), 'static' (standing still in the neutral pose) or an angle table (.mot/.sto with hdm DOF names, "
+          "as hdm ik writes; without pelvis columns it is placed on the floor)")
       ->capture_default_str();
   synth->add_option("-o,--out", o->out, "output trial (.c3d, .trc or .csv)")->required();
-  synth->add_option("--noise-mm", o->noise_mm, "Gaussian marker noise, standard deviation per coordinate (mm)")->check(CLI::Range(0.0, 100.0));
+  synth->add_option("--noise-mm", o->noise_mm, "Gaussian marker noise, standard deviation per coordinate (mm)")
+      ->check(CLI::Range(0.0, 100.0));
   synth->add_option("--seed", o->seed, "noise seed (the same seed gives the same noise)")->capture_default_str();
   synth->add_option("--strides", o->walk.strides, "walk: gait cycles")->check(CLI::Range(1, 100))->capture_default_str();
-  synth->add_option("--stride-time", o->walk.stride_time_s, "walk: duration of one gait cycle (s)")->check(CLI::Range(0.4, 4.0))->capture_default_str();
+  synth->add_option("--stride-time", o->walk.stride_time_s, "walk: duration of one gait cycle (s)")
+      ->check(CLI::Range(0.4, 4.0))
+      ->capture_default_str();
   synth->add_option("--rate", o->walk.rate_hz, "frame rate (Hz)")->check(CLI::Range(10.0, 2000.0))->capture_default_str();
   synth->add_option("--seconds", o->static_seconds, "static: duration (s)")->check(CLI::Range(0.05, 600.0))->capture_default_str();
   add_model_options(synth, o->model);
-  synth->add_option("--physics", o->physics,
-                    "dynamically consistent ground truth (paper Fig. 6): follow the motion with physics ('residual': the pelvis residual "
-                    "carries the body, feet off the floor; 'contact': the feet and the weak residual, see docs/dynamics.md) and write the "
-                    "markers, angles, torques (<out>_true_torques.sto) and ground forces (<out>_true_grf.mot) the model produced")
+  synth
+      ->add_option("--physics", o->physics,
+                   "dynamically consistent ground truth (paper Fig. 6): follow the motion with physics ('residual': the pelvis residual "
+                   "carries the body, feet off the floor; 'contact': the feet and the weak residual, see docs/dynamics.md) and write the "
+                   "markers, angles, torques (<out>_true_torques.sto) and ground forces (<out>_true_grf.mot) the model produced")
       ->check(CLI::IsMember({"residual", "contact"}));
   synth->add_flag("--json", o->json, "print a JSON summary");
   synth->callback([o] {
@@ -137,9 +142,11 @@ void register_synth_command(CLI::App& app) {
     }
     fmt::print("wrote {} ({} frames at {:g} Hz, {} markers, noise {:g} mm) and {}_true.mot/.csv\n", o->out, trial.markers.frames(), rate,
                trial.markers.markers(), o->noise_mm, stem);
-    if (physics) fmt::print("physics ({}): truth torques, ground forces and residuals in {}_true_torques.sto, _true_grf.mot, _true_residuals.sto\n", o->physics, stem);
-    fmt::print("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", distance, placement.max_penetration_m,
-               placement.max_float_m);
+    if (physics)
+      fmt::print("physics ({}): truth torques, ground forces and residuals in {}_true_torques.sto, _true_grf.mot, _true_residuals.sto\n",
+                 o->physics, stem);
+    fmt::print("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", distance,
+               placement.max_penetration_m, placement.max_float_m);
     for (const auto& d : diagnostics.items()) fmt::print("  warning: {}\n", d.message);
   });
 }

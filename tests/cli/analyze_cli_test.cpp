@@ -1,13 +1,13 @@
 // hdm id and hdm analyze end to end on a synthetic walk: the files and JSON keys the issues name.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "support/test_support.h"
 
@@ -37,7 +37,8 @@ TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
   const CmdRun a = run("analyze " + dir + "/walk.c3d --mass 75 -o " + dir + "/out --json");
   ASSERT_EQ(a.status, 0) << a.out;
   const nlohmann::json s = nlohmann::json::parse(a.out);
-  for (const char* key : {"marker_rms_m", "mean_vertical_grf_over_weight", "total_positive_work_j", "total_negative_work_j", "work_by_joint", "stages"})
+  for (const char* key :
+       {"marker_rms_m", "mean_vertical_grf_over_weight", "total_positive_work_j", "total_negative_work_j", "work_by_joint", "stages"})
     EXPECT_TRUE(s.contains(key)) << key;
   EXPECT_TRUE(s["work_by_joint"].contains("knee_r"));
   EXPECT_TRUE(s["stages"].contains("pose fitting"));
@@ -58,8 +59,8 @@ TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
   const CmdRun i = run("id " + dir + "/out/ik/angles.mot --model " + dir + "/out/subject.toml -o " + dir + "/id --json");
   ASSERT_EQ(i.status, 0) << i.out;
   const nlohmann::json j = nlohmann::json::parse(i.out);
-  for (const char* key : {"frames", "mean_vertical_grf_over_weight", "residual_force_rms_n", "residual_torque_rms_nm", "residual_saturated_fraction",
-                          "replay_drift_rad", "fps"})
+  for (const char* key : {"frames", "mean_vertical_grf_over_weight", "residual_force_rms_n", "residual_torque_rms_nm",
+                          "residual_saturated_fraction", "replay_drift_rad", "fps"})
     EXPECT_TRUE(j.contains(key)) << key;
   std::ifstream sto(dir + "/id/joint_torques.sto");
   const std::string table((std::istreambuf_iterator<char>(sto)), std::istreambuf_iterator<char>());

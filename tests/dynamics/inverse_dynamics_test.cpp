@@ -10,9 +10,9 @@
 
 #include "hdm/core/error.h"
 #include "hdm/model/default_model.h"
+#include "hdm/sim/world.h"
 #include "hdm/synth/ground_placement.h"
 #include "hdm/synth/walk_plan.h"
-#include "hdm/sim/world.h"
 
 namespace hdm {
 namespace {
@@ -31,7 +31,9 @@ std::vector<int> subtree(const BodyModel& m, int segment) {
   return out;
 }
 
-std::vector<Pose> still(const Pose& p, int frames) { return std::vector<Pose>(static_cast<std::size_t>(frames), p); }
+std::vector<Pose> still(const Pose& p, int frames) {
+  return std::vector<Pose>(static_cast<std::size_t>(frames), p);
+}
 
 TEST(InverseDynamics, StandingWeightAndStaticsFromMassProperties) {
   const BodyModel& m = model();
@@ -70,7 +72,8 @@ TEST(InverseDynamics, StandingWeightAndStaticsFromMassProperties) {
       split = split || (in > 0 && in < static_cast<int>(cg.segments.size()));
     }
     if (split) continue;
-    for (int s : sub) external += (sp.p_W[static_cast<std::size_t>(s)] - a).cross(m.segments()[static_cast<std::size_t>(s)].mass.mass_kg * g);
+    for (int s : sub)
+      external += (sp.p_W[static_cast<std::size_t>(s)] - a).cross(m.segments()[static_cast<std::size_t>(s)].mass.mass_kg * g);
     for (std::size_t f = 0; f < m.contact_groups().size(); ++f) {
       const bool below = std::find(sub.begin(), sub.end(), m.contact_groups()[f].segments.front()) != sub.end();
       if (!below || !r.cop_W[f].row(k).allFinite()) continue;
@@ -147,9 +150,10 @@ TEST(InverseDynamics, WalkFeetCarryTheWeightAndPowerIdentityHolds) {
   const std::vector<Pose> poses = walk(m);
   IdOptions opt;
   const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
-  std::printf("synthetic walk: mean vertical GRF / weight %.4f, residual saturated %.1f%% of steps, residual torque RMS %.2f N m, "
-              "tracking max %.2e rad, %.0f steps/s\n",
-              r.mean_vertical_grf_over_weight, 100.0 * r.residual_saturated_fraction, r.residual_torque_rms_nm, r.tracking_max_rad, r.fps);
+  std::printf(
+      "synthetic walk: mean vertical GRF / weight %.4f, residual saturated %.1f%% of steps, residual torque RMS %.2f N m, "
+      "tracking max %.2e rad, %.0f steps/s\n",
+      r.mean_vertical_grf_over_weight, 100.0 * r.residual_saturated_fraction, r.residual_torque_rms_nm, r.tracking_max_rad, r.fps);
   EXPECT_NEAR(r.mean_vertical_grf_over_weight, 1.0, 0.05);
   EXPECT_LT(r.tracking_max_rad, 1e-3);
 
@@ -199,7 +203,8 @@ TEST(InverseDynamics, ForwardReplayOfStandingTorquesStaysStanding) {
   const ReplayResult rep = replay_forward(m, params, poses, 120.0, opt, r);
   std::printf("forward replay of standing: drift RMS %.2e rad after 1 s (%d frames), pelvis %.2e m, fell at %.2f s\n", rep.replay_drift_rad,
               rep.frames_replayed, rep.pelvis_drift_m[rep.frames_replayed - 1], rep.fell_at_s);
-  for (int f : {1, 10, 20, 30, 60}) if (f < rep.frames_replayed) std::printf("  frame %d: drift RMS %.3e rad\n", f, rep.drift_rms_rad[f]);
+  for (int f : {1, 10, 20, 30, 60})
+    if (f < rep.frames_replayed) std::printf("  frame %d: drift RMS %.3e rad\n", f, rep.drift_rms_rad[f]);
   // Open loop, nothing corrects the round-off: the replay follows for the first frames and then the
   // unstable standing posture (and the light toes on their several contacts) take it away. The drift
   // and the fall time are what the report shows; here the start must be exact.

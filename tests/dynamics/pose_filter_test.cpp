@@ -33,8 +33,7 @@ TEST(PoseFilter, FloorAlignmentFindsATiltedRaisedFloorAndUndoesIt) {
     p.root_orientation_W = tilt * p.root_orientation_W;
   }
   const FloorAlignment f = align_to_floor(model(), poses);
-  std::printf("floor: tilt %.3f deg (made 2), height %.2f mm, scatter %.2f mm\n", f.tilt_rad * 180 / M_PI,
-              f.height_m * 1e3, f.rms_m * 1e3);
+  std::printf("floor: tilt %.3f deg (made 2), height %.2f mm, scatter %.2f mm\n", f.tilt_rad * 180 / M_PI, f.height_m * 1e3, f.rms_m * 1e3);
   EXPECT_NEAR(f.tilt_rad * 180 / M_PI, 2.0, 0.05);
   EXPECT_LT(f.rms_m, 3e-3);  // the tilt changes which point of a foot is lowest by about a millimetre
   double worst = 0.0;

@@ -79,8 +79,8 @@ TEST(RealDataId, OpenSimSubject01MeasuredForcesAgainstOpenSimMoments) {
     double sign;
     double min_r;
   };
-  const Pair pairs[] = {{"hip_flexion_r_moment", "hip_flexion_r", 1, 0.8},      {"hip_flexion_l_moment", "hip_flexion_l", 1, 0.8},
-                        {"knee_angle_r_moment", "knee_flexion_r", -1, 0.9},     {"knee_angle_l_moment", "knee_flexion_l", -1, 0.85},
+  const Pair pairs[] = {{"hip_flexion_r_moment", "hip_flexion_r", 1, 0.8},        {"hip_flexion_l_moment", "hip_flexion_l", 1, 0.8},
+                        {"knee_angle_r_moment", "knee_flexion_r", -1, 0.9},       {"knee_angle_l_moment", "knee_flexion_l", -1, 0.85},
                         {"ankle_angle_r_moment", "ankle_dorsiflexion_r", 1, 0.9}, {"ankle_angle_l_moment", "ankle_dorsiflexion_l", 1, 0.9}};
   for (const Pair& p : pairs) {
     const int oc = *ref.find(p.opensim);
@@ -138,9 +138,10 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   }
   ASSERT_GT(n, 10);
   const double rmse_bw = std::sqrt(se / n) / id.weight_n;
-  std::printf("BTK Plug-in Gait, contact mode: per-foot vertical force RMSE %.1f%% of body weight over %d plate samples; "
-              "mean vertical GRF / weight %.3f, residual at its limit in %.0f%% of steps\n",
-              100.0 * rmse_bw, n, id.mean_vertical_grf_over_weight, 100.0 * id.residual_saturated_fraction);
+  std::printf(
+      "BTK Plug-in Gait, contact mode: per-foot vertical force RMSE %.1f%% of body weight over %d plate samples; "
+      "mean vertical GRF / weight %.3f, residual at its limit in %.0f%% of steps\n",
+      100.0 * rmse_bw, n, id.mean_vertical_grf_over_weight, 100.0 * id.residual_saturated_fraction);
   // The issue's target is 10% of body weight; contact mode does not reach it yet (see the issue note),
   // so this only checks that the comparison ran on plate data.
   EXPECT_TRUE(std::isfinite(rmse_bw));

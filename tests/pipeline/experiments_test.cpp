@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "hdm/model/default_model.h"
 #include "hdm/synth/synthetic_trial.h"
-#include <cmath>
 
 namespace hdm {
 namespace {
@@ -30,8 +30,8 @@ TEST(Experiments, NoiseErrorsGrowWithTheNoiseAndStartSmall) {
   const NoiseResult r = run_noise_experiment(model(), walk(), Params{}, o);
   ASSERT_EQ(r.rows.size(), 3u);
   for (const NoiseRow& row : r.rows) {
-    std::printf("sigma %.1f mm: angle error %.4f rad, torque error %.3f N m (%d/%d)\n", row.sigma_mm, row.angle_error_rad, row.torque_error_nm,
-                row.completed, row.runs);
+    std::printf("sigma %.1f mm: angle error %.4f rad, torque error %.3f N m (%d/%d)\n", row.sigma_mm, row.angle_error_rad,
+                row.torque_error_nm, row.completed, row.runs);
     EXPECT_EQ(row.completed, row.runs);
   }
   EXPECT_LT(r.rows[0].angle_error_rad, 0.01);
@@ -102,15 +102,16 @@ Work cycle_work(double rate) {
   in.omega_rel_W = id.omega_rel_W;
   in.body_mass_kg = m.total_mass_kg();
   const int a0 = static_cast<int>(0.1 * rate), a1 = a0 + static_cast<int>(rate / f);
-  const EnergeticsResult e = compute_energetics(in, {Stride{"right", id.time_s[static_cast<std::size_t>(a0)], id.time_s[static_cast<std::size_t>(a1)], a0, a1}});
+  const EnergeticsResult e =
+      compute_energetics(in, {Stride{"right", id.time_s[static_cast<std::size_t>(a0)], id.time_s[static_cast<std::size_t>(a1)], a0, a1}});
   EXPECT_LT(e.max_power_mismatch_w, 1e-6);
   return e.total_work_per_stride[0];
 }
 
 TEST(Energetics, PeriodicMotionThroughInverseDynamicsHasNoNetJointWork) {
   const Work w240 = cycle_work(240.0), w480 = cycle_work(480.0);
-  std::printf("periodic motion over one cycle: 240 Hz positive %.3f J, net %.4f J; 480 Hz positive %.3f J, net %.4f J\n", w240.positive_j, w240.net_j,
-              w480.positive_j, w480.net_j);
+  std::printf("periodic motion over one cycle: 240 Hz positive %.3f J, net %.4f J; 480 Hz positive %.3f J, net %.4f J\n", w240.positive_j,
+              w240.net_j, w480.positive_j, w480.net_j);
   EXPECT_GT(w480.positive_j, 1.0);
   EXPECT_LT(std::abs(w480.net_j), 0.03 * w480.positive_j);
   EXPECT_LT(std::abs(w480.net_j), 0.6 * std::abs(w240.net_j));  // first order in the step

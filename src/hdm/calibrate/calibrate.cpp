@@ -10,18 +10,18 @@
 #include <limits>
 
 #include "hdm/calibrate/segment_scaling.h"
-#include "hdm/synth/ground_placement.h"
 #include "hdm/core/error.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/kinematics.h"
+#include "hdm/synth/ground_placement.h"
 
 namespace hdm {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr int kPoseDim = 6;  // root position and rotation increment, before the DOF
-constexpr double kLimitMargin = 0.1;  // rad beyond a joint's range before the size update penalises it
+constexpr int kPoseDim = 6;              // root position and rotation increment, before the DOF
+constexpr double kLimitMargin = 0.1;     // rad beyond a joint's range before the size update penalises it
 constexpr double kUnseenDofSigma = 1.0;  // rad: how loosely each frame's angles are tied to the pose fit's
 
 double median(std::vector<double> v) {
@@ -56,8 +56,8 @@ struct Frame {
   const MarkerData* trial = nullptr;
   int trial_frame = 0;
   Pose pose;
-  std::vector<int> markers;  // model markers tied in this frame
-  std::vector<int> columns;  // their trial columns
+  std::vector<int> markers;     // model markers tied in this frame
+  std::vector<int> columns;     // their trial columns
   double pose_prior_rad = 0.0;  // > 0: the angles are pulled toward the preferred pose (static trials)
   Eigen::VectorXd start_q;      // the pose fit's angles: DOF no marker sees stay near them
   // Sole points of a foot standing still in this frame: (segment, body-local point, its height above
@@ -77,8 +77,16 @@ class SizeFit {
   // within [proportion_min, proportion_max] times it.
   SizeFit(const BodyModel& model, const SegmentScaling& scaling, std::vector<Frame>& frames, Eigen::VectorXd& scales,
           std::vector<Vec3>& offsets, const std::vector<Vec3>& template_offsets, double overall, const CalibrationOptions& o)
-      : model_(model), scaling_(scaling), frames_(frames), s_(scales), offsets_(offsets), template_(template_offsets), o_(o),
-        overall_(overall), lo_(overall * o.proportion_min), hi_(overall * o.proportion_max) {
+      : model_(model),
+        scaling_(scaling),
+        frames_(frames),
+        s_(scales),
+        offsets_(offsets),
+        template_(template_offsets),
+        o_(o),
+        overall_(overall),
+        lo_(overall * o.proportion_min),
+        hi_(overall * o.proportion_max) {
     ns_ = scaling.size();
     nm_ = static_cast<int>(model.markers().size());
     nsh_ = ns_ + 3 * nm_;
@@ -116,7 +124,7 @@ class SizeFit {
         Eigen::VectorXd b = -gs;
         S.diagonal() += lambda * (Hss.diagonal().array() + 1e-9).matrix();
         std::vector<Eigen::LLT<Eigen::MatrixXd>> inv(frames_.size());  // of Hpp + damping, per frame
-        std::vector<Eigen::VectorXd> y(frames_.size());                 // (Hpp + damping)^-1 gp
+        std::vector<Eigen::VectorXd> y(frames_.size());                // (Hpp + damping)^-1 gp
         for (std::size_t f = 0; f < frames_.size(); ++f) {
           Eigen::MatrixXd A = Hpp[f];
           A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
@@ -217,7 +225,7 @@ class SizeFit {
     const double w = 1.0 / o_.marker_sigma_m;
     for (int i = 0; i < nmk; ++i)
       r.segment<3>(3 * i) = w * (marker_point(sp, fr.markers[static_cast<std::size_t>(i)], offsets) -
-                                  fr.trial->at(fr.trial_frame, fr.columns[static_cast<std::size_t>(i)]));
+                                 fr.trial->at(fr.trial_frame, fr.columns[static_cast<std::size_t>(i)]));
     for (int d = 0; d < model_.dof_count(); ++d) {
       const Dof& dof = model_.dofs()[static_cast<std::size_t>(d)];
       const double q = pose.q[d];
@@ -246,8 +254,8 @@ class SizeFit {
     // The Jacobian is sparse: a marker's rows touch the pose, the size factors and that marker's own
     // offset (w R of its segment); the penalty rows are diagonal in the angles and touch nothing shared.
     // The normal equations are assembled block by block rather than from dense products.
-    Eigen::MatrixXd Jpm(nm3, nq_);  // marker rows over the pose
-    Eigen::MatrixXd Jsm(nm3, ns_);  // marker rows over the size factors
+    Eigen::MatrixXd Jpm(nm3, nq_);                        // marker rows over the pose
+    Eigen::MatrixXd Jsm(nm3, ns_);                        // marker rows over the size factors
     std::vector<Mat3> Wo(static_cast<std::size_t>(nmk));  // marker rows over the own offset
     const double w = 1.0 / o_.marker_sigma_m;
     Eigen::MatrixXd Jm;
@@ -391,14 +399,17 @@ void add_soles(const BodyModel& model, const FitResult& fit, int f, Frame& fr) {
     for (int s : grp.segments) {
       const Segment& seg = model.segments()[static_cast<std::size_t>(s)];
       switch (seg.shape.type) {
-        case ShapeType::kSphere: fr.soles.push_back({s, Vec3::Zero(), seg.shape.radius_m}); break;
+        case ShapeType::kSphere:
+          fr.soles.push_back({s, Vec3::Zero(), seg.shape.radius_m});
+          break;
         case ShapeType::kCapsule: {
           const Vec3 h = Vec3::Unit(seg.shape.axis) * (seg.shape.length_m / 2);
           fr.soles.push_back({s, h, seg.shape.radius_m});
           fr.soles.push_back({s, -h, seg.shape.radius_m});
           break;
         }
-        case ShapeType::kBox: break;  // a box sole would need its lowest corner per frame; left out
+        case ShapeType::kBox:
+          break;  // a box sole would need its lowest corner per frame; left out
       }
     }
   }
@@ -473,7 +484,8 @@ std::vector<Vec3> update_marker_offsets(const BodyModel& model, const FitResult&
       if (std::isnan(fit.marker_distance_m(f, i))) continue;
       const int mi = fit.model_marker[static_cast<std::size_t>(i)];
       const auto seg = static_cast<std::size_t>(model.markers()[static_cast<std::size_t>(mi)].segment);
-      const Vec3 local = sp.R_W[seg].transpose() * (trial.at(fit.first_frame + f, fit.trial_marker[static_cast<std::size_t>(i)]) - sp.p_W[seg]);
+      const Vec3 local =
+          sp.R_W[seg].transpose() * (trial.at(fit.first_frame + f, fit.trial_marker[static_cast<std::size_t>(i)]) - sp.p_W[seg]);
       for (int a = 0; a < 3; ++a) samples[static_cast<std::size_t>(mi)][static_cast<std::size_t>(a)].push_back(local[a]);
     }
   }
@@ -488,7 +500,8 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   CalibrationResult r;
   r.diagnostics.set_strict(o.fit.strict);
   if (o.frames < 3) fail("calibration: use at least 3 movement frames per update, got {}", o.frames);
-  if (!(o.scale_min > 0.0 && o.scale_min < 1.0 && o.scale_max > 1.0)) fail("calibration: scale range [{}, {}] must contain 1", o.scale_min, o.scale_max);
+  if (!(o.scale_min > 0.0 && o.scale_min < 1.0 && o.scale_max > 1.0))
+    fail("calibration: scale range [{}, {}] must contain 1", o.scale_min, o.scale_max);
   if (!(o.proportion_min > 0.0 && o.proportion_min < 1.0 && o.proportion_max > 1.0))
     fail("calibration: proportion range [{}, {}] must contain 1", o.proportion_min, o.proportion_max);
   ModelSpec base_spec = start;
@@ -550,10 +563,11 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     if (progress) progress(round, o.max_rounds, fmt::format("round {}: sizes and offsets from {} frames", round, frames.size()));
     SizeFit size_fit(base, scaling, frames, s, offsets, templ, s0, o);
     const SizeFit::Outcome lm = size_fit.run();
-    r.diagnostics.info("size_update", fmt::format("round {}: size and offset update over {} frames, {} iterations, cost {:.4g} -> {:.4g}{}, "
-                                                  "marker RMS there {:.2f} mm",
-                                                  round, frames.size(), lm.iterations, lm.cost_start, lm.cost,
-                                                  lm.converged ? "" : " (iteration limit)", size_fit.marker_rms() * 1e3));
+    r.diagnostics.info("size_update",
+                       fmt::format("round {}: size and offset update over {} frames, {} iterations, cost {:.4g} -> {:.4g}{}, "
+                                   "marker RMS there {:.2f} mm",
+                                   round, frames.size(), lm.iterations, lm.cost_start, lm.cost, lm.converged ? "" : " (iteration limit)",
+                                   size_fit.marker_rms() * 1e3));
     if (progress) progress(round, o.max_rounds, fmt::format("round {}: pose fitting", round));
     model = BodyModel::compile(scaling.apply(s, offsets));
     fit = fit_poses(model, motion, params, o.fit);
@@ -586,8 +600,8 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     if (it == r.per_marker_rms_m.end() || !std::isfinite(it->second)) r.unplaced_markers.push_back(m.name);
   }
   if (!r.unplaced_markers.empty())
-    r.diagnostics.warn("marker_unplaced", fmt::format("{} marker(s) never seen in the trial kept their template offsets: {}", r.unplaced_markers.size(),
-                                                      fmt::join(r.unplaced_markers, ", ")));
+    r.diagnostics.warn("marker_unplaced", fmt::format("{} marker(s) never seen in the trial kept their template offsets: {}",
+                                                      r.unplaced_markers.size(), fmt::join(r.unplaced_markers, ", ")));
   for (const auto& [name, f] : r.scale_factors)
     if (f <= s0 * o.proportion_min + 1e-9 || f >= s0 * o.proportion_max - 1e-9)
       r.diagnostics.warn("scale_at_bound",

@@ -93,7 +93,8 @@ TimeSeriesTable joint_reaction_table(const BodyModel& model, const IdResult& id)
 TimeSeriesTable residual_table(const IdResult& id) {
   TimeSeriesTable t = table_with_time(id.time_s, id.rate_hz);
   for (int i = 0; i < 6; ++i)
-    add_column(t, fmt::format("residual_{}_{}", kResidualDofNames[static_cast<std::size_t>(i)], i < 3 ? "force" : "moment"), i < 3 ? "N" : "N.m");
+    add_column(t, fmt::format("residual_{}_{}", kResidualDofNames[static_cast<std::size_t>(i)], i < 3 ? "force" : "moment"),
+               i < 3 ? "N" : "N.m");
   for (int i = 0; i < 6; ++i) add_column(t, fmt::format("residual_{}_saturated", kResidualDofNames[static_cast<std::size_t>(i)]), "");
   add_column(t, "pelvis_position_error", "m");
   add_column(t, "pelvis_orientation_error", "rad");
@@ -125,8 +126,7 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
   for (std::size_t g = 0; g < id.foot_names.size(); ++g)
     feet[id.foot_names[g]] = {{"mean_vertical_n", id.grf_W[g].col(2).mean()}, {"max_vertical_n", id.grf_W[g].col(2).maxCoeff()}};
   nlohmann::json sat = nlohmann::json::object();
-  for (int i = 0; i < 6; ++i)
-    sat[kResidualDofNames[static_cast<std::size_t>(i)]] = id.residual_saturated.col(i).cast<double>().mean();
+  for (int i = 0; i < 6; ++i) sat[kResidualDofNames[static_cast<std::size_t>(i)]] = id.residual_saturated.col(i).cast<double>().mean();
   nlohmann::json j = {{"source", source},
                       {"frames", id.steps() + 1},
                       {"steps", id.steps()},
@@ -143,8 +143,11 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
                       {"pelvis_position_error_max_m", id.pelvis_position_error_m.maxCoeff()},
                       {"pelvis_position_error_mean_m", id.pelvis_position_error_m.mean()},
                       {"pelvis_orientation_error_max_rad", id.pelvis_orientation_error_rad.maxCoeff()},
-                      {"step_check", {{"steps", id.steps_checked}, {"max_angle_rad", id.step_check_max_rad}, {"max_grf_n", id.step_check_max_grf_n},
-                                      {"median_angle_rad", id.step_check_median_rad}}},
+                      {"step_check",
+                       {{"steps", id.steps_checked},
+                        {"max_angle_rad", id.step_check_max_rad},
+                        {"max_grf_n", id.step_check_max_grf_n},
+                        {"median_angle_rad", id.step_check_median_rad}}},
                       {"max_abs_torque_nm", id.tau_nm.size() ? id.tau_nm.cwiseAbs().maxCoeff() : 0.0},
                       {"motor_over_limit_steps", id.motor_over_limit_steps},
                       {"seconds", id.seconds},
@@ -152,9 +155,11 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
                       {"diagnostics", to_json(id.diagnostics)}};
   if (replay) {
     j["replay_drift_rad"] = replay->replay_drift_rad;
-    j["replay"] = {{"frames", replay->frames_replayed}, {"fell_at_s", replay->fell_at_s >= 0 ? nlohmann::json(replay->fell_at_s) : nlohmann::json(nullptr)},
-                   {"drift_rms_rad_after_0_1_s", replay->drift_rms_rad[std::min<Eigen::Index>(replay->frames_replayed - 1,
-                                                                                              static_cast<Eigen::Index>(0.1 * id.rate_hz + 0.5))]}};
+    j["replay"] = {
+        {"frames", replay->frames_replayed},
+        {"fell_at_s", replay->fell_at_s >= 0 ? nlohmann::json(replay->fell_at_s) : nlohmann::json(nullptr)},
+        {"drift_rms_rad_after_0_1_s",
+         replay->drift_rms_rad[std::min<Eigen::Index>(replay->frames_replayed - 1, static_cast<Eigen::Index>(0.1 * id.rate_hz + 0.5))]}};
   } else {
     j["replay_drift_rad"] = nullptr;
   }

@@ -10,7 +10,6 @@
 //   replay.sto            forward-dynamics replay: drift RMS over DOF (rad), pelvis drift (m), per DOF drift
 //   id_summary.json       the figures and the diagnostics
 #include <nlohmann/json_fwd.hpp>
-
 #include <string>
 
 #include "hdm/dynamics/inverse_dynamics.h"

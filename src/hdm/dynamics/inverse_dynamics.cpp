@@ -1,11 +1,11 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "hdm/core/error.h"
 #include "hdm/sim/world.h"
@@ -52,8 +52,8 @@ struct AppliedLoad {
   double free_moment_nm = 0.0;
 };
 
-std::vector<AppliedLoad> plate_loads(const BodyModel& model, const std::vector<ForcePlate>& plates, int frame,
-                                     const SegmentPoses& segments, double min_force_n) {
+std::vector<AppliedLoad> plate_loads(const BodyModel& model, const std::vector<ForcePlate>& plates, int frame, const SegmentPoses& segments,
+                                     double min_force_n) {
   std::vector<AppliedLoad> loads;
   for (const ForcePlate& plate : plates) {
     if (frame >= plate.samples()) continue;
@@ -283,10 +283,12 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
       w.step(dt);
       const Pose q_free = w.pose();
       double worst = (q_free.q - q_motor.q).cwiseAbs().maxCoeff();
-      worst = std::max(worst, 2.0 * std::asin(std::min(1.0, (q_free.root_orientation_W.inverse() * q_motor.root_orientation_W).vec().norm())));
+      worst =
+          std::max(worst, 2.0 * std::asin(std::min(1.0, (q_free.root_orientation_W.inverse() * q_motor.root_orientation_W).vec().norm())));
       r.step_check_max_rad = std::max(r.step_check_max_rad, worst);
       check_errors.push_back(worst);
-      if (!options.measured_forces) r.step_check_max_grf_n = std::max(r.step_check_max_grf_n, (w.total_contact_force_W() - grf_motor).norm());
+      if (!options.measured_forces)
+        r.step_check_max_grf_n = std::max(r.step_check_max_grf_n, (w.total_contact_force_W() - grf_motor).norm());
       ++r.steps_checked;
       w.restore_state(after);
       w.set_motor_limits(limits);
@@ -327,24 +329,26 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
     for (int k = 0; k < frames && lost < 0; ++k)
       if (r.pelvis_position_error_m[k] > 0.05 || r.pelvis_orientation_error_rad[k] > 0.1) lost = k;
     if (lost >= 0)
-      r.diagnostics.warn("id.lost_track",
-                         fmt::format("from frame {} ({:.2f} s) the model no longer follows the fitted pelvis (more than 5 cm or 0.1 rad away; worst "
-                                     "{:.2f} m, {:.2f} rad): the feet and the limited residual do not hold it, and torques and ground forces after "
-                                     "that frame do not describe the recorded motion (try --support residual, or force plates)",
-                                     lost, lost * dt, r.pelvis_position_error_m.maxCoeff(), r.pelvis_orientation_error_rad.maxCoeff()),
-                         lost);
+      r.diagnostics.warn(
+          "id.lost_track",
+          fmt::format("from frame {} ({:.2f} s) the model no longer follows the fitted pelvis (more than 5 cm or 0.1 rad away; worst "
+                      "{:.2f} m, {:.2f} rad): the feet and the limited residual do not hold it, and torques and ground forces after "
+                      "that frame do not describe the recorded motion (try --support residual, or force plates)",
+                      lost, lost * dt, r.pelvis_position_error_m.maxCoeff(), r.pelvis_orientation_error_rad.maxCoeff()),
+          lost);
   }
   if (r.motor_over_limit_steps > 0)
-    r.diagnostics.warn("id.motor_limit", fmt::format("{} of {} steps needed a joint torque over dynamics.motor_fmax_nm = {} N m", r.motor_over_limit_steps,
-                       steps, fmax));
+    r.diagnostics.warn("id.motor_limit", fmt::format("{} of {} steps needed a joint torque over dynamics.motor_fmax_nm = {} N m",
+                                                     r.motor_over_limit_steps, steps, fmax));
   if (r.residual_saturated_fraction > 0.05)
     r.diagnostics.warn("id.residual_saturated",
                        fmt::format("the residual sat at its limit in {:.1f}% of steps: the motion needs more support than the feet give "
-                       "(check the model's mass, the contact, or raise residual.*_limit)",
-                       100.0 * r.residual_saturated_fraction));
+                                   "(check the model's mass, the contact, or raise residual.*_limit)",
+                                   100.0 * r.residual_saturated_fraction));
   if (r.tracking_max_rad > 0.05)
-    r.diagnostics.warn("id.tracking", fmt::format("the model followed the angles within {:.3f} rad at worst (motors at their limits or stops in the way)",
-                       r.tracking_max_rad));
+    r.diagnostics.warn("id.tracking",
+                       fmt::format("the model followed the angles within {:.3f} rad at worst (motors at their limits or stops in the way)",
+                                   r.tracking_max_rad));
   return r;
 }
 

@@ -45,41 +45,41 @@ struct IdOptions {
 struct IdResult {
   double rate_hz = 0.0;
   double weight_n = 0.0;
-  std::vector<double> time_s;             // per step
-  std::vector<std::string> dof_names;     // D
-  std::vector<std::string> joint_names;   // J
+  std::vector<double> time_s;            // per step
+  std::vector<std::string> dof_names;    // D
+  std::vector<std::string> joint_names;  // J
   std::vector<std::vector<int>> joint_dofs;
-  Eigen::MatrixXd tau_nm;                 // steps x D, generalized torques (N m)
-  Eigen::MatrixXd qdot_rad_s;             // steps x D, the DOF rates of the step
-  Eigen::MatrixXd joint_torque_W;         // steps x 3J, net joint torque on the child about the joint centre
-  Eigen::MatrixXd joint_force_W;          // steps x 3J, reaction force the parent exerts on the child (N)
-  Eigen::MatrixXd actuated_torque_W;      // steps x 3J, the part along the DOF (motors and stops)
-  Eigen::MatrixXd omega_rel_W;            // steps x 3J, child minus parent angular velocity (rad/s)
-  std::vector<std::string> foot_names;    // contact groups
-  std::vector<int> foot_segments_first;   // per foot: its first segment (where measured loads go)
-  std::vector<Eigen::MatrixXd> grf_W;     // per foot: steps x 3 (N), contact or applied plates
-  std::vector<Eigen::MatrixXd> cop_W;     // per foot: steps x 3 (m), NaN when the foot carries nothing
-  std::vector<Eigen::VectorXd> free_moment_nm;  // per foot: steps, about the vertical through the COP
-  Eigen::MatrixXd residual;               // steps x 6, along tx ty tz (N) and pitch roll yaw (N m)
-  Eigen::MatrixXd residual_force_W;       // steps x 3
-  Eigen::MatrixXd residual_torque_W;      // steps x 3
+  Eigen::MatrixXd tau_nm;                                     // steps x D, generalized torques (N m)
+  Eigen::MatrixXd qdot_rad_s;                                 // steps x D, the DOF rates of the step
+  Eigen::MatrixXd joint_torque_W;                             // steps x 3J, net joint torque on the child about the joint centre
+  Eigen::MatrixXd joint_force_W;                              // steps x 3J, reaction force the parent exerts on the child (N)
+  Eigen::MatrixXd actuated_torque_W;                          // steps x 3J, the part along the DOF (motors and stops)
+  Eigen::MatrixXd omega_rel_W;                                // steps x 3J, child minus parent angular velocity (rad/s)
+  std::vector<std::string> foot_names;                        // contact groups
+  std::vector<int> foot_segments_first;                       // per foot: its first segment (where measured loads go)
+  std::vector<Eigen::MatrixXd> grf_W;                         // per foot: steps x 3 (N), contact or applied plates
+  std::vector<Eigen::MatrixXd> cop_W;                         // per foot: steps x 3 (m), NaN when the foot carries nothing
+  std::vector<Eigen::VectorXd> free_moment_nm;                // per foot: steps, about the vertical through the COP
+  Eigen::MatrixXd residual;                                   // steps x 6, along tx ty tz (N) and pitch roll yaw (N m)
+  Eigen::MatrixXd residual_force_W;                           // steps x 3
+  Eigen::MatrixXd residual_torque_W;                          // steps x 3
   Eigen::Matrix<bool, Eigen::Dynamic, 6> residual_saturated;  // steps x 6
-  Eigen::MatrixXd pelvis_twist;           // steps x 6: linear (m/s) and angular (rad/s) velocity
-  std::vector<Pose> achieved;             // frames: the poses the model reached
-  double tracking_max_rad = 0.0;          // worst |achieved - target| angle over frames and DOF
+  Eigen::MatrixXd pelvis_twist;                               // steps x 6: linear (m/s) and angular (rad/s) velocity
+  std::vector<Pose> achieved;                                 // frames: the poses the model reached
+  double tracking_max_rad = 0.0;                              // worst |achieved - target| angle over frames and DOF
   double tracking_rms_rad = 0.0;
-  Eigen::VectorXd pelvis_position_error_m;     // frames: |achieved - target| pelvis position
+  Eigen::VectorXd pelvis_position_error_m;       // frames: |achieved - target| pelvis position
   Eigen::VectorXd pelvis_orientation_error_rad;  // frames
 
   double mean_vertical_grf_over_weight = 0.0;
-  double residual_force_rms_n = 0.0;      // RMS over steps of |residual force|
-  double residual_torque_rms_nm = 0.0;    // RMS over steps of |residual torque|
+  double residual_force_rms_n = 0.0;         // RMS over steps of |residual force|
+  double residual_torque_rms_nm = 0.0;       // RMS over steps of |residual torque|
   double residual_saturated_fraction = 0.0;  // steps in which some residual DOF sat at its limit
   int steps_checked = 0;
-  double step_check_max_rad = 0.0;        // worst angle difference, torques replayed without motors
-  double step_check_median_rad = 0.0;     // median over the checked steps of their worst angle difference
-  double step_check_max_grf_n = 0.0;      // worst ground force difference in that check
-  int motor_over_limit_steps = 0;         // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
+  double step_check_max_rad = 0.0;     // worst angle difference, torques replayed without motors
+  double step_check_median_rad = 0.0;  // median over the checked steps of their worst angle difference
+  double step_check_max_grf_n = 0.0;   // worst ground force difference in that check
+  int motor_over_limit_steps = 0;      // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
   double seconds = 0.0;
   double fps = 0.0;
   Diagnostics diagnostics;
@@ -96,12 +96,12 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
 // stops, apply the recovered joint torques (their actuated part: the joints carry the rest) and the
 // residual open loop, with the same contacts or measured loads, and see where the model goes.
 struct ReplayResult {
-  std::vector<double> time_s;          // frames
-  Eigen::MatrixXd drift_rad;           // frames x D: replayed minus target angle
-  Eigen::VectorXd drift_rms_rad;       // frames: RMS over DOF
-  Eigen::VectorXd pelvis_drift_m;      // frames: pelvis position error
-  double replay_drift_rad = 0.0;       // RMS over DOF at the end (or when it fell)
-  double fell_at_s = -1.0;             // first time the pelvis dropped below half its height (-1: never)
+  std::vector<double> time_s;      // frames
+  Eigen::MatrixXd drift_rad;       // frames x D: replayed minus target angle
+  Eigen::VectorXd drift_rms_rad;   // frames: RMS over DOF
+  Eigen::VectorXd pelvis_drift_m;  // frames: pelvis position error
+  double replay_drift_rad = 0.0;   // RMS over DOF at the end (or when it fell)
+  double fell_at_s = -1.0;         // first time the pelvis dropped below half its height (-1: never)
   int frames_replayed = 0;
 };
 ReplayResult replay_forward(const BodyModel& model, const Params& params, const std::vector<Pose>& poses, double rate_hz,

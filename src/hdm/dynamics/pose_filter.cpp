@@ -1,11 +1,11 @@
 #include "hdm/dynamics/pose_filter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "hdm/core/error.h"
 #include "hdm/io/filters.h"
-#include <algorithm>
 
 namespace hdm {
 
@@ -151,7 +151,8 @@ double snap_to_floor(const BodyModel& model, std::vector<Pose>& poses, double ra
   for (std::size_t k = 0; k < poses.size(); ++k) {
     forward_kinematics(model, poses[k], sp);
     double low = std::numeric_limits<double>::infinity();
-    for (int g = 0; g < static_cast<int>(model.contact_groups().size()); ++g) low = std::min(low, lowest_contact_point(model, sp, g).point_W.z());
+    for (int g = 0; g < static_cast<int>(model.contact_groups().size()); ++g)
+      low = std::min(low, lowest_contact_point(model, sp, g).point_W.z());
     d[k] = std::isfinite(low) ? -low : 0.0;
   }
   if (cutoff_hz > 0.0 && cutoff_hz < 0.4 * rate_hz) lowpass_zero_lag(d, rate_hz, cutoff_hz);
@@ -175,7 +176,8 @@ Vec3 lowest_point_of(const BodyModel& model, const SegmentPoses& sp, int s) {
   const Vec3 p = sp.p_W[static_cast<std::size_t>(s)];
   const Mat3& R = sp.R_W[static_cast<std::size_t>(s)];
   switch (seg.shape.type) {
-    case ShapeType::kSphere: return p - Vec3(0, 0, seg.shape.radius_m);
+    case ShapeType::kSphere:
+      return p - Vec3(0, 0, seg.shape.radius_m);
     case ShapeType::kCapsule: {
       const Vec3 a = R.col(seg.shape.axis) * (seg.shape.length_m / 2);
       const Vec3 end = (p + a).z() < (p - a).z() ? Vec3(p + a) : Vec3(p - a);

@@ -27,7 +27,7 @@ struct FloorAlignment {
   Vec3 normal_W = Vec3::UnitZ();  // the fitted floor's normal before alignment
   double height_m = 0.0;          // its height under the pelvis's mean position before alignment
   double tilt_rad = 0.0;
-  double rms_m = 0.0;             // stance points' scatter about the fitted plane
+  double rms_m = 0.0;  // stance points' scatter about the fitted plane
   int stance_samples = 0;
 };
 
@@ -54,8 +54,8 @@ namespace hdm {
 
 struct FootFlattening {
   std::string foot;
-  double offset_rad = 0.0;      // added to the foot's first ankle DOF over the whole trial
-  double tilt_before_rad = 0.0; // median heel-to-toe tilt of the sole over the stance frames
+  double offset_rad = 0.0;       // added to the foot's first ankle DOF over the whole trial
+  double tilt_before_rad = 0.0;  // median heel-to-toe tilt of the sole over the stance frames
   double tilt_after_rad = 0.0;
   double roll_offset_rad = 0.0;  // added to its second ankle DOF (inversion), levelling the sole across
   double roll_before_rad = 0.0;

@@ -16,7 +16,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 std::string side_of(const std::string& foot) {
   if (foot.ends_with("_r")) return "right";
@@ -117,7 +119,8 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     } else {
       // Without foot forces (the residual carried the body) the feet's heights tell the contacts: a
       // foot whose lowest point is within 2 cm of the floor counts as loaded.
-      const bool no_foot_forces = std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) { return g.col(2).cwiseAbs().maxCoeff() < 1e-6; });
+      const bool no_foot_forces =
+          std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) { return g.col(2).cwiseAbs().maxCoeff() < 1e-6; });
       std::vector<Eigen::VectorXd> loaded(r.id.foot_names.size(), Eigen::VectorXd::Zero(r.id.steps()));
       if (no_foot_forces) {
         SegmentPoses sp;
@@ -126,7 +129,8 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
           for (std::size_t g = 0; g < loaded.size(); ++g)
             loaded[g][k] = lowest_contact_point(model, sp, static_cast<int>(g)).point_W.z() < 0.02 ? r.id.weight_n : 0.0;
         }
-        r.diagnostics.info("strides", "no foot forces (residual support): foot strikes found from the feet's heights (within 2 cm of the floor)");
+        r.diagnostics.info("strides",
+                           "no foot forces (residual support): foot strikes found from the feet's heights (within 2 cm of the floor)");
       }
       for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
         const Eigen::VectorXd fz = no_foot_forces ? loaded[g] : Eigen::VectorXd(r.id.grf_W[g].col(2));
@@ -149,7 +153,8 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
   nlohmann::json work_by_joint = nlohmann::json::object();
   for (std::size_t j = 0; j < r.power.joint_names.size(); ++j) {
     const Work& w = r.energetics.joint_work[j];
-    work_by_joint[r.power.joint_names[j]] = {{"positive_j", w.positive_j}, {"negative_j", w.negative_j}, {"net_j", w.net_j}, {"absolute_j", w.absolute_j}};
+    work_by_joint[r.power.joint_names[j]] = {
+        {"positive_j", w.positive_j}, {"negative_j", w.negative_j}, {"net_j", w.net_j}, {"absolute_j", w.absolute_j}};
   }
   nlohmann::json stages = nlohmann::json::object();
   for (const StageTiming& s : r.stages) {
@@ -158,29 +163,30 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
   }
   const double total_s = r.total_seconds;
   const double mass = r.model->total_mass_kg();
-  nlohmann::json j = {{"trial", trial_path},
-                      {"frames", r.fit.frames()},
-                      {"rate_hz", r.fit.rate_hz},
-                      {"mass_kg", mass},
-                      {"marker_rms_m", r.fit.marker_rms_m},
-                      {"marker_max_m", r.fit.marker_max_m},
-                      {"mean_vertical_grf_over_weight", r.id.mean_vertical_grf_over_weight},
-                      {"residual_force_rms_n", r.id.residual_force_rms_n},
-                      {"residual_torque_rms_nm", r.id.residual_torque_rms_nm},
-                      {"residual_saturated_fraction", r.id.residual_saturated_fraction},
-                      {"replay_drift_rad", r.replay ? nlohmann::json(r.replay->replay_drift_rad) : nlohmann::json(nullptr)},
-                      {"total_positive_work_j", r.energetics.total_work.positive_j},
-                      {"total_negative_work_j", r.energetics.total_work.negative_j},
-                      {"total_net_work_j", r.energetics.total_work.net_j},
-                      {"total_absolute_work_j", r.energetics.total_work.absolute_j},
-                      {"total_positive_work_j_per_kg", mass > 0 ? r.energetics.total_work.positive_j / mass : 0.0},
-                      {"residual_work_j", {{"positive_j", r.energetics.residual_work.positive_j}, {"negative_j", r.energetics.residual_work.negative_j}}},
-                      {"strides", r.energetics.strides.size()},
-                      {"work_by_joint", work_by_joint},
-                      {"stages", stages},
-                      {"total_seconds", total_s},
-                      {"energetics", energetics_to_json(r.energetics, r.power)},
-                      {"diagnostics", to_json(r.diagnostics)}};
+  nlohmann::json j = {
+      {"trial", trial_path},
+      {"frames", r.fit.frames()},
+      {"rate_hz", r.fit.rate_hz},
+      {"mass_kg", mass},
+      {"marker_rms_m", r.fit.marker_rms_m},
+      {"marker_max_m", r.fit.marker_max_m},
+      {"mean_vertical_grf_over_weight", r.id.mean_vertical_grf_over_weight},
+      {"residual_force_rms_n", r.id.residual_force_rms_n},
+      {"residual_torque_rms_nm", r.id.residual_torque_rms_nm},
+      {"residual_saturated_fraction", r.id.residual_saturated_fraction},
+      {"replay_drift_rad", r.replay ? nlohmann::json(r.replay->replay_drift_rad) : nlohmann::json(nullptr)},
+      {"total_positive_work_j", r.energetics.total_work.positive_j},
+      {"total_negative_work_j", r.energetics.total_work.negative_j},
+      {"total_net_work_j", r.energetics.total_work.net_j},
+      {"total_absolute_work_j", r.energetics.total_work.absolute_j},
+      {"total_positive_work_j_per_kg", mass > 0 ? r.energetics.total_work.positive_j / mass : 0.0},
+      {"residual_work_j", {{"positive_j", r.energetics.residual_work.positive_j}, {"negative_j", r.energetics.residual_work.negative_j}}},
+      {"strides", r.energetics.strides.size()},
+      {"work_by_joint", work_by_joint},
+      {"stages", stages},
+      {"total_seconds", total_s},
+      {"energetics", energetics_to_json(r.energetics, r.power)},
+      {"diagnostics", to_json(r.diagnostics)}};
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
   return j;
 }

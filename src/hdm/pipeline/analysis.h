@@ -2,10 +2,9 @@
 // The whole analysis of one trial (what `hdm analyze` runs): subject calibration (unless a model is
 // given), pose fitting, inverse dynamics (foot contact, or measured forces), forward replay and
 // energetics, each stage timed. Every stage is the library function the single-stage verbs call.
-#include <nlohmann/json_fwd.hpp>
-
 #include <functional>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,12 +20,12 @@
 namespace hdm {
 
 struct AnalysisOptions {
-  bool calibrate = true;              // false: use the starting model as it is (a subject model)
-  CalibrationOptions calibration;     // mass_kg, height_m, ...
+  bool calibrate = true;           // false: use the starting model as it is (a subject model)
+  CalibrationOptions calibration;  // mass_kg, height_m, ...
   FitOptions fit;
-  IdOptions id;                       // contacts, measured forces (plates already at the angle rate)
-  double filter_hz = 6.0;             // low-pass of the fitted angles before inverse dynamics (0: off)
-  bool align_floor = true;            // contact mode: fit the floor under the stance feet (pose_filter.h)
+  IdOptions id;             // contacts, measured forces (plates already at the angle rate)
+  double filter_hz = 6.0;   // low-pass of the fitted angles before inverse dynamics (0: off)
+  bool align_floor = true;  // contact mode: fit the floor under the stance feet (pose_filter.h)
   bool replay = true;
   double strike_threshold_fraction = 0.05;  // of body weight, for foot strikes from the ground force
 };
@@ -40,11 +39,11 @@ struct StageTiming {
 };
 
 struct AnalysisResult {
-  ModelSpec spec;                         // the subject model used
+  ModelSpec spec;  // the subject model used
   std::shared_ptr<const BodyModel> model;
   std::optional<CalibrationResult> calibration;
   FitResult fit;
-  std::vector<Pose> id_poses;             // filtered, floor-aligned angles given to inverse dynamics
+  std::vector<Pose> id_poses;  // filtered, floor-aligned angles given to inverse dynamics
   IdResult id;
   std::optional<ReplayResult> replay;
   PowerInput power;
@@ -57,8 +56,7 @@ struct AnalysisResult {
 
 // `progress` gets (stage name, done, total).
 AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const Trial* static_trial, const Params& params,
-                             const AnalysisOptions& options,
-                             const std::function<void(const std::string&, int, int)>& progress = {});
+                             const AnalysisOptions& options, const std::function<void(const std::string&, int, int)>& progress = {});
 
 // summary.json: marker_rms_m, mean_vertical_grf_over_weight, total_positive_work_j,
 // total_negative_work_j, work_by_joint (object), stages (object of per-stage fps and seconds), and more.

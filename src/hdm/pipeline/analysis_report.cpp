@@ -39,7 +39,9 @@ std::vector<std::pair<double, double>> stance_ranges(const std::vector<double>& 
   return out;
 }
 
-std::string fmt_work(const Work& w) { return fmt::format("{:.1f} / {:.1f} / {:.1f} / {:.1f}", w.positive_j, w.negative_j, w.net_j, w.absolute_j); }
+std::string fmt_work(const Work& w) {
+  return fmt::format("{:.1f} / {:.1f} / {:.1f} / {:.1f}", w.positive_j, w.negative_j, w.net_j, w.absolute_j);
+}
 
 }  // namespace
 
@@ -61,12 +63,14 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
       {"residual force / torque RMS", fmt::format("{:.1f} N / {:.1f} N·m", r.id.residual_force_rms_n, r.id.residual_torque_rms_nm)},
       {"residual at its limit", fmt::format("{:.1f}% of steps", 100.0 * r.id.residual_saturated_fraction)},
       {"total joint work (positive / negative / net / absolute)", fmt_work(r.energetics.total_work) + " J"},
-      {"per kg", mass > 0 ? fmt::format("{:.2f} / {:.2f} J/kg", r.energetics.total_work.positive_j / mass, r.energetics.total_work.negative_j / mass)
-                          : std::string("n/a")},
+      {"per kg",
+       mass > 0 ? fmt::format("{:.2f} / {:.2f} J/kg", r.energetics.total_work.positive_j / mass, r.energetics.total_work.negative_j / mass)
+                : std::string("n/a")},
       {"strides found", fmt::format("{}", r.energetics.strides.size())},
-      {"forward replay", r.replay ? fmt::format("drift {:.3f} rad RMS at the end{}", r.replay->replay_drift_rad,
-                                                r.replay->fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", r.replay->fell_at_s) : std::string())
-                                  : std::string("not run")},
+      {"forward replay",
+       r.replay ? fmt::format("drift {:.3f} rad RMS at the end{}", r.replay->replay_drift_rad,
+                              r.replay->fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", r.replay->fell_at_s) : std::string())
+                : std::string("not run")},
       {"total time", fmt::format("{:.2f} s", total_s)}};
   if (r.calibration)
     kv.insert(kv.begin() + 4, {"marker RMS before calibration", fmt::format("{:.2f} mm", r.calibration->marker_rms_m_start * 1e3)});
@@ -79,7 +83,8 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
 
   h.heading("Diagnostics");
   std::vector<std::string> msgs;
-  for (const auto& d : r.diagnostics.items()) msgs.push_back(fmt::format("{}: {}", d.severity == Severity::kWarning ? "warning" : "note", d.message));
+  for (const auto& d : r.diagnostics.items())
+    msgs.push_back(fmt::format("{}: {}", d.severity == Severity::kWarning ? "warning" : "note", d.message));
   h.diagnostics(msgs);
 
   // Joint angles.
@@ -108,10 +113,11 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
 
   // Ground forces.
   h.heading("Ground reaction forces");
-  const bool residual_support = r.plates_at_frames.empty() && std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) {
-                                  return g.cwiseAbs().maxCoeff() < 1e-9;
-                                });
-  h.paragraph(residual_support ? "No foot forces: the pelvis residual carried the body (--support residual); its forces are under Residuals."
+  const bool residual_support =
+      r.plates_at_frames.empty() &&
+      std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) { return g.cwiseAbs().maxCoeff() < 1e-9; });
+  h.paragraph(residual_support
+                  ? "No foot forces: the pelvis residual carried the body (--support residual); its forces are under Residuals."
               : r.plates_at_frames.empty() ? "Per foot, from the foot-ground contact forces (N); stance shaded."
                                            : "Per foot, the measured force plates applied to the feet (N).");
   for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
@@ -137,19 +143,24 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
 
   // Residuals.
   h.heading("Residuals");
-  h.paragraph("The pelvis-world residual joint: forces (N) along world x, y, z and torques (N·m) about the pelvis axes; limits in the parameters below.");
+  h.paragraph(
+      "The pelvis-world residual joint: forces (N) along world x, y, z and torques (N·m) about the pelvis axes; limits in the parameters "
+      "below.");
   {
     LinePlot f{"residual forces", "time (s)", "N", {}, {}};
     LinePlot t{"residual torques", "time (s)", "N·m", {}, {}};
-    for (int i = 0; i < 3; ++i) f.series.push_back({kResidualDofNames[static_cast<std::size_t>(i)], r.id.time_s, column(r.id.residual, i), ""});
-    for (int i = 3; i < 6; ++i) t.series.push_back({kResidualDofNames[static_cast<std::size_t>(i)], r.id.time_s, column(r.id.residual, i), ""});
+    for (int i = 0; i < 3; ++i)
+      f.series.push_back({kResidualDofNames[static_cast<std::size_t>(i)], r.id.time_s, column(r.id.residual, i), ""});
+    for (int i = 3; i < 6; ++i)
+      t.series.push_back({kResidualDofNames[static_cast<std::size_t>(i)], r.id.time_s, column(r.id.residual, i), ""});
     h.raw_svg(report::svg_line_plot(f, 1000, 240));
     h.raw_svg(report::svg_line_plot(t, 1000, 240));
     LinePlot e{"pelvis distance from its fitted pose", "time (s)", "m / rad", {}, {}};
     std::vector<double> tt(r.id.achieved.size());
     for (std::size_t k = 0; k < tt.size(); ++k) tt[k] = r.fit.time_s.front() + k / r.fit.rate_hz;
     std::vector<double> pe(r.id.pelvis_position_error_m.data(), r.id.pelvis_position_error_m.data() + r.id.pelvis_position_error_m.size());
-    std::vector<double> oe(r.id.pelvis_orientation_error_rad.data(), r.id.pelvis_orientation_error_rad.data() + r.id.pelvis_orientation_error_rad.size());
+    std::vector<double> oe(r.id.pelvis_orientation_error_rad.data(),
+                           r.id.pelvis_orientation_error_rad.data() + r.id.pelvis_orientation_error_rad.size());
     e.series.push_back({"position (m)", tt, pe, ""});
     e.series.push_back({"orientation (rad)", tt, oe, ""});
     h.raw_svg(report::svg_line_plot(e, 1000, 240));
@@ -162,7 +173,8 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
     std::vector<double> tp(r.energetics.total_power_w.data(), r.energetics.total_power_w.data() + r.energetics.total_power_w.size());
     p.series.push_back({"sum over joints", r.id.time_s, tp, ""});
     if (r.energetics.residual_power_w.size() > 0) {
-      std::vector<double> rp(r.energetics.residual_power_w.data(), r.energetics.residual_power_w.data() + r.energetics.residual_power_w.size());
+      std::vector<double> rp(r.energetics.residual_power_w.data(),
+                             r.energetics.residual_power_w.data() + r.energetics.residual_power_w.size());
       p.series.push_back({"residual", r.id.time_s, rp, "dashed"});
     }
     h.raw_svg(report::svg_line_plot(p, 1000, 260));
@@ -182,8 +194,9 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
       const Work& w = r.energetics.joint_work[j];
       b.values[0].push_back(w.positive_j);
       b.values[1].push_back(w.negative_j);
-      t.rows.push_back({r.power.joint_names[j], fmt::format("{:.2f}", w.positive_j), fmt::format("{:.2f}", w.negative_j), fmt::format("{:.2f}", w.net_j),
-                        fmt::format("{:.2f}", w.absolute_j), mass > 0 ? fmt::format("{:.3f}", w.positive_j / mass) : std::string("")});
+      t.rows.push_back({r.power.joint_names[j], fmt::format("{:.2f}", w.positive_j), fmt::format("{:.2f}", w.negative_j),
+                        fmt::format("{:.2f}", w.net_j), fmt::format("{:.2f}", w.absolute_j),
+                        mass > 0 ? fmt::format("{:.3f}", w.positive_j / mass) : std::string("")});
     }
     h.raw_svg(report::svg_bar_chart(b, 1000, 340));
     h.table(t);
@@ -237,8 +250,8 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
   }
 
   h.heading("Model and parameters");
-  h.paragraph(fmt::format("{} segments, {} joints, {} DOF, {} markers, {:.1f} kg.", model.segments().size(), model.joints().size(), model.dof_count(),
-                          model.markers().size(), mass));
+  h.paragraph(fmt::format("{} segments, {} joints, {} DOF, {} markers, {:.1f} kg.", model.segments().size(), model.joints().size(),
+                          model.dof_count(), model.markers().size(), mass));
   h.preformatted(format_params(params));
   h.preformatted(format_model(r.spec));
   h.footer(fmt::format("hdm {} — {}", kVersion, command_line));

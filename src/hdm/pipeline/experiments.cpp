@@ -140,7 +140,8 @@ ReducedMarkersResult run_reduced_markers(const BodyModel& model, const MarkerDat
   r.rms_difference_rad.assign(r.dof_names.size(), 0.0);
   for (int f = 0; f < a.frames(); ++f)
     for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
-      const double e = a.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)] - b.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)];
+      const double e = a.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)] -
+                       b.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)];
       r.rms_difference_rad[i] += e * e;
     }
   double sum = 0.0;
@@ -165,12 +166,17 @@ nlohmann::json reduced_markers_to_json(const ReducedMarkersResult& r) {
 }
 
 std::string reduced_markers_svg(const ReducedMarkersResult& r) {
-  report::BarChart b{fmt::format("angle RMS difference, {} markers against all {}", r.markers_reduced, r.markers_full), "deg", r.dof_names, {"RMS difference"}, {{}}};
+  report::BarChart b{fmt::format("angle RMS difference, {} markers against all {}", r.markers_reduced, r.markers_full),
+                     "deg",
+                     r.dof_names,
+                     {"RMS difference"},
+                     {{}}};
   for (double v : r.rms_difference_rad) b.values[0].push_back(v * 180.0 / M_PI);
   return report::svg_bar_chart(b, 1200, 360);
 }
 
-StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit, double filter_hz) {
+StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
+                             double filter_hz) {
   const FitResult normal = fit_poses(model, trial, params, fit);
   // The arm segments: everything below each shoulder joint (the joint whose parent is a collar, or
   // the segments named upper_arm / forearm / hand).
@@ -198,7 +204,8 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   for (int m = 0; m < stiff.markers(); ++m) {
     int mm = -1;
     for (std::size_t i = 0; i < model.markers().size(); ++i)
-      if (model.markers()[i].name == stiff.labels[static_cast<std::size_t>(m)] && arm.count(model.markers()[i].segment)) mm = static_cast<int>(i);
+      if (model.markers()[i].name == stiff.labels[static_cast<std::size_t>(m)] && arm.count(model.markers()[i].segment))
+        mm = static_cast<int>(i);
     if (mm < 0) continue;
     ++replaced;
     for (int f = normal.first_frame; f < normal.first_frame + normal.frames() && f < stiff.frames(); ++f)
@@ -252,7 +259,10 @@ nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
 std::string stiff_arm_svg(const StiffArmResult& r) {
   report::BarChart b{fmt::format("positive joint work: normal walk {:.0f} J, arms held {:.0f} J ({:+.1f}%)", r.positive_work_normal_j,
                                  r.positive_work_stiff_j, r.positive_change_percent),
-                     "J", r.joint_names, {"normal", "arms held"}, {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j}};
+                     "J",
+                     r.joint_names,
+                     {"normal", "arms held"},
+                     {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j}};
   return report::svg_bar_chart(b, 1200, 360);
 }
 

@@ -5,9 +5,8 @@
 // off the floor (the classic "residual carries the ground" set-up), because contact-mode inverse
 // dynamics does not yet keep a calibrated real-data body upright (issue 6 note). Joint torques and
 // joint work do not depend on that choice beyond what the ground would add at the feet.
-#include <nlohmann/json_fwd.hpp>
-
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -30,8 +29,8 @@ struct NoiseRow {
   double sigma_mm = 0.0;
   int runs = 0;
   int completed = 0;
-  double angle_error_rad = 0.0;   // mean absolute joint-angle error over DOF, frames and seeds
-  double torque_error_nm = 0.0;   // mean absolute joint-torque error
+  double angle_error_rad = 0.0;  // mean absolute joint-angle error over DOF, frames and seeds
+  double torque_error_nm = 0.0;  // mean absolute joint-torque error
   double marker_rms_m = 0.0;
 };
 struct NoiseResult {
@@ -67,7 +66,8 @@ struct StiffArmResult {
   std::vector<double> positive_work_by_joint_normal_j, positive_work_by_joint_stiff_j;
   double marker_rms_normal_m = 0.0, marker_rms_stiff_m = 0.0;
 };
-StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit, double filter_hz = 6.0);
+StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
+                             double filter_hz = 6.0);
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
 std::string stiff_arm_svg(const StiffArmResult& r);
 

@@ -12,14 +12,18 @@ namespace hdm {
 
 namespace {
 
-int param_id(int base, int axis) { return base + dParamGroup * axis; }
+int param_id(int base, int axis) {
+  return base + dParamGroup * axis;
+}
 
 Quat quat_of(dBodyID b) {
   const dReal* q = dBodyGetQuaternion(b);
   return {q[0], q[1], q[2], q[3]};
 }
 
-Vec3 vec_of(const dReal* v) { return {v[0], v[1], v[2]}; }
+Vec3 vec_of(const dReal* v) {
+  return {v[0], v[1], v[2]};
+}
 
 void set_body_pose(dBodyID b, const Vec3& p, const Mat3& R) {
   dBodySetPosition(b, p.x(), p.y(), p.z());
@@ -87,15 +91,23 @@ void World::build() {
     if (s.contact_group >= 0) {
       dGeomID geom = nullptr;
       switch (s.shape.type) {
-        case ShapeType::kSphere: geom = dCreateSphere(nullptr, s.shape.radius_m); break;
-        case ShapeType::kBox: geom = dCreateBox(nullptr, s.shape.size_m.x(), s.shape.size_m.y(), s.shape.size_m.z()); break;
-        case ShapeType::kCapsule: geom = dCreateCapsule(nullptr, s.shape.radius_m, s.shape.length_m); break;
+        case ShapeType::kSphere:
+          geom = dCreateSphere(nullptr, s.shape.radius_m);
+          break;
+        case ShapeType::kBox:
+          geom = dCreateBox(nullptr, s.shape.size_m.x(), s.shape.size_m.y(), s.shape.size_m.z());
+          break;
+        case ShapeType::kCapsule:
+          geom = dCreateCapsule(nullptr, s.shape.radius_m, s.shape.length_m);
+          break;
       }
       dGeomSetBody(geom, b);
       if (s.shape.type == ShapeType::kCapsule && s.shape.axis != 2) {
         dMatrix3 R;
-        if (s.shape.axis == 0) dRFromAxisAndAngle(R, 0, 1, 0, M_PI / 2);   // capsule z -> segment x
-        else dRFromAxisAndAngle(R, 1, 0, 0, -M_PI / 2);                     // capsule z -> segment y
+        if (s.shape.axis == 0)
+          dRFromAxisAndAngle(R, 0, 1, 0, M_PI / 2);  // capsule z -> segment x
+        else
+          dRFromAxisAndAngle(R, 1, 0, 0, -M_PI / 2);  // capsule z -> segment y
         dGeomSetOffsetRotation(geom, R);
       }
       geoms_[i] = geom;
@@ -227,9 +239,13 @@ SegmentPoses World::segment_poses() const {
   return out;
 }
 
-Pose World::pose() const { return pose_from_segments(model_, segment_poses()); }
+Pose World::pose() const {
+  return pose_from_segments(model_, segment_poses());
+}
 
-Eigen::VectorXd World::joint_angles() const { return pose().q; }
+Eigen::VectorXd World::joint_angles() const {
+  return pose().q;
+}
 
 void World::set_motor_targets(const Eigen::VectorXd& q_target) {
   if (q_target.size() != model_.dof_count()) fail("motor targets: got {} values for {} DOF", q_target.size(), model_.dof_count());
@@ -258,7 +274,9 @@ void World::use_pose_motors() {
     for (int k = 0; k < model_.joints()[j].dof_count; ++k) dJointSetAMotorParam(motors_[j], param_id(dParamCFM, k), motor_cfm_);
 }
 
-void World::set_all_motor_limits(double fmax_nm) { set_motor_limits(Eigen::VectorXd::Constant(model_.dof_count(), fmax_nm)); }
+void World::set_all_motor_limits(double fmax_nm) {
+  set_motor_limits(Eigen::VectorXd::Constant(model_.dof_count(), fmax_nm));
+}
 
 void World::update_joint_motors(double dt) {
   const auto& js = model_.joints();
@@ -426,8 +444,8 @@ void World::check_finite() const {
     const dReal* w = dBodyGetAngularVel(bodies_[i]);
     for (int k = 0; k < 3; ++k) {
       if (!std::isfinite(p[k]) || !std::isfinite(v[k]) || !std::isfinite(w[k]))
-        fail("simulation diverged at t = {:.4f} s: segment '{}' has a non-finite state (try a smaller time step or softer CFM)",
-             time_s_, model_.segments()[i].name);
+        fail("simulation diverged at t = {:.4f} s: segment '{}' has a non-finite state (try a smaller time step or softer CFM)", time_s_,
+             model_.segments()[i].name);
     }
   }
 }
@@ -451,7 +469,8 @@ void World::step(double dt) {
 }
 
 void World::set_tracking_target(const Pose& next) {
-  if (next.q.size() != model_.dof_count()) fail("tracking target has {} joint angles, the model has {} DOF", next.q.size(), model_.dof_count());
+  if (next.q.size() != model_.dof_count())
+    fail("tracking target has {} joint angles, the model has {} DOF", next.q.size(), model_.dof_count());
   if (!next.q.allFinite()) fail("tracking target contains NaN or infinite joint angles");
   tracking_q_ = next.q;
   tracking_R_.resize(model_.joints().size());
@@ -538,8 +557,10 @@ void World::read_residual() {
 
 void World::add_force_at(int segment, const Vec3& force_W, const Vec3& point_W) {
   if (segment < 0 || segment >= static_cast<int>(bodies_.size())) fail("add_force_at: no segment {}", segment);
-  if (!force_W.allFinite() || !point_W.allFinite()) fail("external force on '{}' is not finite", model_.segments()[static_cast<std::size_t>(segment)].name);
-  dBodyAddForceAtPos(bodies_[static_cast<std::size_t>(segment)], force_W.x(), force_W.y(), force_W.z(), point_W.x(), point_W.y(), point_W.z());
+  if (!force_W.allFinite() || !point_W.allFinite())
+    fail("external force on '{}' is not finite", model_.segments()[static_cast<std::size_t>(segment)].name);
+  dBodyAddForceAtPos(bodies_[static_cast<std::size_t>(segment)], force_W.x(), force_W.y(), force_W.z(), point_W.x(), point_W.y(),
+                     point_W.z());
 }
 
 void World::add_torque(int segment, const Vec3& torque_W) {
@@ -587,7 +608,8 @@ JointWrench World::joint_wrench(int joint) const {
 }
 
 void World::set_solver(int quick_iterations, double over_relaxation) {
-  if (quick_iterations < 0 || quick_iterations > 100000) fail("solver iterations must be 0 (dense) or a positive count, got {}", quick_iterations);
+  if (quick_iterations < 0 || quick_iterations > 100000)
+    fail("solver iterations must be 0 (dense) or a positive count, got {}", quick_iterations);
   if (!(over_relaxation > 0.0 && over_relaxation < 2.0)) fail("solver over-relaxation must be in (0, 2), got {}", over_relaxation);
   quick_iterations_ = quick_iterations;
   if (quick_iterations_ > 0) {

@@ -39,15 +39,15 @@ struct ContactPoint {
 // What one model joint transmitted during the last step: the sum over every ODE joint between its two
 // segments (the structural joint, the pose motors, the stops), as applied to the child by the parent.
 struct JointWrench {
-  Vec3 force_W = Vec3::Zero();              // joint reaction force (N)
-  Vec3 torque_W = Vec3::Zero();             // net joint torque about the joint centre (N m)
-  Vec3 actuated_torque_W = Vec3::Zero();    // the part from motors and stops alone (along the DOF)
+  Vec3 force_W = Vec3::Zero();            // joint reaction force (N)
+  Vec3 torque_W = Vec3::Zero();           // net joint torque about the joint centre (N m)
+  Vec3 actuated_torque_W = Vec3::Zero();  // the part from motors and stops alone (along the DOF)
 };
 
 // What the pelvis-world residual joint applied to the pelvis during the last step.
 struct ResidualWrench {
-  Vec3 force_W = Vec3::Zero();   // N, world axes
-  Vec3 torque_W = Vec3::Zero();  // N m
+  Vec3 force_W = Vec3::Zero();        // N, world axes
+  Vec3 torque_W = Vec3::Zero();       // N m
   std::array<double, 6> component{};  // along tx, ty, tz (world) and pitch, roll, yaw (pelvis x, y, z)
   std::array<bool, 6> saturated{};    // at its limit (within 0.1%)
 };
@@ -196,7 +196,7 @@ class World {
   double stop_cfm_ = 0.0;
 
   bool tracking_ = false;
-  std::vector<Mat3> tracking_R_;      // per joint: target relative rotation (parent to child)
+  std::vector<Mat3> tracking_R_;  // per joint: target relative rotation (parent to child)
   Eigen::VectorXd tracking_q_;
   bool stops_enabled_ = true;
 
