@@ -8,5 +8,4 @@ cd "$(dirname "$0")/.."
 ./scripts/build.sh
 mkdir -p out
 ./build/hdm synth --motion walk -o out/walk.c3d
-./build/hdm analyze out/walk.c3d --mass 75 -o out/analysis "$@"
-echo "report: $(pwd)/out/analysis/report.html"
+./build/hdm analyze out/walk.c3d --mass 75 -o out/analysis "$@"  # prints the path of report.html
