@@ -47,6 +47,8 @@ const std::vector<Entry>& entries() {
         HDM_PARAM("fit.pose_motor_cfm", "", "pose fitting: softness of the motors pulling to the preferred pose", Kind::kNumber, p.fit.pose_motor_cfm),
         HDM_PARAM("fit.pose_motor_fmax_nm", "N m", "pose fitting: force limit of those motors", Kind::kNumber, p.fit.pose_motor_fmax_nm),
         HDM_PARAM("fit.pose_motor_time_s", "s", "pose fitting: time constant of the pose motors' pull (they damp faster motion)", Kind::kNumber, p.fit.pose_motor_time_s),
+        HDM_PARAM("fit.contact_friction", "", "pose fitting: Coulomb mu of the foot contacts (0: the floor only stops penetration)", Kind::kNumber,
+                  p.fit.contact_friction),
         HDM_PARAM("fit.pose_spring_nm_per_rad", "N m/rad", "pose fitting: stiffness of the pose springs (the shipped prior)", Kind::kNumber, p.fit.pose_spring_nm_per_rad),
         HDM_PARAM("fit.stop_cfm", "", "pose fitting: range-of-motion stop softness", Kind::kNumber, p.fit.stop_cfm),
         HDM_PARAM("dynamics.joint_cfm", "", "dynamics: internal joint softness", Kind::kNumber, p.dynamics.joint_cfm),
@@ -276,6 +278,7 @@ void validate(const Params& p) {
   nonneg(p.fit.pose_motor_fmax_nm, "fit.pose_motor_fmax_nm");
   cfm(p.fit.stop_cfm, "fit.stop_cfm");
   nonneg(p.fit.pose_spring_nm_per_rad, "fit.pose_spring_nm_per_rad");
+  nonneg(p.fit.contact_friction, "fit.contact_friction");
   if (!(p.fit.pose_motor_time_s >= 0.0 && p.fit.pose_motor_time_s <= 100.0))
     fail("parameter fit.pose_motor_time_s = {}: must be in [0, 100] s", p.fit.pose_motor_time_s);
   cfm(p.dynamics.joint_cfm, "dynamics.joint_cfm");

@@ -48,6 +48,9 @@ struct Params {
     double pose_spring_nm_per_rad = 20.0;  // stiffness of the pose springs that replace those motors in the
                                            // shipped configuration (FitOptions::prior)
     double stop_cfm = 1e-5;           // joint range-of-motion stops
+    double contact_friction = 1.0;    // Coulomb mu of the foot contacts while fitting; 0 lets the floor
+                                      // only stop penetration (one solver row per contact instead of
+                                      // three; CMU: marker RMS 3.97 instead of 4.12 mm, a few % faster)
   } fit;
 
   // Inverse dynamics and forward simulation (paper §2.4).

@@ -407,7 +407,7 @@ void World::generate_contacts() {
     for (const auto& [s, cg] : chosen) {
       dContact c{};
       c.surface.mode = dContactSoftCFM | dContactSoftERP | dContactApprox1;
-      c.surface.mu = params_.contact.friction;
+      c.surface.mu = mode_ == SimMode::kFit ? params_.fit.contact_friction : params_.contact.friction;
       c.surface.soft_cfm = params_.contact.cfm;
       c.surface.soft_erp = params_.contact.erp;
       if (params_.contact.slip_m_s_per_n > 0.0) {
