@@ -70,12 +70,12 @@ void register_bench_command(CLI::App& app) {
       calibrated = true;
     }
     const BodyModel model = BodyModel::compile(spec);
-    FitOptions shipped;  // dense solver, pose springs only where markers leave DOF open
-    FitOptions plain;    // the paper: dense solver, force-limited pose motors on every DOF
+    const FitOptions shipped = kinematics_fit_options();  // hdm ik: QuickStep 50, pose springs where unmarked
+    FitOptions plain;                                     // the paper: dense solver, force-limited motors on every DOF
     plain.solver_iterations = 0;
     plain.prior = PosePrior::kMotors;
-    FitOptions quick;  // the iterative solver, for what it trades
-    quick.solver_iterations = 50;
+    FitOptions dense;  // dense solver with the shipped prior: what calibration, id and analyze fit with
+    dense.solver_iterations = 0;
     auto best_fps = [&](const FitOptions& fo, FitResult& last) {
       double best = 0.0;
       for (int i = 0; i < o->repeats; ++i) {
@@ -87,16 +87,16 @@ void register_bench_command(CLI::App& app) {
     FitResult fs, fp, fq;
     const double fps = best_fps(shipped, fs);
     const double fps_plain = best_fps(plain, fp);
-    const double fps_quick = best_fps(quick, fq);
+    const double fps_dense = best_fps(dense, fq);
     // What the shipped solver trades: accuracy on the synthetic walk with known angles.
     const SyntheticTrial synth = synthesize_walk(model, WalkOptions{});
     const double err = mean_angle_error(fit_poses(model, synth.markers, params, shipped), synth.poses);
     const double err_plain = mean_angle_error(fit_poses(model, synth.markers, params, plain), synth.poses);
-    const double err_quick = mean_angle_error(fit_poses(model, synth.markers, params, quick), synth.poses);
+    const double err_dense = mean_angle_error(fit_poses(model, synth.markers, params, dense), synth.poses);
     // Inverse dynamics (contact mode) on the shipped fit: unlimited motors (shipped) against the
     // paper's force-limited ones, both with the dense solver (iterative solvers are never used for
     // torques). With no torque at a limit both give the same torques; the largest difference is shown.
-    std::vector<Pose> poses = lowpass_poses(fs.poses, fs.rate_hz, 6.0);
+    std::vector<Pose> poses = lowpass_poses(fq.poses, fq.rate_hz, 6.0);  // the dense fit, as hdm id uses
     align_to_floor(model, poses);
     snap_to_floor(model, poses, fs.rate_hz);
     IdOptions id_shipped, id_plain;
@@ -126,12 +126,13 @@ void register_bench_command(CLI::App& app) {
                            {"ik_fps", fps},
                            {"ik_fps_plain", fps_plain},
                            {"ik_speedup", fps / fps_plain},
-                           {"ik_configuration", "dense dWorldStep, pose springs on unmarked segments' joints"},
+                           {"ik_configuration", fmt::format("dWorldQuickStep, {} iterations seeded every step, pose springs on unmarked "
+                                                            "segments' joints (hdm ik)", shipped.solver_iterations)},
                            {"ik_configuration_plain", "dense dWorldStep, force-limited pose motors on all 48 DOF (the paper)"},
-                           {"ik_fps_quick", fps_quick},
-                           {"ik_configuration_quick", fmt::format("dWorldQuickStep, {} iterations, pose springs", quick.solver_iterations)},
-                           {"ik_marker_rms_m_quick", fq.marker_rms_m},
-                           {"ik_synthetic_angle_error_rad_quick", err_quick},
+                           {"ik_fps_dense", fps_dense},
+                           {"ik_configuration_dense", "dense dWorldStep, pose springs (calibrate, id, analyze)"},
+                           {"ik_marker_rms_m_dense", fq.marker_rms_m},
+                           {"ik_synthetic_angle_error_rad_dense", err_dense},
                            {"ik_marker_rms_m", fs.marker_rms_m},
                            {"ik_marker_rms_m_plain", fp.marker_rms_m},
                            {"ik_synthetic_angle_error_rad", err},
@@ -141,15 +142,12 @@ void register_bench_command(CLI::App& app) {
       return;
     }
     fmt::print("pose fitting on {} ({} frames), one thread, best of {}:\n", trial_name, markers.frames(), o->repeats);
-    fmt::print(
-        "  shipped (dense, pose springs where unmarked): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-        fps, fs.marker_rms_m * 1e3, err);
-    fmt::print(
-        "  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-        fps_plain, fp.marker_rms_m * 1e3, err_plain);
-    fmt::print(
-        "  quick   (QuickStep {} iterations):            {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-        quick.solver_iterations, fps_quick, fq.marker_rms_m * 1e3, err_quick);
+    fmt::print("  shipped (hdm ik: QuickStep {}, pose springs): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+               shipped.solver_iterations, fps, fs.marker_rms_m * 1e3, err);
+    fmt::print("  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+               fps_plain, fp.marker_rms_m * 1e3, err_plain);
+    fmt::print("  dense   (dense, pose springs; for dynamics):  {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+               fps_dense, fq.marker_rms_m * 1e3, err_dense);
     fmt::print("  speed-up of the shipped configuration {:.2f}x\n", fps / fps_plain);
     fmt::print("inverse dynamics with contact, one thread, best of {}:\n", o->repeats);
     fmt::print("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", id_fps);

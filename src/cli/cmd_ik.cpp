@@ -19,7 +19,7 @@ void register_ik_command(CLI::App& app) {
     ParamOptions params;
     TrialOptions trial_options;
     FitOptions fit;
-    std::string solver = "dense";
+    std::string solver = "quick";
     bool json = false;
   };
   auto o = std::make_shared<Opts>();

@@ -70,8 +70,8 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
   app->add_flag("!--no-contact", fit.contacts, "switch foot-ground contact off (treadmill trials, where the stance foot moves with the belt)");
   app->add_option("--substeps", fit.substeps, "world steps per frame")->check(CLI::Range(1, 100))->capture_default_str();
   app->add_option("--solver", solver,
-                  "ODE solver: dense (dWorldStep, the default) or quick (dWorldQuickStep: faster, but its answers for the feet vary from run "
-                  "to run by centimetres; see hdm bench)")
+                  "ODE solver: dense (dWorldStep) or quick (dWorldQuickStep, 50 iterations, seeded every step: about 2x faster, as good "
+                  "on the markers, a few degrees apart at ankles and toes; hdm ik ships quick, stages feeding dynamics dense; see hdm bench)")
       ->check(CLI::IsMember({"quick", "dense"}))
       ->capture_default_str();
   app->add_flag("--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },

@@ -66,7 +66,16 @@ void expect_recovers_walk(const FitOptions& o, const char* label) {
   EXPECT_EQ(r.frames_flagged, 0);
 }
 
-TEST(PoseFitter, RecoversTheSyntheticWalkShippedConfiguration) { expect_recovers_walk(FitOptions{}, "shipped"); }
+TEST(PoseFitter, RecoversTheSyntheticWalkShippedConfiguration) { expect_recovers_walk(kinematics_fit_options(), "shipped (hdm ik: quick, 50)"); }
+
+TEST(PoseFitter, QuickSolverIsDeterministic) {
+  const MarkerData m = walk().markers;
+  const FitResult a = fit_poses(model(), m, Params{}, kinematics_fit_options());
+  const FitResult b = fit_poses(model(), m, Params{}, kinematics_fit_options());
+  double worst = 0.0;
+  for (int f = 0; f < a.frames(); ++f) worst = std::max(worst, (a.poses[static_cast<std::size_t>(f)].q - b.poses[static_cast<std::size_t>(f)].q).cwiseAbs().maxCoeff());
+  EXPECT_EQ(worst, 0.0);
+}
 
 TEST(PoseFitter, RecoversTheSyntheticWalkDenseConfiguration) {
   FitOptions o;
@@ -74,8 +83,11 @@ TEST(PoseFitter, RecoversTheSyntheticWalkDenseConfiguration) {
   expect_recovers_walk(o, "dense");
 }
 
-TEST(PoseFitter, OccludedMarkerIsReleasedAndReported) {
+class OccludedMarker : public ::testing::TestWithParam<int> {};
+
+TEST_P(OccludedMarker, IsReleasedAndReported) {
   FitOptions o;
+  o.solver_iterations = GetParam();  // dense and the shipped quick solver
   const FitResult full = fit_poses(model(), walk().markers, Params{}, o);
   MarkerData occluded = walk().markers;
   const int lkne = *occluded.find("LKNE");
@@ -95,7 +107,10 @@ TEST(PoseFitter, OccludedMarkerIsReleasedAndReported) {
   bool reported = false;
   for (const auto& d : r.diagnostics.items()) reported |= d.code == "marker_gap" && d.subject == "LKNE" && d.frame == 100;
   EXPECT_TRUE(reported);
+  std::printf("occlusion (%s): other markers within %.2f mm of the unoccluded fit\n", GetParam() ? "quick" : "dense", worst * 1e3);
 }
+
+INSTANTIATE_TEST_SUITE_P(PoseFitter, OccludedMarker, ::testing::Values(0, kinematics_fit_options().solver_iterations));
 
 TEST(PoseFitter, JumpingMarkerIsFlaggedAndReleased) {
   MarkerData jumpy = walk().markers;

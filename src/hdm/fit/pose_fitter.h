@@ -46,6 +46,18 @@ struct FitOptions {
   bool strict = false;               // warnings become errors
 };
 
+// What `hdm ik` ships for kinematics alone: ODE's iterative dWorldQuickStep, 50 iterations, seeded
+// every step (deterministic). On CMU 02_01 it fits the markers as well as the dense solver (3.66 vs
+// 4.12 mm) at about 1.9x its speed, and recovers the synthetic walk within the pose-fitting targets;
+// but its ankle and toe angles differ from the dense fit by a few degrees, which shows in inverse
+// dynamics (OpenSim subject01 hip moment r 0.61 instead of 0.87) and in calibration, so every stage
+// that feeds dynamics or sizes (calibrate, id, analyze, experiments) keeps the dense default above.
+inline FitOptions kinematics_fit_options() {
+  FitOptions o;
+  o.solver_iterations = 50;
+  return o;
+}
+
 // Per-frame flags (bit mask).
 enum FrameFlag : std::uint8_t {
   kFrameMarkerJump = 1,          // a marker jumped and was released this frame

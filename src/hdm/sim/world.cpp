@@ -458,6 +458,7 @@ void World::step(double dt) {
   update_residual(dt);
   generate_contacts();
   if (quick_iterations_ > 0) {
+    dRandSetSeed(0);  // the same shuffle every step: the same input gives the same answer, in any thread order
     dWorldQuickStep(world_, dt);
   } else {
     dWorldStep(world_, dt);
