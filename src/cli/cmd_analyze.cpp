@@ -89,18 +89,7 @@ void register_analyze_command(CLI::App& app) {
     const int frames = trial.markers.frames() - o->fit.first_frame;
     const double rate = trial.markers.rate_hz;
     const double first_time = o->fit.first_frame / rate;
-    if (!o->grf.empty()) {
-      const Trial g = read_grf_trial(o->grf, ro);
-      const TimeSeriesTable raw = read_sto(o->grf);
-      ao.id.force_plates = plates_at_frames(g.force_plates, raw.time_s.empty() ? 0.0 : raw.time_s.front(), rate, frames, first_time);
-      ao.id.measured_forces = true;
-    } else if (o->force_plates) {
-      if (trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o->trial);
-      ao.id.force_plates = plates_at_frames(trial.force_plates, 0.0, rate, frames, first_time);
-      ao.id.measured_forces = true;
-    } else if (o->support == "residual") {
-      ao.id.measured_forces = true;  // no plates: the full residual carries the ground's share
-    }
+    apply_support_options(ao.id, o->grf, o->force_plates, o->support, &trial, o->trial, ro, rate, frames, first_time);
 
     std::string current;
     std::unique_ptr<Progress> bar;

@@ -87,7 +87,6 @@ void register_id_command(CLI::App& app) {
     Trial trial;
     Diagnostics diagnostics;
     if (is_angle_file(o->input)) {
-      if (o->force_plates) fail("--force-plates needs a C3D trial, not an angle file; give the plates with --grf FILE.mot");
       const TimeSeriesTable table = read_sto(o->input);
       poses = poses_from_angle_table(model, table, diagnostics);
       if (table.time_s.size() < 3) fail("{}: needs at least 3 rows of joint angles", o->input);
@@ -131,19 +130,8 @@ void register_id_command(CLI::App& app) {
     id_options.contacts = o->fit.contacts;
     id_options.unlimited_motors = !o->plain;
     id_options.step_check_every = o->check_every;
-    if (!o->grf.empty()) {
-      const Trial g = read_grf_trial(o->grf, read_options(o->trial_options));
-      const TimeSeriesTable raw = read_sto(o->grf);
-      id_options.force_plates =
-          plates_at_frames(g.force_plates, raw.time_s.empty() ? 0.0 : raw.time_s.front(), rate, static_cast<int>(poses.size()), first_time);
-      id_options.measured_forces = true;
-    } else if (o->force_plates) {
-      if (trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o->input);
-      id_options.force_plates = plates_at_frames(trial.force_plates, 0.0, rate, static_cast<int>(poses.size()), first_time);
-      id_options.measured_forces = true;
-    } else if (o->support == "residual") {
-      id_options.measured_forces = true;  // no plates: the full residual carries the ground's share
-    }
+    apply_support_options(id_options, o->grf, o->force_plates, o->support, is_angle_file(o->input) ? nullptr : &trial, o->input,
+                          read_options(o->trial_options), rate, static_cast<int>(poses.size()), first_time);
 
     Progress progress("inverse dynamics", !o->json);
     IdResult id = inverse_dynamics(model, params, poses, rate, id_options,

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "hdm/core/error.h"
+#include "hdm/dynamics/pose_filter.h"
 #include "hdm/model/default_model.h"
 #include "hdm/model/model_file.h"
 
@@ -20,7 +21,8 @@ void add_model_options(CLI::App* app, ModelOptions& o) {
   app->add_option("--mass", o.mass_kg, "subject body mass (kg); segment masses are rescaled to it")->check(CLI::Range(1.0, 500.0));
   app->add_option("--height", o.height_m, "subject height (m), recorded with the subject data")->check(CLI::Range(0.3, 3.0));
   app->add_option("--markerset", o.markerset, "marker set: a built-in name (cmu41) or an hdm-markerset file");
-  app->add_option("--mass-model", o.mass_model, "segment masses: 'shapes' (volume x density, rescaled) or 'deleva' (de Leva 1996 fractions)")
+  app->add_option("--mass-model", o.mass_model,
+                  "segment masses: 'shapes' (volume x density, rescaled) or 'deleva' (de Leva 1996 fractions)")
       ->check(CLI::IsMember({"shapes", "deleva"}));
 }
 
@@ -34,7 +36,9 @@ ModelSpec load_model_spec(const ModelOptions& o) {
   return spec;
 }
 
-BodyModel load_model(const ModelOptions& o) { return BodyModel::compile(load_model_spec(o)); }
+BodyModel load_model(const ModelOptions& o) {
+  return BodyModel::compile(load_model_spec(o));
+}
 
 void add_param_options(CLI::App* app, ParamOptions& o) {
   app->add_option("--params", o.file, "simulation parameter file (TOML; see `hdm params show`)")->check(CLI::ExistingFile);
@@ -67,15 +71,18 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
                   "markers to use: names or groups (head, neck, torso, pelvis, trunk, arms, hands, legs, feet, left, right, all), comma "
                   "separated; default: every model marker the trial has")
       ->delimiter(',');
-  app->add_flag("!--no-contact", fit.contacts, "switch foot-ground contact off (treadmill trials, where the stance foot moves with the belt)");
+  app->add_flag("!--no-contact", fit.contacts,
+                "switch foot-ground contact off (treadmill trials, where the stance foot moves with the belt)");
   app->add_option("--substeps", fit.substeps, "world steps per frame")->check(CLI::Range(1, 100))->capture_default_str();
-  app->add_option("--solver", solver,
-                  "ODE solver: dense (dWorldStep) or quick (dWorldQuickStep, 50 iterations, seeded every step: about 2x faster, as good "
-                  "on the markers, a few degrees apart at ankles and toes; hdm ik ships quick, stages feeding dynamics dense; see hdm bench)")
+  app->add_option(
+         "--solver", solver,
+         "ODE solver: dense (dWorldStep) or quick (dWorldQuickStep, 50 iterations, seeded every step: about 2x faster, as good "
+         "on the markers, a few degrees apart at ankles and toes; hdm ik ships quick, stages feeding dynamics dense; see hdm bench)")
       ->check(CLI::IsMember({"quick", "dense"}))
       ->capture_default_str();
-  app->add_flag("--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },
-                "use the paper's force-limited pose motors on every DOF instead of pose springs on unmarked joints only");
+  app->add_flag(
+      "--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },
+      "use the paper's force-limited pose motors on every DOF instead of pose springs on unmarked joints only");
   app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (default 50)")->check(CLI::Range(1, 10000));
   app->add_option("--first", fit.first_frame, "first frame to fit (0-based)")->check(CLI::NonNegativeNumber);
   app->add_option("--last", fit.last_frame, "last frame to fit (0-based, inclusive; default: the last)");
@@ -89,7 +96,24 @@ void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict)
   fit.strict = strict;
 }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+void apply_support_options(IdOptions& id, const std::string& grf, bool force_plates, const std::string& support, const Trial* trial,
+                           const std::string& trial_name, const ReadOptions& read, double rate_hz, int frames, double first_frame_s) {
+  if (!grf.empty()) {
+    id.force_plates = grf_file_at_frames(grf, read, rate_hz, frames, first_frame_s);
+    id.measured_forces = true;
+  } else if (force_plates) {
+    if (!trial) fail("--force-plates needs a C3D trial, not an angle file; give the plates with --grf FILE.mot");
+    if (trial->force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", trial_name);
+    id.force_plates = plates_at_frames(trial->force_plates, 0.0, rate_hz, frames, first_frame_s);
+    id.measured_forces = true;
+  } else if (support == "residual") {
+    id.measured_forces = true;  // no plates: the full residual carries the ground's share
+  }
+}
+
+void print_json(const nlohmann::json& j) {
+  std::cout << j.dump(2) << std::endl;
+}
 
 std::string find_shared_file(const std::string& relative) {
   namespace fs = std::filesystem;
@@ -98,7 +122,8 @@ std::string find_shared_file(const std::string& relative) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path()) roots.push_back(p / ".." / "shared" / "data");
+    for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
+      roots.push_back(p / ".." / "shared" / "data");
   }
   roots.emplace_back(fs::current_path(ec) / ".." / "shared" / "data");
   for (const auto& r : roots) {

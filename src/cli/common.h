@@ -2,13 +2,13 @@
 // Shared pieces of the command-line verbs: model and parameter options, JSON printing, progress bars.
 // The CLI is a thin layer: every verb parses options, calls the library, prints.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <chrono>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/body_model.h"
@@ -45,6 +45,12 @@ ReadOptions read_options(const TrialOptions& options);
 // --strict after parsing.
 void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver);
 void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict);
+
+// What holds the body in inverse dynamics, from --grf FILE, --force-plates and --support (hdm id and
+// hdm analyze): measured plates at the angle frames (`frames` from first_frame_s at rate_hz), or the
+// full residual, or foot contact. `trial` is the marker trial (null for an angle file).
+void apply_support_options(IdOptions& id, const std::string& grf, bool force_plates, const std::string& support, const Trial* trial,
+                           const std::string& trial_name, const ReadOptions& read, double rate_hz, int frames, double first_frame_s);
 
 void print_json(const nlohmann::json& j);
 

@@ -67,6 +67,7 @@ TEST(Experiments, StiffArmsDoLessWorkAtTheArmJoints) {
 }  // namespace hdm
 
 #include "hdm/analysis/energetics.h"
+#include "hdm/dynamics/id_output.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 
 namespace hdm {
@@ -91,16 +92,9 @@ Work cycle_work(double rate) {
   IdOptions o;
   o.measured_forces = true;  // held by the full residual, no floor
   const IdResult id = inverse_dynamics(m, Params{}, poses, rate, o);
-  PowerInput in;
-  in.time_s = id.time_s;
-  in.dof_names = id.dof_names;
-  in.tau_nm = id.tau_nm;
-  in.qdot_rad_s = id.qdot_rad_s;
-  in.joint_names = id.joint_names;
-  in.joint_dofs = id.joint_dofs;
-  in.joint_torque_W = id.joint_torque_W;
-  in.omega_rel_W = id.omega_rel_W;
-  in.body_mass_kg = m.total_mass_kg();
+  PowerInput in = power_input(id, m.total_mass_kg());
+  in.residual_wrench.resize(0, 0);  // the joints' work alone
+  in.pelvis_twist.resize(0, 0);
   const int a0 = static_cast<int>(0.1 * rate), a1 = a0 + static_cast<int>(rate / f);
   const EnergeticsResult e =
       compute_energetics(in, {Stride{"right", id.time_s[static_cast<std::size_t>(a0)], id.time_s[static_cast<std::size_t>(a1)], a0, a1}});

@@ -34,6 +34,23 @@ std::string foot_prefix(const std::string& foot) {
 
 }  // namespace
 
+PowerInput power_input(const IdResult& id, double body_mass_kg) {
+  PowerInput p;
+  p.time_s = id.time_s;
+  p.dof_names = id.dof_names;
+  p.tau_nm = id.tau_nm;
+  p.qdot_rad_s = id.qdot_rad_s;
+  p.joint_names = id.joint_names;
+  p.joint_dofs = id.joint_dofs;
+  p.joint_torque_W = id.joint_torque_W;
+  p.omega_rel_W = id.omega_rel_W;
+  p.residual_wrench.resize(id.steps(), 6);
+  p.residual_wrench << id.residual_force_W, id.residual_torque_W;
+  p.pelvis_twist = id.pelvis_twist;
+  p.body_mass_kg = body_mass_kg;
+  return p;
+}
+
 TimeSeriesTable joint_torque_table(const IdResult& id) {
   TimeSeriesTable t = table_with_time(id.time_s, id.rate_hz);
   for (const std::string& d : id.dof_names) add_column(t, d + "_moment", "N.m");

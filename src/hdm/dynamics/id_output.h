@@ -12,10 +12,15 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
+#include "hdm/analysis/energetics.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/io/motion_data.h"
 
 namespace hdm {
+
+// The energetics stage's input from an inverse-dynamics result: torques and rates per DOF, each
+// joint's torque and relative angular velocity, the residual wrench and the pelvis twist.
+PowerInput power_input(const IdResult& id, double body_mass_kg);
 
 TimeSeriesTable joint_torque_table(const IdResult& id);
 TimeSeriesTable grf_foot_table(const IdResult& id);

@@ -6,6 +6,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/io/filters.h"
+#include "hdm/io/sto.h"
 
 namespace hdm {
 
@@ -73,6 +74,13 @@ std::vector<ForcePlate> plates_at_frames(const std::vector<ForcePlate>& plates, 
     out.push_back(std::move(q));
   }
   return out;
+}
+
+std::vector<ForcePlate> grf_file_at_frames(const std::string& path, const ReadOptions& options, double rate_hz, int frames,
+                                           double first_frame_s) {
+  const TimeSeriesTable table = read_sto(path);
+  const Trial grf = grf_trial_from_table(table, path, options);
+  return plates_at_frames(grf.force_plates, table.time_s.empty() ? 0.0 : table.time_s.front(), rate_hz, frames, first_frame_s);
 }
 
 }  // namespace hdm
@@ -172,29 +180,8 @@ namespace {
 
 // The lowest point (world) of one segment's contact shape.
 Vec3 lowest_point_of(const BodyModel& model, const SegmentPoses& sp, int s) {
-  const Segment& seg = model.segments()[static_cast<std::size_t>(s)];
-  const Vec3 p = sp.p_W[static_cast<std::size_t>(s)];
-  const Mat3& R = sp.R_W[static_cast<std::size_t>(s)];
-  switch (seg.shape.type) {
-    case ShapeType::kSphere:
-      return p - Vec3(0, 0, seg.shape.radius_m);
-    case ShapeType::kCapsule: {
-      const Vec3 a = R.col(seg.shape.axis) * (seg.shape.length_m / 2);
-      const Vec3 end = (p + a).z() < (p - a).z() ? Vec3(p + a) : Vec3(p - a);
-      return end - Vec3(0, 0, seg.shape.radius_m);
-    }
-    case ShapeType::kBox: {
-      Vec3 best = p;
-      double z = std::numeric_limits<double>::infinity();
-      for (int i = 0; i < 8; ++i) {
-        const Vec3 c = p + R * Vec3((i & 1 ? 0.5 : -0.5) * seg.shape.size_m.x(), (i & 2 ? 0.5 : -0.5) * seg.shape.size_m.y(),
-                                    (i & 4 ? 0.5 : -0.5) * seg.shape.size_m.z());
-        if (c.z() < z) z = c.z(), best = c;
-      }
-      return best;
-    }
-  }
-  return p;
+  const auto i = static_cast<std::size_t>(s);
+  return sp.p_W[i] + sp.R_W[i] * lowest_point_S(model.segments()[i].shape, sp.R_W[i]);
 }
 
 }  // namespace

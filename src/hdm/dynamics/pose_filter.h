@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "hdm/io/motion_data.h"
+#include "hdm/io/trial_io.h"
 #include "hdm/model/kinematics.h"
 
 namespace hdm {
@@ -18,6 +19,11 @@ std::vector<Pose> lowpass_poses(const std::vector<Pose>& poses, double rate_hz, 
 // rate_hz; outside the plates' recording the force is zero.
 std::vector<ForcePlate> plates_at_frames(const std::vector<ForcePlate>& plates, double plate_start_s, double rate_hz, int frames,
                                          double first_frame_s);
+
+// An OpenSim GRF .mot (read_grf_trial's rules; its time column gives its start) as plates at the
+// angle frames, as above.
+std::vector<ForcePlate> grf_file_at_frames(const std::string& path, const ReadOptions& options, double rate_hz, int frames,
+                                           double first_frame_s);
 
 }  // namespace hdm
 

@@ -237,10 +237,13 @@ std::vector<ForcePlate> force_plates_from_grf_table(const TimeSeriesTable& t, Up
 }
 
 Trial read_grf_trial(const std::string& path, const ReadOptions& options) {
+  return grf_trial_from_table(read_sto(path), path, options);
+}
+
+Trial grf_trial_from_table(const TimeSeriesTable& table, const std::string& path, const ReadOptions& options) {
   Trial t;
   t.source_path = path;
   t.diagnostics.set_strict(options.strict);
-  const TimeSeriesTable table = read_sto(path);
   t.metadata["format"] = "grf";
   std::string reason;
   const UpAxis up = resolve_up_axis(options.up, up_from_metadata(table), nullptr, UpAxis::kY, reason);

@@ -44,5 +44,7 @@ std::vector<ForcePlate> force_plates_from_grf_table(const TimeSeriesTable& table
 // read_sto + force_plates_from_grf_table as a trial (no markers); throws hdm::Error when the table has
 // no GRF column sets.
 Trial read_grf_trial(const std::string& path, const ReadOptions& options = {});
+// The same for a table already read (`path` names it in messages).
+Trial grf_trial_from_table(const TimeSeriesTable& table, const std::string& path, const ReadOptions& options = {});
 
 }  // namespace hdm

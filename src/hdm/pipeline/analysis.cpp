@@ -7,6 +7,7 @@
 
 #include "hdm/analysis/gait_events.h"
 #include "hdm/core/error.h"
+#include "hdm/dynamics/id_output.h"
 #include "hdm/dynamics/pose_filter.h"
 #include "hdm/synth/ground_placement.h"
 
@@ -95,19 +96,8 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   // 4. Energetics.
   {
     const auto t0 = Clock::now();
-    PowerInput& p = r.power;
-    p.time_s = r.id.time_s;
-    p.dof_names = r.id.dof_names;
-    p.tau_nm = r.id.tau_nm;
-    p.qdot_rad_s = r.id.qdot_rad_s;
-    p.joint_names = r.id.joint_names;
-    p.joint_dofs = r.id.joint_dofs;
-    p.joint_torque_W = r.id.joint_torque_W;
-    p.omega_rel_W = r.id.omega_rel_W;
-    p.residual_wrench.resize(r.id.steps(), 6);
-    p.residual_wrench << r.id.residual_force_W, r.id.residual_torque_W;
-    p.pelvis_twist = r.id.pelvis_twist;
-    p.body_mass_kg = model.total_mass_kg();
+    r.power = power_input(r.id, model.total_mass_kg());
+    const PowerInput& p = r.power;
     std::vector<Stride> strides;
     const bool has_events = std::any_of(trial.events.begin(), trial.events.end(), [](const Event& e) {
       std::string l = e.label;

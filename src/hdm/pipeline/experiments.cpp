@@ -8,6 +8,7 @@
 
 #include "hdm/analysis/energetics.h"
 #include "hdm/core/error.h"
+#include "hdm/dynamics/id_output.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/pose_filter.h"
 #include "hdm/report/svg_plot.h"
@@ -27,23 +28,6 @@ IdOptions support_by_residual() {
 
 IdResult dynamics_of(const BodyModel& model, const Params& params, const std::vector<Pose>& poses, double rate) {
   return inverse_dynamics(model, params, poses, rate, support_by_residual());
-}
-
-PowerInput power_input(const IdResult& id, double mass) {
-  PowerInput p;
-  p.time_s = id.time_s;
-  p.dof_names = id.dof_names;
-  p.tau_nm = id.tau_nm;
-  p.qdot_rad_s = id.qdot_rad_s;
-  p.joint_names = id.joint_names;
-  p.joint_dofs = id.joint_dofs;
-  p.joint_torque_W = id.joint_torque_W;
-  p.omega_rel_W = id.omega_rel_W;
-  p.residual_wrench.resize(id.steps(), 6);
-  p.residual_wrench << id.residual_force_W, id.residual_torque_W;
-  p.pelvis_twist = id.pelvis_twist;
-  p.body_mass_kg = mass;
-  return p;
 }
 
 }  // namespace

@@ -7,9 +7,6 @@
 
 namespace hdm {
 
-namespace {
-
-// Lowest point of one shape placed at (p_W, R_WS), in the segment frame.
 Vec3 lowest_point_S(const ShapeSpec& shape, const Mat3& R_WS) {
   const Vec3 down_S = R_WS.transpose() * -Vec3::UnitZ();
   switch (shape.type) {
@@ -30,8 +27,6 @@ Vec3 lowest_point_S(const ShapeSpec& shape, const Mat3& R_WS) {
   return Vec3::Zero();
 }
 
-}  // namespace
-
 LowestPoint lowest_contact_point(const BodyModel& model, const SegmentPoses& segments, int contact_group) {
   LowestPoint best;
   double z = 1e300;
@@ -49,8 +44,10 @@ LowestPoint lowest_contact_point(const BodyModel& model, const SegmentPoses& seg
 }
 
 std::vector<Pose> place_on_ground(const BodyModel& model, const JointAngleSequence& seq, PlacementReport* report) {
-  if (model.contact_groups().empty()) fail("ground placement: model '{}' has no contact segments (contact_group) to stand on", model.name());
-  if (seq.q.size() != seq.root_orientation_W.size()) fail("ground placement: {} angle frames but {} pelvis orientations", seq.q.size(), seq.root_orientation_W.size());
+  if (model.contact_groups().empty())
+    fail("ground placement: model '{}' has no contact segments (contact_group) to stand on", model.name());
+  if (seq.q.size() != seq.root_orientation_W.size())
+    fail("ground placement: {} angle frames but {} pelvis orientations", seq.q.size(), seq.root_orientation_W.size());
   std::vector<Pose> poses;
   poses.reserve(seq.q.size());
   PlacementReport rep;

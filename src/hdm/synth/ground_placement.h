@@ -12,13 +12,16 @@
 namespace hdm {
 
 struct PlacementReport {
-  double max_penetration_m = 0.0;   // deepest point below the floor over all frames (0 by construction)
-  double max_float_m = 0.0;         // largest height of the lowest point above the floor (0 by construction)
-  double max_stance_slip_m = 0.0;   // largest horizontal movement of a stance contact point in one frame
-  double distance_m = 0.0;          // pelvis travel over the sequence
+  double max_penetration_m = 0.0;  // deepest point below the floor over all frames (0 by construction)
+  double max_float_m = 0.0;        // largest height of the lowest point above the floor (0 by construction)
+  double max_stance_slip_m = 0.0;  // largest horizontal movement of a stance contact point in one frame
+  double distance_m = 0.0;         // pelvis travel over the sequence
 };
 
 std::vector<Pose> place_on_ground(const BodyModel& model, const JointAngleSequence& sequence, PlacementReport* report = nullptr);
+
+// Lowest point of one shape whose segment frame is turned by R_WS, in the segment frame.
+Vec3 lowest_point_S(const ShapeSpec& shape, const Mat3& R_WS);
 
 // Lowest point of all contact segments (those with a contact group) of a placed body: the segment and
 // the point in its frame.
