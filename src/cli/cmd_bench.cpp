@@ -97,8 +97,7 @@ void register_bench_command(CLI::App& app) {
     // paper's force-limited ones, both with the dense solver (iterative solvers are never used for
     // torques). With no torque at a limit both give the same torques; the largest difference is shown.
     std::vector<Pose> poses = lowpass_poses(fq.poses, fq.rate_hz, 6.0);  // the dense fit, as hdm id uses
-    align_to_floor(model, poses);
-    snap_to_floor(model, poses, fs.rate_hz);
+    prepare_for_contact(model, poses, fq.rate_hz);
     IdOptions id_shipped, id_plain;
     id_shipped.step_check_every = id_plain.step_check_every = 0;
     id_plain.unlimited_motors = false;
@@ -127,7 +126,8 @@ void register_bench_command(CLI::App& app) {
                            {"ik_fps_plain", fps_plain},
                            {"ik_speedup", fps / fps_plain},
                            {"ik_configuration", fmt::format("dWorldQuickStep, {} iterations seeded every step, pose springs on unmarked "
-                                                            "segments' joints (hdm ik)", shipped.solver_iterations)},
+                                                            "segments' joints (hdm ik)",
+                                                            shipped.solver_iterations)},
                            {"ik_configuration_plain", "dense dWorldStep, force-limited pose motors on all 48 DOF (the paper)"},
                            {"ik_fps_dense", fps_dense},
                            {"ik_configuration_dense", "dense dWorldStep, pose springs (calibrate, id, analyze)"},
@@ -142,12 +142,15 @@ void register_bench_command(CLI::App& app) {
       return;
     }
     fmt::print("pose fitting on {} ({} frames), one thread, best of {}:\n", trial_name, markers.frames(), o->repeats);
-    fmt::print("  shipped (hdm ik: QuickStep {}, pose springs): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-               shipped.solver_iterations, fps, fs.marker_rms_m * 1e3, err);
-    fmt::print("  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-               fps_plain, fp.marker_rms_m * 1e3, err_plain);
-    fmt::print("  dense   (dense, pose springs; for dynamics):  {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-               fps_dense, fq.marker_rms_m * 1e3, err_dense);
+    fmt::print(
+        "  shipped (hdm ik: QuickStep {}, pose springs): {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+        shipped.solver_iterations, fps, fs.marker_rms_m * 1e3, err);
+    fmt::print(
+        "  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+        fps_plain, fp.marker_rms_m * 1e3, err_plain);
+    fmt::print(
+        "  dense   (dense, pose springs; for dynamics):  {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+        fps_dense, fq.marker_rms_m * 1e3, err_dense);
     fmt::print("  speed-up of the shipped configuration {:.2f}x\n", fps / fps_plain);
     fmt::print("inverse dynamics with contact, one thread, best of {}:\n", o->repeats);
     fmt::print("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", id_fps);

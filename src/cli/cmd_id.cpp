@@ -107,18 +107,16 @@ void register_id_command(CLI::App& app) {
     }
     poses = lowpass_poses(poses, rate, o->filter_hz);
     if (o->fit.contacts && o->grf.empty() && !o->force_plates && o->support == "contact") {
-      const FloorAlignment floor = align_to_floor(model, poses);
-      if (o->flatten_feet) {
-        for (const FootFlattening& f : flatten_feet(model, poses, rate))
-          if (!o->json)
-            fmt::print(
-                "{}: sole tilted {:+.1f} deg along, {:+.1f} deg across over {} stance frames; foot turned {:+.1f} / {:+.1f} deg at the "
-                "ankle\n",
-                f.foot, f.tilt_before_rad * 180.0 / M_PI, f.roll_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI,
-                f.roll_offset_rad * 180.0 / M_PI);
-        align_to_floor(model, poses);
-      }
-      const double snap = snap_to_floor(model, poses, rate);
+      const ContactPreparation prep = prepare_for_contact(model, poses, rate, o->flatten_feet);
+      const FloorAlignment& floor = prep.floor;
+      const double snap = prep.snap_rms_m;
+      for (const FootFlattening& f : prep.feet)
+        if (!o->json)
+          fmt::print(
+              "{}: sole tilted {:+.1f} deg along, {:+.1f} deg across over {} stance frames; foot turned {:+.1f} / {:+.1f} deg at the "
+              "ankle\n",
+              f.foot, f.tilt_before_rad * 180.0 / M_PI, f.roll_before_rad * 180.0 / M_PI, f.stance_frames, f.offset_rad * 180.0 / M_PI,
+              f.roll_offset_rad * 180.0 / M_PI);
       if (!o->json)
         fmt::print(
             "floor: the stance feet lie {:.1f} mm from z = 0 under the pelvis, tilted {:.2f} deg, scatter {:.1f} mm RMS; aligned, "

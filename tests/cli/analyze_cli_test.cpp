@@ -14,21 +14,11 @@
 namespace hdm {
 namespace {
 
-struct CmdRun {
-  int status = -1;
-  std::string out;
-};
+using CmdRun = test::CliRun;
 
+// JSON goes to stdout; the progress and notes on stderr are left out.
 CmdRun run(const std::string& args) {
-  const std::string cmd = test::hdm_executable() + " " + args + " 2>/dev/null";
-  CmdRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int raw = pclose(p);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return test::run_hdm(args, false);
 }
 
 TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {

@@ -114,8 +114,7 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   const BodyModel model = BodyModel::compile(cal.spec);
   const FitResult fit = fit_poses(model, motion.markers, params, FitOptions{});
   std::vector<Pose> poses = lowpass_poses(fit.poses, fit.rate_hz, 6.0);
-  align_to_floor(model, poses);
-  snap_to_floor(model, poses, fit.rate_hz);
+  prepare_for_contact(model, poses, fit.rate_hz);
   const IdResult id = inverse_dynamics(model, params, poses, fit.rate_hz, IdOptions{});
   const auto plates = plates_at_frames(motion.force_plates, 0.0, fit.rate_hz, fit.frames(), fit.time_s.front());
   // Per plate, the foot that stands on it: the one whose contact force is nearest its COP.

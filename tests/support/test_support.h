@@ -16,11 +16,20 @@ std::string hdm_executable();
 // A fresh empty temporary directory for one test.
 std::string temp_dir(const std::string& name);
 
+// Runs the hdm executable with `args` (shell words) and returns its exit status and what it printed:
+// stdout, plus stderr when with_stderr.
+struct CliRun {
+  int status = -1;
+  std::string out;
+};
+CliRun run_hdm(const std::string& args, bool with_stderr = true);
+
 }  // namespace hdm::test
 
 // Skips the current test, naming the missing folder, when a shared data file is absent.
-#define HDM_SHARED_FILE_OR_SKIP(var, relative)                                                           \
-  const auto var##_opt = ::hdm::test::shared_file(relative);                                           \
-  if (!var##_opt) GTEST_SKIP() << "shared data " << relative << " is absent under "                    \
-                               << ::hdm::test::shared_data_dir() << "; this test needs that folder"; \
+#define HDM_SHARED_FILE_OR_SKIP(var, relative)                                                          \
+  const auto var##_opt = ::hdm::test::shared_file(relative);                                            \
+  if (!var##_opt)                                                                                       \
+    GTEST_SKIP() << "shared data " << relative << " is absent under " << ::hdm::test::shared_data_dir() \
+                 << "; this test needs that folder";                                                    \
   const std::string var = *var##_opt

@@ -282,3 +282,18 @@ std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pos
 }
 
 }  // namespace hdm
+
+namespace hdm {
+
+ContactPreparation prepare_for_contact(const BodyModel& model, std::vector<Pose>& poses, double rate_hz, bool flatten) {
+  ContactPreparation out;
+  out.floor = align_to_floor(model, poses);
+  if (flatten) {
+    out.feet = flatten_feet(model, poses, rate_hz);
+    align_to_floor(model, poses);
+  }
+  out.snap_rms_m = snap_to_floor(model, poses, rate_hz);
+  return out;
+}
+
+}  // namespace hdm

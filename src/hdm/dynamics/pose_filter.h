@@ -79,3 +79,16 @@ struct FootFlattening {
 std::vector<FootFlattening> flatten_feet(const BodyModel& model, std::vector<Pose>& poses, double rate_hz);
 
 }  // namespace hdm
+
+namespace hdm {
+
+// Everything contact-mode inverse dynamics needs done to fitted poses, in order: align_to_floor,
+// optionally flatten_feet (then align again, the feet having moved), snap_to_floor.
+struct ContactPreparation {
+  FloorAlignment floor;
+  std::vector<FootFlattening> feet;  // empty unless flattened
+  double snap_rms_m = 0.0;
+};
+ContactPreparation prepare_for_contact(const BodyModel& model, std::vector<Pose>& poses, double rate_hz, bool flatten = false);
+
+}  // namespace hdm

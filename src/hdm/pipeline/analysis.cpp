@@ -75,8 +75,9 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     if (io.measured_forces) {
       r.plates_at_frames = io.force_plates;
     } else if (options.align_floor && io.contacts) {
-      const FloorAlignment floor = align_to_floor(model, r.id_poses);
-      const double snap = snap_to_floor(model, r.id_poses, r.fit.rate_hz);
+      const ContactPreparation prep = prepare_for_contact(model, r.id_poses, r.fit.rate_hz);
+      const FloorAlignment& floor = prep.floor;
+      const double snap = prep.snap_rms_m;
       r.diagnostics.info("floor", fmt::format("the stance feet lay {:.1f} mm from z = 0, tilted {:.2f} deg (scatter {:.1f} mm RMS); "
                                               "aligned, lower foot kept on the floor ({:.1f} mm RMS correction)",
                                               floor.height_m * 1e3, floor.tilt_rad * 180.0 / M_PI, floor.rms_m * 1e3, snap * 1e3));
