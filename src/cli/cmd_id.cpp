@@ -154,8 +154,12 @@ void register_id_command(CLI::App& app) {
     fmt::print(
         "mean vertical ground force / weight {:.3f}; residual force RMS {:.1f} N, torque RMS {:.1f} N·m, saturated in {:.1f}% of steps\n",
         id.mean_vertical_grf_over_weight, id.residual_force_rms_n, id.residual_torque_rms_nm, 100.0 * id.residual_saturated_fraction);
-    fmt::print("step check: {} steps, median {:.1e} rad, worst {:.1e} rad\n", id.steps_checked, id.step_check_median_rad,
-               id.step_check_max_rad);
+    fmt::print("step check: {} steps, median {:.1e} rad, worst {:.1e} rad (ground forces applied)", id.steps_checked,
+               id.step_check_median_rad, id.step_check_max_rad);
+    if (id.step_check_contact_max_rad > 0.0)
+      fmt::print("; contacts solved again: median {:.1e} rad, worst {:.1e} rad", id.step_check_contact_median_rad,
+                 id.step_check_contact_max_rad);
+    fmt::print("\n");
     if (o->replay)
       fmt::print("forward replay: drift {:.3f} rad RMS at the end of {} frames{}\n", replay.replay_drift_rad, replay.frames_replayed,
                  replay.fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", replay.fell_at_s) : std::string());

@@ -188,10 +188,14 @@ TEST(InverseDynamics, WalkFeetCarryTheWeightAndPowerIdentityHolds) {
   std::printf("step check: %d steps, worst angle difference %.2e rad, worst ground force difference %.2e N\n", r.steps_checked,
               r.step_check_max_rad, r.step_check_max_grf_n);
   std::printf("step check: median %.2e rad\n", r.step_check_median_rad);
+  std::printf("step check with the contacts solved again: median %.2e rad, worst %.2e rad\n", r.step_check_contact_median_rad,
+              r.step_check_contact_max_rad);
   EXPECT_GT(r.steps_checked, 10);
-  // Most steps replay to round-off; where a foot's several contacts share its load in more than one
-  // way the solver may pick another split without the motors, and the light toes then move.
-  EXPECT_LT(r.step_check_median_rad, 1e-9);
+  // With the step's own ground forces applied, the recovered torques reproduce every checked step to
+  // round-off. (Solving the contacts again need not: where a foot's several contacts share its load
+  // in more than one way the solver may pick another split without the motors.)
+  EXPECT_LT(r.step_check_max_rad, 1e-9);
+  EXPECT_LT(r.step_check_median_rad, 1e-12);
 }
 
 TEST(InverseDynamics, ForwardReplayOfStandingTorquesStaysStanding) {

@@ -11,6 +11,7 @@
 #include "hdm/io/sto.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
+#include "hdm/model/kinematics.h"
 #include "hdm/model/model_file.h"
 #include "support/test_support.h"
 
@@ -117,7 +118,8 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   prepare_for_contact(model, poses, fit.rate_hz);
   const IdResult id = inverse_dynamics(model, params, poses, fit.rate_hz, IdOptions{});
   const auto plates = plates_at_frames(motion.force_plates, 0.0, fit.rate_hz, fit.frames(), fit.time_s.front());
-  // Per plate, the foot that stands on it: the one whose contact force is nearest its COP.
+  // Per plate sample, the foot that stands on it: the one whose fitted segments are nearest its COP
+  // (the recording's feet, not the model's, which may walk a few cm beside them).
   double se = 0.0;
   int n = 0;
   for (const ForcePlate& plate : plates) {
@@ -125,12 +127,14 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
       const double fz = plate.force_W[static_cast<std::size_t>(k)].z();
       if (!(fz > 20.0)) continue;
       const Vec3 c = plate.cop_W[static_cast<std::size_t>(k)];
+      const SegmentPoses sp = forward_kinematics(model, poses[static_cast<std::size_t>(k)]);
       double best = 1e9, est = 0.0;
-      for (std::size_t g = 0; g < id.foot_names.size(); ++g) {
-        const Vec3 p = id.cop_W[g].row(k).transpose();
-        const double d = p.allFinite() ? std::hypot(p.x() - c.x(), p.y() - c.y()) : 1e8;
-        if (d < best) best = d, est = id.grf_W[g](k, 2);
-      }
+      for (std::size_t g = 0; g < id.foot_names.size(); ++g)
+        for (int seg : model.contact_groups()[g].segments) {
+          const Vec3& p = sp.p_W[static_cast<std::size_t>(seg)];
+          const double d = std::hypot(p.x() - c.x(), p.y() - c.y());
+          if (d < best) best = d, est = id.grf_W[g](k, 2);
+        }
       se += (est - fz) * (est - fz);
       ++n;
     }
@@ -139,11 +143,39 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   const double rmse_bw = std::sqrt(se / n) / id.weight_n;
   std::printf(
       "BTK Plug-in Gait, contact mode: per-foot vertical force RMSE %.1f%% of body weight over %d plate samples; "
-      "mean vertical GRF / weight %.3f, residual at its limit in %.0f%% of steps\n",
-      100.0 * rmse_bw, n, id.mean_vertical_grf_over_weight, 100.0 * id.residual_saturated_fraction);
-  // The issue's target is 10% of body weight; contact mode does not reach it yet (see the issue note),
-  // so this only checks that the comparison ran on plate data.
-  EXPECT_TRUE(std::isfinite(rmse_bw));
+      "mean vertical GRF / weight %.3f, residual at its limit in %.1f%% of steps (RMS %.1f N m), lost track at frame %d\n",
+      100.0 * rmse_bw, n, id.mean_vertical_grf_over_weight, 100.0 * id.residual_saturated_fraction, id.residual_torque_rms_nm,
+      id.lost_track_frame);
+  // The issue's target is 10% of body weight; contact mode reaches about 44% (heel-strike spikes, and
+  // the trailing foot unloads early in double support: docs/dynamics.md), so this guards what it does
+  // reach rather than the target.
+  EXPECT_LT(rmse_bw, 0.6);
+  EXPECT_NEAR(id.mean_vertical_grf_over_weight, 1.0, 0.05);
+}
+
+// The paper's method on the CMU walk (no static trial, no plates): the feet carry the body's weight
+// and the limited pitch/roll residual holds it upright over the whole trial.
+TEST(RealDataId, CmuWalkContactModeCarriesTheWeight) {
+  HDM_SHARED_FILE_OR_SKIP(path, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const Trial trial = read_trial(path);
+  CalibrationOptions co;
+  co.mass_kg = 75.0;
+  const Params params;
+  const CalibrationResult cal = calibrate_subject(default_model_spec(), trial.markers, nullptr, params, co);
+  const BodyModel model = BodyModel::compile(cal.spec);
+  const FitResult fit = fit_poses(model, trial.markers, params, FitOptions{});
+  std::vector<Pose> poses = lowpass_poses(fit.poses, fit.rate_hz, 6.0);
+  prepare_for_contact(model, poses, fit.rate_hz);
+  const IdResult id = inverse_dynamics(model, params, poses, fit.rate_hz, IdOptions{});
+  std::printf(
+      "CMU 02_01, contact mode: mean vertical GRF / weight %.3f, residual at its limit (%.0f N m) in %.1f%% of steps, residual torque "
+      "RMS %.1f N m, pelvis tilt error max %.3f rad, height error max %.1f mm, lost track at frame %d, step check %.1e rad\n",
+      id.mean_vertical_grf_over_weight, params.residual.limit[3], 100.0 * id.residual_saturated_fraction, id.residual_torque_rms_nm,
+      id.pelvis_tilt_error_rad.maxCoeff(), 1e3 * id.pelvis_height_error_m.cwiseAbs().maxCoeff(), id.lost_track_frame, id.step_check_max_rad);
+  EXPECT_NEAR(id.mean_vertical_grf_over_weight, 1.0, 0.05);
+  EXPECT_LT(id.residual_saturated_fraction, 0.05);
+  EXPECT_EQ(id.lost_track_frame, -1);
+  EXPECT_LT(id.step_check_max_rad, 1e-6);
 }
 
 }  // namespace

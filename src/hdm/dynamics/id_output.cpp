@@ -115,12 +115,16 @@ TimeSeriesTable residual_table(const IdResult& id) {
   for (int i = 0; i < 6; ++i) add_column(t, fmt::format("residual_{}_saturated", kResidualDofNames[static_cast<std::size_t>(i)]), "");
   add_column(t, "pelvis_position_error", "m");
   add_column(t, "pelvis_orientation_error", "rad");
-  t.values.resize(id.steps(), 14);
+  add_column(t, "pelvis_tilt_error", "rad");
+  add_column(t, "pelvis_height_error", "m");
+  t.values.resize(id.steps(), 16);
   t.values.leftCols(6) = id.residual;
   t.values.middleCols(6, 6) = id.residual_saturated.cast<double>();
   // Error at the end of each step (frame k + 1).
   t.values.col(12) = id.pelvis_position_error_m.tail(id.steps());
   t.values.col(13) = id.pelvis_orientation_error_rad.tail(id.steps());
+  t.values.col(14) = id.pelvis_tilt_error_rad.tail(id.steps());
+  t.values.col(15) = id.pelvis_height_error_m.tail(id.steps());
   return t;
 }
 
@@ -160,11 +164,16 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
                       {"pelvis_position_error_max_m", id.pelvis_position_error_m.maxCoeff()},
                       {"pelvis_position_error_mean_m", id.pelvis_position_error_m.mean()},
                       {"pelvis_orientation_error_max_rad", id.pelvis_orientation_error_rad.maxCoeff()},
+                      {"pelvis_tilt_error_max_rad", id.pelvis_tilt_error_rad.size() ? id.pelvis_tilt_error_rad.maxCoeff() : 0.0},
+                      {"pelvis_height_error_max_m", id.pelvis_height_error_m.size() ? id.pelvis_height_error_m.cwiseAbs().maxCoeff() : 0.0},
+                      {"lost_track_frame", id.lost_track_frame >= 0 ? nlohmann::json(id.lost_track_frame) : nlohmann::json(nullptr)},
                       {"step_check",
                        {{"steps", id.steps_checked},
                         {"max_angle_rad", id.step_check_max_rad},
                         {"max_grf_n", id.step_check_max_grf_n},
-                        {"median_angle_rad", id.step_check_median_rad}}},
+                        {"median_angle_rad", id.step_check_median_rad},
+                        {"contacts_resolved_max_angle_rad", id.step_check_contact_max_rad},
+                        {"contacts_resolved_median_angle_rad", id.step_check_contact_median_rad}}},
                       {"max_abs_torque_nm", id.tau_nm.size() ? id.tau_nm.cwiseAbs().maxCoeff() : 0.0},
                       {"motor_over_limit_steps", id.motor_over_limit_steps},
                       {"seconds", id.seconds},

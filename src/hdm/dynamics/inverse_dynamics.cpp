@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "hdm/core/error.h"
+#include "hdm/core/rotation.h"
 #include "hdm/sim/world.h"
 
 namespace hdm {
@@ -100,6 +101,27 @@ void configure_residual(World& w, const Params& params, const IdOptions& options
   }
 }
 
+// The fitted pelvis velocity at frame k (central difference; one-sided at the ends), world axes.
+void pelvis_rate(const std::vector<Pose>& poses, int k, double dt, Vec3& v_W, Vec3& w_W) {
+  const int n = static_cast<int>(poses.size());
+  const int a = std::max(0, k - 1), b = std::min(n - 1, k + 1);
+  const double h = (b - a) * dt;
+  const Pose& pa = poses[static_cast<std::size_t>(a)];
+  const Pose& pb = poses[static_cast<std::size_t>(b)];
+  v_W = (pb.root_position_W - pa.root_position_W) / h;
+  w_W = log_so3(pb.root_orientation_W.toRotationMatrix() * pa.root_orientation_W.toRotationMatrix().transpose()) / h;
+}
+
+// The rotation angle (rad) from orientation a to orientation b once b is turned about the vertical
+// to a's heading (the forward axis, y, projected on the floor): the tilt error, heading apart.
+double tilt_error_rad(const Quat& a, const Quat& b) {
+  const Mat3 Ra = a.toRotationMatrix(), Rb = b.toRotationMatrix();
+  const Vec3 fa = Ra.col(1), fb = Rb.col(1);
+  const double yaw = std::atan2(fb.x() * fa.y() - fb.y() * fa.x(), fb.x() * fa.x() + fb.y() * fa.y());
+  const Mat3 Rb_turned = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * Rb;
+  return log_so3(Rb_turned * Ra.transpose()).norm();
+}
+
 }  // namespace
 
 bool centre_of_pressure(const std::vector<Vec3>& points_W, const std::vector<Vec3>& forces_W, double height_m, Vec3& cop_W,
@@ -174,7 +196,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
   const int root = model.root_segment();
 
   int saturated_steps = 0;
-  std::vector<double> check_errors;
+  std::vector<double> check_errors, contact_check_errors;
   double grf_z_sum = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Vec3> points, forces;
@@ -182,7 +204,9 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
     r.time_s[static_cast<std::size_t>(k)] = k * dt;
     const Pose& next = poses[static_cast<std::size_t>(k + 1)];
     w.set_tracking_target(next);
-    w.set_residual_target(next.root_position_W, next.root_orientation_W);
+    Vec3 v_target, w_target;
+    pelvis_rate(poses, k + 1, dt, v_target, w_target);
+    w.set_residual_target(next.root_position_W, next.root_orientation_W, v_target, w_target);
     std::vector<AppliedLoad> loads;
     if (options.measured_forces) {
       loads = plate_loads(model, options.force_plates, k, w.segment_poses(), options.plate_min_force_n);
@@ -193,7 +217,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
     if (check) before = w.save_state();
     w.step(dt);
 
-    const SegmentPoses& pre = w.pre_step_segment_poses();
+    const SegmentPoses pre = w.pre_step_segment_poses();  // a copy: the step check steps the world again
     const Pose q_pre = pose_from_segments(model, pre);
     for (int j = 0; j < J; ++j) {
       const Joint& jt = model.joints()[static_cast<std::size_t>(j)];
@@ -252,7 +276,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
     }
     grf_z_sum += fz;
 
-    const ResidualWrench& res = w.residual_wrench();
+    const ResidualWrench res = w.residual_wrench();  // a copy: the step check steps the world again
     bool sat = false;
     for (int i = 0; i < 6; ++i) {
       r.residual(k, i) = res.component[static_cast<std::size_t>(i)];
@@ -267,28 +291,50 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
     if (options.unlimited_motors && (r.tau_nm.row(k).array().abs() > fmax).any()) ++r.motor_over_limit_steps;
 
     if (check) {
-      // Rewind, switch the motors off, apply what they did as plain torques, step again.
+      // Rewind, switch the motors off, apply what they did as plain torques, step again: once with the
+      // ground forces of the step applied as plain loads too (contacts off: an identity, round-off
+      // only), and in contact mode once more with the contacts solved again (where a foot's several
+      // contacts can share its load in more than one way the solver may pick another split).
       const WorldState after = w.save_state();
       const Pose q_motor = w.pose();
       const Vec3 grf_motor = w.total_contact_force_W();
-      w.restore_state(before);
-      w.clear_tracking_target();
-      w.set_all_motor_limits(0.0);
-      w.set_stops_enabled(false);
-      w.clear_residual();
-      for (int j = 0; j < J; ++j) w.add_joint_torque(j, r.actuated_torque_W.block<1, 3>(k, 3 * j).transpose());
-      w.add_force_at(root, res.force_W, pre.p_W[static_cast<std::size_t>(root)]);
-      w.add_torque(root, res.torque_W);
-      apply_loads(w, loads);
-      w.step(dt);
-      const Pose q_free = w.pose();
-      double worst = (q_free.q - q_motor.q).cwiseAbs().maxCoeff();
-      worst =
-          std::max(worst, 2.0 * std::asin(std::min(1.0, (q_free.root_orientation_W.inverse() * q_motor.root_orientation_W).vec().norm())));
+      const std::vector<ContactPoint> contacts = w.contacts();
+      const bool contacts_on = w.contacts_enabled();
+      auto replay_step = [&](bool resolve_contacts) {
+        w.restore_state(before);
+        w.clear_tracking_target();
+        w.set_all_motor_limits(0.0);
+        w.set_stops_enabled(false);
+        w.clear_residual();
+        for (int j = 0; j < J; ++j) w.add_joint_torque(j, r.actuated_torque_W.block<1, 3>(k, 3 * j).transpose());
+        w.add_force_at(root, res.force_W, pre.p_W[static_cast<std::size_t>(root)]);
+        w.add_torque(root, res.torque_W);
+        apply_loads(w, loads);
+        if (!resolve_contacts) {
+          w.set_contacts_enabled(false);
+          for (const ContactPoint& c : contacts) {
+            const dReal* com = dBodyGetPosition(w.body(c.segment));
+            w.add_force_at(c.segment, c.force_W, Vec3(com[0], com[1], com[2]));
+            w.add_torque(c.segment, c.torque_W);
+          }
+        }
+        w.step(dt);
+        w.set_contacts_enabled(contacts_on);
+        const Pose q_free = w.pose();
+        double worst = (q_free.q - q_motor.q).cwiseAbs().maxCoeff();
+        worst = std::max(
+            worst, 2.0 * std::asin(std::min(1.0, (q_free.root_orientation_W.inverse() * q_motor.root_orientation_W).vec().norm())));
+        return worst;
+      };
+      const double worst = replay_step(false);
       r.step_check_max_rad = std::max(r.step_check_max_rad, worst);
       check_errors.push_back(worst);
-      if (!options.measured_forces)
+      if (contacts_on) {
+        const double worst_c = replay_step(true);
+        r.step_check_contact_max_rad = std::max(r.step_check_contact_max_rad, worst_c);
+        contact_check_errors.push_back(worst_c);
         r.step_check_max_grf_n = std::max(r.step_check_max_grf_n, (w.total_contact_force_W() - grf_motor).norm());
+      }
       ++r.steps_checked;
       w.restore_state(after);
       w.set_motor_limits(limits);
@@ -302,10 +348,13 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.fps = r.seconds > 0.0 ? steps / r.seconds : 0.0;
 
-  if (!check_errors.empty()) {
-    std::nth_element(check_errors.begin(), check_errors.begin() + static_cast<std::ptrdiff_t>(check_errors.size() / 2), check_errors.end());
-    r.step_check_median_rad = check_errors[check_errors.size() / 2];
-  }
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  r.step_check_median_rad = median(check_errors);
+  r.step_check_contact_median_rad = median(contact_check_errors);
   r.mean_vertical_grf_over_weight = r.weight_n > 0.0 ? grf_z_sum / steps / r.weight_n : 0.0;
   r.residual_force_rms_n = std::sqrt(r.residual_force_W.rowwise().squaredNorm().mean());
   r.residual_torque_rms_nm = std::sqrt(r.residual_torque_W.rowwise().squaredNorm().mean());
@@ -313,11 +362,15 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
   double sq = 0.0;
   r.pelvis_position_error_m.resize(frames);
   r.pelvis_orientation_error_rad.resize(frames);
+  r.pelvis_tilt_error_rad.resize(frames);
+  r.pelvis_height_error_m.resize(frames);
   for (int k = 0; k < frames; ++k) {
     const Pose& a = r.achieved[static_cast<std::size_t>(k)];
     const Pose& t = poses[static_cast<std::size_t>(k)];
     r.pelvis_position_error_m[k] = (a.root_position_W - t.root_position_W).norm();
     r.pelvis_orientation_error_rad[k] = a.root_orientation_W.angularDistance(t.root_orientation_W);
+    r.pelvis_height_error_m[k] = a.root_position_W.z() - t.root_position_W.z();
+    r.pelvis_tilt_error_rad[k] = tilt_error_rad(a.root_orientation_W, t.root_orientation_W);
     const Eigen::VectorXd e = r.achieved[static_cast<std::size_t>(k)].q - poses[static_cast<std::size_t>(k)].q;
     r.tracking_max_rad = std::max(r.tracking_max_rad, e.cwiseAbs().maxCoeff());
     sq += e.squaredNorm();
@@ -325,17 +378,18 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
   r.tracking_rms_rad = std::sqrt(sq / (static_cast<double>(frames) * D));
 
   if (!options.measured_forces) {
-    int lost = -1;
-    for (int k = 0; k < frames && lost < 0; ++k)
-      if (r.pelvis_position_error_m[k] > 0.05 || r.pelvis_orientation_error_rad[k] > 0.1) lost = k;
-    if (lost >= 0)
+    for (int k = 0; k < frames && r.lost_track_frame < 0; ++k)
+      if (r.pelvis_tilt_error_rad[k] > 0.1 || std::abs(r.pelvis_height_error_m[k]) > 0.05) r.lost_track_frame = k;
+    if (r.lost_track_frame >= 0)
       r.diagnostics.warn(
           "id.lost_track",
-          fmt::format("from frame {} ({:.2f} s) the model no longer follows the fitted pelvis (more than 5 cm or 0.1 rad away; worst "
-                      "{:.2f} m, {:.2f} rad): the feet and the limited residual do not hold it, and torques and ground forces after "
-                      "that frame do not describe the recorded motion (try --support residual, or force plates)",
-                      lost, lost * dt, r.pelvis_position_error_m.maxCoeff(), r.pelvis_orientation_error_rad.maxCoeff()),
-          lost);
+          fmt::format("from frame {} ({:.2f} s) the model no longer follows the fitted pelvis (tilted more than 0.1 rad from it or more "
+                      "than 5 cm higher or lower; worst {:.2f} rad, {:.2f} m): the feet and the limited residual do not hold it, and "
+                      "torques and ground forces after that frame do not describe the recorded motion (try --support residual, or "
+                      "force plates)",
+                      r.lost_track_frame, r.lost_track_frame * dt, r.pelvis_tilt_error_rad.maxCoeff(),
+                      r.pelvis_height_error_m.cwiseAbs().maxCoeff()),
+          r.lost_track_frame);
   }
   if (r.motor_over_limit_steps > 0)
     r.diagnostics.warn("id.motor_limit", fmt::format("{} of {} steps needed a joint torque over dynamics.motor_fmax_nm = {} N m",

@@ -70,15 +70,28 @@ struct IdResult {
   double tracking_rms_rad = 0.0;
   Eigen::VectorXd pelvis_position_error_m;       // frames: |achieved - target| pelvis position
   Eigen::VectorXd pelvis_orientation_error_rad;  // frames
+  // What the feet and the tilt residual must hold: the pelvis's tilt from vertical against the fitted
+  // one (heading apart) and its height. The floor is the same everywhere and in every direction, so
+  // a model that walks a few cm behind or turned from the recording meets the same ground forces and
+  // joint torques; contact mode is lost only when tilt or height are (id.lost_track).
+  Eigen::VectorXd pelvis_tilt_error_rad;  // frames
+  Eigen::VectorXd pelvis_height_error_m;  // frames, achieved - target
+  int lost_track_frame = -1;              // first frame with tilt error > 0.1 rad or |height error| > 5 cm
 
   double mean_vertical_grf_over_weight = 0.0;
   double residual_force_rms_n = 0.0;         // RMS over steps of |residual force|
   double residual_torque_rms_nm = 0.0;       // RMS over steps of |residual torque|
   double residual_saturated_fraction = 0.0;  // steps in which some residual DOF sat at its limit
   int steps_checked = 0;
-  double step_check_max_rad = 0.0;     // worst angle difference, torques replayed without motors
+  // The per-step check: rewind, apply the recovered joint torques, residual and ground forces as plain
+  // loads with motors and contacts off, step, compare with the motor-driven state (round-off).
+  double step_check_max_rad = 0.0;     // worst angle difference
   double step_check_median_rad = 0.0;  // median over the checked steps of their worst angle difference
-  double step_check_max_grf_n = 0.0;   // worst ground force difference in that check
+  // Contact mode, the same with the contacts solved again instead of applied (the split of a foot's
+  // load between its contact points and segments need not be unique).
+  double step_check_contact_max_rad = 0.0;
+  double step_check_contact_median_rad = 0.0;
+  double step_check_max_grf_n = 0.0;  // worst ground force difference in that check
   int motor_over_limit_steps = 0;      // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
   double seconds = 0.0;
   double fps = 0.0;

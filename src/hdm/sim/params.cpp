@@ -41,6 +41,11 @@ const std::vector<Entry>& entries() {
         HDM_PARAM("contact.friction", "", "Coulomb friction coefficient mu", Kind::kNumber, p.contact.friction),
         HDM_PARAM("contact.max_points_per_foot", "", "contact points kept per foot", Kind::kInteger, p.contact.max_points_per_foot),
         HDM_PARAM("contact.slip_m_s_per_n", "m/(s N)", "force-dependent slip of the feet (0: stick)", Kind::kNumber, p.contact.slip_m_s_per_n),
+        HDM_PARAM("contact.rolling_friction_m", "m",
+                  "dynamics: torque about the floor's tangent axes a contact holds per newton of its normal force (0: point contact)",
+                  Kind::kNumber, p.contact.rolling_friction_m),
+        HDM_PARAM("contact.spinning_friction_m", "m", "dynamics: free moment about the normal a contact holds per newton of its normal force",
+                  Kind::kNumber, p.contact.spinning_friction_m),
         HDM_PARAM("contact.margin_m", "m", "dynamics: contacts start this far above the floor (touching, no push)", Kind::kNumber, p.contact.margin_m),
         HDM_PARAM("fit.joint_cfm", "", "pose fitting: internal joint softness", Kind::kNumber, p.fit.joint_cfm),
         HDM_PARAM("fit.marker_cfm", "", "pose fitting: marker link softness", Kind::kNumber, p.fit.marker_cfm),
@@ -76,6 +81,12 @@ const std::vector<Entry>& entries() {
                           p.residual.force_stiffness_n_per_m));
     t.push_back(HDM_PARAM("residual.torque_stiffness_nm_per_rad", "N m/rad", "residual pitch/roll/yaw as springs of this stiffness (0: servo)",
                           Kind::kNumber, p.residual.torque_stiffness_nm_per_rad));
+    t.push_back(HDM_PARAM("residual.force_damping_n_s_per_m", "N s/m",
+                          "damping of the residual force springs against the fitted pelvis velocity (with a stiffness > 0)", Kind::kNumber,
+                          p.residual.force_damping_n_s_per_m));
+    t.push_back(HDM_PARAM("residual.torque_damping_nm_s_per_rad", "N m s/rad",
+                          "damping of the residual torque springs against the fitted pelvis angular velocity (with a stiffness > 0)",
+                          Kind::kNumber, p.residual.torque_damping_nm_s_per_rad));
     return t;
   }();
   return table;
@@ -269,6 +280,10 @@ void validate(const Params& p) {
   erp(p.contact.erp, "contact.erp");
   nonneg(p.contact.friction, "contact.friction");
   if (!(p.contact.slip_m_s_per_n >= 0.0)) fail("parameter contact.slip_m_s_per_n = {}: must be >= 0", p.contact.slip_m_s_per_n);
+  if (!(p.contact.rolling_friction_m >= 0.0 && p.contact.rolling_friction_m <= 0.2) ||
+      !(p.contact.spinning_friction_m >= 0.0 && p.contact.spinning_friction_m <= 0.2))
+    fail("parameters contact.rolling_friction_m = {} and contact.spinning_friction_m = {}: must be in [0, 0.2] m", p.contact.rolling_friction_m,
+         p.contact.spinning_friction_m);
   if (!(p.contact.margin_m >= 0.0 && p.contact.margin_m < 0.05)) fail("parameter contact.margin_m = {}: must be in [0, 0.05) m", p.contact.margin_m);
   if (p.contact.max_points_per_foot < 1 || p.contact.max_points_per_foot > 16)
     fail("parameter contact.max_points_per_foot = {}: must be between 1 and 16", p.contact.max_points_per_foot);
@@ -292,6 +307,8 @@ void validate(const Params& p) {
   cfm(p.residual.cfm, "residual.cfm");
   if (!(p.residual.force_stiffness_n_per_m >= 0.0) || !(p.residual.torque_stiffness_nm_per_rad >= 0.0))
     fail("parameters residual.force_stiffness_n_per_m and residual.torque_stiffness_nm_per_rad must be >= 0");
+  if (!(p.residual.force_damping_n_s_per_m >= 0.0) || !(p.residual.torque_damping_nm_s_per_rad >= 0.0))
+    fail("parameters residual.force_damping_n_s_per_m and residual.torque_damping_nm_s_per_rad must be >= 0");
 }
 
 }  // namespace hdm

@@ -36,6 +36,12 @@ struct Params {
     double margin_m = 0.001;       // dynamics: a foot point this close above the floor already gets a
                                    // (touching) contact, so a foot placed on the floor does not first
                                    // fall into it
+    // Dynamics: torque a contact point holds, per newton of its normal force (m), about the floor's
+    // tangent axes (rolling: the pressure may sit this far from the point) and about the normal
+    // (spinning: the free moment of the foot's area). 0 = a true point contact.
+    double rolling_friction_m = 0.0;
+    double spinning_friction_m = 0.02;  // a heel or forefoot patch of a few cm: without it a foot on
+                                        // one point cannot hold the free moment and the body spins
   } contact;
 
   // Pose fitting (paper §2.3): markers drag the body.
@@ -66,13 +72,20 @@ struct Params {
   // limited, so the ground carries the body's weight.
   struct Residual {
     std::array<bool, 6> enabled{false, false, false, true, true, false};
-    std::array<double, 6> limit{0.0, 0.0, 0.0, 30.0, 30.0, 0.0};  // N for 0-2, N m for 3-5
+    // 100 N m: the paper's bound for its jump (Fig. 4); its quiet weight shift (Fig. 8) needed 30.
+    std::array<double, 6> limit{0.0, 0.0, 0.0, 100.0, 100.0, 0.0};  // N for 0-2, N m for 3-5
     double cfm = 1e-5;  // softness of a residual that must reach its target within a step (stiffness 0)
     // With a stiffness the residual is an implicit spring toward the target (force = stiffness x
     // error, plus a damping of stiffness x step), so a small pose error costs a small force and the
     // ground, not the residual, carries what it can. 0: a velocity servo with residual.cfm.
     double force_stiffness_n_per_m = 0.0;
-    double torque_stiffness_nm_per_rad = 1000.0;
+    double torque_stiffness_nm_per_rad = 600.0;
+    // Damping of the springs against the target's velocity (only with a stiffness > 0). Without it
+    // the body, an inverted pendulum on its stance foot, drifts from the fitted tilt through small
+    // errors of its angular momentum until the limit cannot hold it (CMU 02_01 without damping: fell
+    // at 0.2 s; with 300 N m s/rad it follows the whole trial, docs/dynamics.md).
+    double force_damping_n_s_per_m = 0.0;
+    double torque_damping_nm_s_per_rad = 300.0;
   } residual;
 };
 

@@ -414,6 +414,16 @@ void World::generate_contacts() {
         c.surface.mode |= dContactSlip1 | dContactSlip2;
         c.surface.slip1 = c.surface.slip2 = params_.contact.slip_m_s_per_n;
       }
+      if (mode_ == SimMode::kDynamics && (params_.contact.rolling_friction_m > 0.0 || params_.contact.spinning_friction_m > 0.0)) {
+        // A foot touches over an area, not at a point: up to rho x normal force of torque about the
+        // tangent axes (the pressure moving within rho of the point) and rhoN x normal force about the
+        // normal (the free moment an area can hold).
+        // (dContactAxisDep: without it ODE uses rho for all three axes; mu2 then must be given too.)
+        c.surface.mode |= dContactRolling | dContactAxisDep;
+        c.surface.mu2 = c.surface.mu;
+        c.surface.rho = c.surface.rho2 = params_.contact.rolling_friction_m;
+        c.surface.rhoN = params_.contact.spinning_friction_m;
+      }
       c.geom = cg;
       dJointID id = dJointCreateContact(world_, contact_joints_, &c);
       dJointAttach(id, bodies_[static_cast<std::size_t>(s)], nullptr);
@@ -482,11 +492,15 @@ void World::set_tracking_target(const Pose& next) {
   tracking_ = true;
 }
 
-void World::set_residual_target(const Vec3& pelvis_position_W, const Quat& pelvis_orientation_W) {
-  if (!pelvis_position_W.allFinite() || !pelvis_orientation_W.coeffs().allFinite())
+void World::set_residual_target(const Vec3& pelvis_position_W, const Quat& pelvis_orientation_W, const Vec3& velocity_W,
+                                const Vec3& angular_velocity_W) {
+  if (!pelvis_position_W.allFinite() || !pelvis_orientation_W.coeffs().allFinite() || !velocity_W.allFinite() ||
+      !angular_velocity_W.allFinite())
     fail("residual target: the pelvis pose contains NaN or infinite values");
   residual_p_ = pelvis_position_W;
   residual_R_ = pelvis_orientation_W.normalized();
+  residual_v_ = velocity_W;
+  residual_w_ = angular_velocity_W;
   residual_active_ = true;
 }
 
@@ -508,7 +522,7 @@ void World::update_residual(double dt) {
   }
   const Vec3 p = vec_of(dBodyGetPosition(pelvis));
   const Mat3 R = quat_of(pelvis).normalized().toRotationMatrix();
-  const Vec3 v = (residual_p_ - p) / dt;
+  const Vec3 e_lin = residual_p_ - p;
   Mat3 R_target = residual_R_.toRotationMatrix();
   if (!residual_enabled_[5]) {
     // Without a yaw residual the body may turn about the vertical as its feet make it; pitch and roll
@@ -517,25 +531,43 @@ void World::update_residual(double dt) {
     const double yaw = std::atan2(f_target.x() * f_now.y() - f_target.y() * f_now.x(), f_target.x() * f_now.x() + f_target.y() * f_now.y());
     R_target = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * R_target;
   }
-  const Vec3 w = log_so3(R_target * R.transpose()) / dt;
+  const Vec3 e_ang = log_so3(R_target * R.transpose());
   auto fmax = [&](std::size_t i) {
     if (!residual_enabled_[i]) return 0.0;
     return (residual_limit_[i] > 0.0 && std::isfinite(residual_limit_[i])) ? residual_limit_[i] : dInfinity;
   };
+  // One row per DOF with velocity target c and softness CFM: ODE finds the force f with
+  // rate_after = c - CFM f, so f = (c - rate_after) / CFM. A spring-damper toward the target, implicit
+  // in the step, wants f = kp (e - dt rate_after) + kd (rate_target - rate_after), which is
+  // CFM = 1 / (kp dt + kd) and c = (kp e + kd rate_target) CFM. Without a stiffness the row is a servo
+  // that reaches the target within the step (c = e / dt, CFM residual.cfm).
+  auto row = [&](double kp, double kd, double e, double rate_target, double& c, double& cfm) {
+    if (kp > 0.0 || kd > 0.0) {
+      const double g = kp * dt + kd;
+      cfm = 1.0 / g;
+      c = (kp * e + kd * rate_target) / g;
+    } else {
+      cfm = params_.residual.cfm;
+      c = e / dt;
+    }
+  };
+  const double kf = residual_springs_ ? params_.residual.force_stiffness_n_per_m : 0.0;
+  const double kt = residual_springs_ ? params_.residual.torque_stiffness_nm_per_rad : 0.0;
+  const double df = residual_springs_ && kf > 0.0 ? params_.residual.force_damping_n_s_per_m : 0.0;
+  const double dtq = residual_springs_ && kt > 0.0 ? params_.residual.torque_damping_nm_s_per_rad : 0.0;
   for (int k = 0; k < 3; ++k) {
     residual_axes_[static_cast<std::size_t>(k)] = Vec3::Unit(k);
     const Vec3 a = R.col(k);
     residual_axes_[static_cast<std::size_t>(3 + k)] = a;
     dJointSetAMotorAxis(residual_angular_, k, 0, a.x(), a.y(), a.z());
     // Both motors act between the pelvis (body 1) and the world: the rate is axis . pelvis velocity.
-    dJointSetLMotorParam(residual_linear_, param_id(dParamVel, k), v[k]);
-    dJointSetAMotorParam(residual_angular_, param_id(dParamVel, k), w.dot(a));
-    // Implicit springs: with the velocity asked for being error / dt, a CFM of 1 / (stiffness dt) makes
-    // the force stiffness x error (see World::set_pose_springs).
-    const double kf = residual_springs_ ? params_.residual.force_stiffness_n_per_m : 0.0;
-    const double kt = residual_springs_ ? params_.residual.torque_stiffness_nm_per_rad : 0.0;
-    dJointSetLMotorParam(residual_linear_, param_id(dParamCFM, k), kf > 0.0 ? 1.0 / (kf * dt) : params_.residual.cfm);
-    dJointSetAMotorParam(residual_angular_, param_id(dParamCFM, k), kt > 0.0 ? 1.0 / (kt * dt) : params_.residual.cfm);
+    double c = 0.0, cfm = 0.0;
+    row(kf, df, e_lin[k], residual_v_[k], c, cfm);
+    dJointSetLMotorParam(residual_linear_, param_id(dParamVel, k), c);
+    dJointSetLMotorParam(residual_linear_, param_id(dParamCFM, k), cfm);
+    row(kt, dtq, e_ang.dot(a), residual_w_.dot(a), c, cfm);
+    dJointSetAMotorParam(residual_angular_, param_id(dParamVel, k), c);
+    dJointSetAMotorParam(residual_angular_, param_id(dParamCFM, k), cfm);
     dJointSetLMotorParam(residual_linear_, param_id(dParamFMax, k), fmax(static_cast<std::size_t>(k)));
     dJointSetAMotorParam(residual_angular_, param_id(dParamFMax, k), fmax(static_cast<std::size_t>(3 + k)));
   }

@@ -123,7 +123,10 @@ class World {
   // The pelvis-world residual joint (Params::residual): each following step pulls the pelvis toward
   // the given pose (reached within one step), each DOF limited to its force or torque limit; DOF that
   // are disabled apply nothing. `limit` overrides Params::residual.limit when given.
-  void set_residual_target(const Vec3& pelvis_position_W, const Quat& pelvis_orientation_W);
+  // The target's velocity (world, m/s and rad/s) is what the residual's damping
+  // (residual.*_damping_*) measures the pelvis's velocity against.
+  void set_residual_target(const Vec3& pelvis_position_W, const Quat& pelvis_orientation_W, const Vec3& velocity_W = Vec3::Zero(),
+                           const Vec3& angular_velocity_W = Vec3::Zero());
   void set_residual_dofs(const std::array<bool, 6>& enabled, const std::array<double, 6>& limit);
   // Springs (stiffness from Params::residual) or, with use_springs false, servos that reach the target.
   void set_residual_springs(bool use_springs) { residual_springs_ = use_springs; }
@@ -214,6 +217,8 @@ class World {
   std::array<double, 6> residual_limit_{};
   Vec3 residual_p_ = Vec3::Zero();
   Quat residual_R_ = Quat::Identity();
+  Vec3 residual_v_ = Vec3::Zero();
+  Vec3 residual_w_ = Vec3::Zero();
   std::array<Vec3, 6> residual_axes_{};
   ResidualWrench residual_wrench_;
 
