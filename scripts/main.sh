@@ -8,4 +8,6 @@ cd "$(dirname "$0")/.."
 ./scripts/build.sh
 mkdir -p out
 ./build/hdm synth --motion walk -o out/walk.c3d
-./build/hdm analyze out/walk.c3d --mass 75 -o out/analysis "$@"  # prints the path of report.html
+# The walk is a kinematic plan that no body balanced on its own feet can follow (docs/dynamics.md), so
+# the pelvis residual carries the ground's share; real trials run in contact mode by default.
+./build/hdm analyze out/walk.c3d --mass 75 --support residual -o out/analysis "$@"  # prints the path of report.html
