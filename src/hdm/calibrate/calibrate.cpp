@@ -161,7 +161,7 @@ class SizeFit {
           for (std::size_t f = 0; f < frames_.size(); ++f) frames_[f].pose = poses_new[f];
           lambda = std::max(lambda / 3, 1e-9);
           out.cost = cost;
-          if (rel < 1e-6) {
+          if (rel < 1e-4) {
             out.converged = true;
             return out;
           }
@@ -505,13 +505,17 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   if (!(o.proportion_min > 0.0 && o.proportion_min < 1.0 && o.proportion_max > 1.0))
     fail("calibration: proportion range [{}, {}] must contain 1", o.proportion_min, o.proportion_max);
   ModelSpec base_spec = start;
-  base_spec.subject.mass_kg.reset();  // sizes first; the mass is applied at the end
+  base_spec.subject.mass_kg.reset();  // shapes only: the subject's mass goes on every round's model (subject_spec)
   const BodyModel base = BodyModel::compile(base_spec);
   const SegmentScaling scaling(base, o.symmetric);
 
   // Starting point: the start model as given, fitted once for the "before" figure.
+  // (The "before" figure only: with the iterative solver, which fits markers as well as the dense
+  // one at a tenth of the cost; every fit the sizes and offsets are computed from is dense.)
   if (progress) progress(0, o.max_rounds, "fitting the starting model");
-  const FitResult start_fit = fit_poses(base, motion, params, o.fit);
+  FitOptions quick_fit = o.fit;
+  if (quick_fit.solver_iterations == 0) quick_fit.solver_iterations = kinematics_fit_options().solver_iterations;
+  const FitResult start_fit = fit_poses(base, motion, params, quick_fit);
   r.marker_rms_m_start = start_fit.marker_rms_m;
   r.segment_lengths_m_start = segment_lengths_m(base);
 
@@ -541,18 +545,28 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     offsets.push_back(m.offset_S.cwiseProduct(scaling.segment_factors(m.segment, s)));
   }
 
+  // Every round's model carries the subject's mass and height, so the best round's pose fit is the
+  // final model's and need not be run again.
+  auto subject_spec = [&](const Eigen::VectorXd& sizes, const std::vector<Vec3>& offs) {
+    ModelSpec spec = scaling.apply(sizes, offs);
+    spec.subject = start.subject;
+    if (o.mass_kg) spec.subject.mass_kg = o.mass_kg;
+    if (o.height_m) spec.subject.height_m = o.height_m;
+    return spec;
+  };
   // Rounds: update from the current pose fit, then fit again with the updated model; keep the best.
   if (progress) progress(0, o.max_rounds, "pose fitting with the first size guess");
-  BodyModel model = BodyModel::compile(scaling.apply(s, offsets));
+  BodyModel model = BodyModel::compile(subject_spec(s, offsets));
   FitResult fit = fit_poses(model, motion, params, o.fit);
   double best = fit.marker_rms_m;
   r.rms_by_round_m.push_back(best);
   Eigen::VectorXd best_s = s;
   std::vector<Vec3> best_offsets = offsets;
+  FitResult best_fit = fit;
   for (int round = 1; round <= o.max_rounds; ++round) {
     // Anchor update, then the joint size/offset/pose update.
     offsets = update_marker_offsets(model, fit, motion);
-    model = BodyModel::compile(scaling.apply(s, offsets));
+    model = BodyModel::compile(subject_spec(s, offsets));
     std::vector<Frame> frames;
     collect_frames(model, fit, motion, o.frames, 0.0, frames, o.fit.contacts && o.sole_floor);
     FitResult static_fit;
@@ -561,15 +575,17 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
       collect_frames(model, static_fit, *static_trial, o.static_frames, o.static_pose_sigma_rad, frames, o.fit.contacts && o.sole_floor);
     }
     if (progress) progress(round, o.max_rounds, fmt::format("round {}: sizes and offsets from {} frames", round, frames.size()));
+    const auto t_lm = std::chrono::steady_clock::now();
     SizeFit size_fit(base, scaling, frames, s, offsets, templ, s0, o);
     const SizeFit::Outcome lm = size_fit.run();
+    const double lm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm).count();
     r.diagnostics.info("size_update",
                        fmt::format("round {}: size and offset update over {} frames, {} iterations, cost {:.4g} -> {:.4g}{}, "
-                                   "marker RMS there {:.2f} mm",
+                                   "marker RMS there {:.2f} mm, {:.2f} s",
                                    round, frames.size(), lm.iterations, lm.cost_start, lm.cost, lm.converged ? "" : " (iteration limit)",
-                                   size_fit.marker_rms() * 1e3));
+                                   size_fit.marker_rms() * 1e3, lm_s));
     if (progress) progress(round, o.max_rounds, fmt::format("round {}: pose fitting", round));
-    model = BodyModel::compile(scaling.apply(s, offsets));
+    model = BodyModel::compile(subject_spec(s, offsets));
     fit = fit_poses(model, motion, params, o.fit);
     r.rms_by_round_m.push_back(fit.marker_rms_m);
     r.iterations = round;
@@ -578,17 +594,15 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     best = fit.marker_rms_m;
     best_s = s;
     best_offsets = offsets;
+    best_fit = fit;
     if (small_gain) break;
   }
   // The final model: the best round, with the subject's mass.
-  ModelSpec out = scaling.apply(best_s, best_offsets);
-  out.subject = start.subject;
-  if (o.mass_kg) out.subject.mass_kg = o.mass_kg;
-  if (o.height_m) out.subject.height_m = o.height_m;
+  ModelSpec out = subject_spec(best_s, best_offsets);
   if (!out.subject.mass_kg)
     r.diagnostics.warn("mass_from_volume", "no body mass given (--mass KG): segment masses follow the fitted shapes at their densities");
   const BodyModel final_model = BodyModel::compile(out);
-  r.final_fit = fit_poses(final_model, motion, params, o.fit);
+  r.final_fit = std::move(best_fit);
   r.marker_rms_m = r.final_fit.marker_rms_m;
   r.spec = std::move(out);
   r.segment_lengths_m = segment_lengths_m(final_model);
