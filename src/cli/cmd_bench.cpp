@@ -95,7 +95,7 @@ void register_bench_command(CLI::App& app) {
     const double err_dense = mean_angle_error(fit_poses(model, synth.markers, params, dense), synth.poses);
     // Inverse dynamics (contact mode) on the shipped fit: unlimited motors (shipped) against the
     // paper's force-limited ones, both with the dense solver (iterative solvers are never used for
-    // torques). With no torque at a limit both give the same torques; the largest difference is shown.
+    // torques). Without a torque at a limit both solve the same equations, but a foot's contact split need not be unique.
     std::vector<Pose> poses = lowpass_poses(fq.poses, fq.rate_hz, 6.0);  // the dense fit, as hdm id uses
     prepare_for_contact(model, poses, fq.rate_hz);
     IdOptions id_shipped, id_plain;
@@ -110,7 +110,14 @@ void register_bench_command(CLI::App& app) {
       id_fps_plain = std::max(id_fps_plain, ip.fps);
     }
     const int id_steps_compared = std::min(is.steps(), ip.steps());
-    const double id_torque_diff = (is.tau_nm.topRows(id_steps_compared) - ip.tau_nm.topRows(id_steps_compared)).cwiseAbs().maxCoeff();
+    const Eigen::MatrixXd id_diff = (is.tau_nm.topRows(id_steps_compared) - ip.tau_nm.topRows(id_steps_compared)).cwiseAbs();
+    const double id_torque_diff = id_diff.maxCoeff();
+    const double id_torque_diff_rms = std::sqrt(id_diff.array().square().mean());
+    // Where a foot's several contacts can share its load in more than one way, the two solver set-ups
+    // may pick different splits; the free pelvis then takes slightly different paths.
+    int id_first_difference = -1;
+    for (int k = 0; k < id_steps_compared && id_first_difference < 0; ++k)
+      if (id_diff.row(k).maxCoeff() > 1.0) id_first_difference = k;
     const nlohmann::json j{{"trial", trial_name},
                            {"calibrated", calibrated},
                            {"id_fps", id_fps},
@@ -119,6 +126,8 @@ void register_bench_command(CLI::App& app) {
                            {"id_configuration", "dense dWorldStep, contact, tracking motors without force limit"},
                            {"id_configuration_plain", "dense dWorldStep, contact, force-limited tracking motors (the paper)"},
                            {"id_max_torque_difference_nm", id_torque_diff},
+                           {"id_rms_torque_difference_nm", id_torque_diff_rms},
+                           {"id_first_step_differing_by_1_nm", id_first_difference},
                            {"id_motor_over_limit_steps", is.motor_over_limit_steps},
                            {"frames", markers.frames()},
                            {"threads", 1},
@@ -155,8 +164,10 @@ void register_bench_command(CLI::App& app) {
     fmt::print("inverse dynamics with contact, one thread, best of {}:\n", o->repeats);
     fmt::print("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", id_fps);
     fmt::print("  plain   (dense, force-limited motors, paper): {:7.0f} frames/s\n", id_fps_plain);
-    fmt::print("  speed-up {:.2f}x; largest torque difference {:.3g} N m ({} steps needed more than the plain limit)\n",
-               id_fps / id_fps_plain, id_torque_diff, is.motor_over_limit_steps);
+    fmt::print(
+        "  speed-up {:.2f}x; torque difference RMS {:.3g} N m, largest {:.3g} N m, first over 1 N m at step {} ({} steps needed more "
+        "than the plain limit; the rest is the contact split, which need not be unique)\n",
+        id_fps / id_fps_plain, id_torque_diff_rms, id_torque_diff, id_first_difference, is.motor_over_limit_steps);
   });
 }
 
