@@ -109,11 +109,17 @@ void register_experiment_command(CLI::App& app) {
                           "Fig. 10: the walk with the arms held by markers that move with the trunk but do not swing, against the normal "
                           "walk; prints the change of total positive and absolute joint work (%)");
   add_common(s, *stiff, "experiment_stiff_arm");
-  s->callback([stiff] {
+  auto stiff_support = std::make_shared<std::string>("contact");
+  s->add_option("--support", *stiff_support,
+                "what holds the body up: 'contact' (the feet on the floor, the limited pitch/roll residual; the paper's method) or "
+                "'residual' (no floor, the full pelvis residual carries the ground's share)")
+      ->check(CLI::IsMember({"contact", "residual"}))
+      ->capture_default_str();
+  s->callback([stiff, stiff_support] {
     const Params params = load_params(stiff->params);
     const Trial trial = read_trial(stiff->trial, read_options(stiff->trial_options));
     const BodyModel model = subject_model(*stiff, trial.markers, params);
-    const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit);
+    const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, *stiff_support);
     const nlohmann::json j = stiff_arm_to_json(r);
     write_outputs(*stiff, "stiff_arm", j, stiff_arm_svg(r));
     if (stiff->json) {
@@ -125,8 +131,17 @@ void register_experiment_command(CLI::App& app) {
                r.positive_work_stiff_j, r.positive_change_percent);
     fmt::print("  total absolute joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.absolute_work_normal_j,
                r.absolute_work_stiff_j, r.absolute_change_percent);
-    fmt::print("  absolute work of the pelvis residual (the support): normal {:.1f} J, arms held {:.1f} J\n",
-               r.residual_absolute_work_normal_j, r.residual_absolute_work_stiff_j);
+    fmt::print("  absolute work of the pelvis residual: normal {:.1f} J, arms held {:.1f} J ({} support)\n",
+               r.residual_absolute_work_normal_j, r.residual_absolute_work_stiff_j, r.support);
+    if (r.support == "contact") {
+      fmt::print("  feet: mean vertical force / weight {:.3f} normal, {:.3f} arms held; residual at its limit {:.1f}% / {:.1f}% of steps\n",
+                 r.grf_over_weight_normal, r.grf_over_weight_stiff, 100.0 * r.residual_saturated_normal,
+                 100.0 * r.residual_saturated_stiff);
+      for (const auto& [name, lost] : {std::pair<const char*, int>{"normal", r.lost_track_frame_normal}, {"arms held", r.lost_track_frame_stiff}})
+        if (lost >= 0)
+          fmt::print("  warning: the {} walk lost the recording from frame {} (id.lost_track): its work after that is not the walk's\n",
+                     name, lost);
+    }
     fmt::print("wrote {}/stiff_arm.svg and stiff_arm.json\n", stiff->out);
   });
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hdm/core/error.h"
 #include "hdm/model/default_model.h"
 #include "hdm/synth/synthetic_trial.h"
 
@@ -51,7 +52,10 @@ TEST(Experiments, ReducedMarkersDifferAndTheFullSetMatchesItself) {
 }
 
 TEST(Experiments, StiffArmsDoLessWorkAtTheArmJoints) {
-  const StiffArmResult r = run_stiff_arm(model(), walk(), Params{}, FitOptions{});
+  // The synthetic walk is a kinematic plan no body on its feet can follow, so the residual carries it.
+  const StiffArmResult r = run_stiff_arm(model(), walk(), Params{}, FitOptions{}, 6.0, "residual");
+  EXPECT_EQ(r.support, "residual");
+  EXPECT_THROW(run_stiff_arm(model(), walk(), Params{}, FitOptions{}, 6.0, "floor"), Error);
   double arm_normal = 0.0, arm_stiff = 0.0;
   for (std::size_t j = 0; j < r.joint_names.size(); ++j)
     if (r.joint_names[j].starts_with("shoulder") || r.joint_names[j].starts_with("elbow")) {

@@ -160,7 +160,9 @@ std::string reduced_markers_svg(const ReducedMarkersResult& r) {
 }
 
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
-                             double filter_hz) {
+                             double filter_hz, const std::string& support) {
+  if (support != "contact" && support != "residual") fail("stiff-arm: support must be 'contact' or 'residual', got '{}'", support);
+  const bool contact = support == "contact";
   const FitResult normal = fit_poses(model, trial, params, fit);
   // The arm segments: everything below each shoulder joint (the joint whose parent is a collar, or
   // the segments named upper_arm / forearm / hand).
@@ -198,8 +200,21 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
   const FitResult stiff_fit = fit_poses(model, stiff, params, fit);
 
-  auto work = [&](const FitResult& f, std::vector<double>& by_joint, double& absolute, double& residual_absolute) {
-    const IdResult id = dynamics_of(model, params, lowpass_poses(f.poses, f.rate_hz, filter_hz), f.rate_hz);
+  auto work = [&](const FitResult& f, std::vector<double>& by_joint, double& absolute, double& residual_absolute, double& grf, double& sat,
+                  int& lost) {
+    std::vector<Pose> poses = lowpass_poses(f.poses, f.rate_hz, filter_hz);
+    IdResult id;
+    if (contact) {
+      prepare_for_contact(model, poses, f.rate_hz);
+      IdOptions o;
+      o.step_check_every = 0;
+      id = inverse_dynamics(model, params, poses, f.rate_hz, o);
+    } else {
+      id = dynamics_of(model, params, poses, f.rate_hz);
+    }
+    grf = id.mean_vertical_grf_over_weight;
+    sat = id.residual_saturated_fraction;
+    lost = id.lost_track_frame;
     const PowerInput p = power_input(id, model.total_mass_kg());
     const EnergeticsResult e = compute_energetics(p, {});
     by_joint.clear();
@@ -210,8 +225,11 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   };
   StiffArmResult r;
   for (const Joint& jt : model.joints()) r.joint_names.push_back(jt.name);
-  r.positive_work_normal_j = work(normal, r.positive_work_by_joint_normal_j, r.absolute_work_normal_j, r.residual_absolute_work_normal_j);
-  r.positive_work_stiff_j = work(stiff_fit, r.positive_work_by_joint_stiff_j, r.absolute_work_stiff_j, r.residual_absolute_work_stiff_j);
+  r.support = support;
+  r.positive_work_normal_j = work(normal, r.positive_work_by_joint_normal_j, r.absolute_work_normal_j, r.residual_absolute_work_normal_j,
+                                  r.grf_over_weight_normal, r.residual_saturated_normal, r.lost_track_frame_normal);
+  r.positive_work_stiff_j = work(stiff_fit, r.positive_work_by_joint_stiff_j, r.absolute_work_stiff_j, r.residual_absolute_work_stiff_j,
+                                 r.grf_over_weight_stiff, r.residual_saturated_stiff, r.lost_track_frame_stiff);
   r.positive_change_percent = 100.0 * (r.positive_work_stiff_j / r.positive_work_normal_j - 1.0);
   r.absolute_change_percent = 100.0 * (r.absolute_work_stiff_j / r.absolute_work_normal_j - 1.0);
   r.marker_rms_normal_m = normal.marker_rms_m;
@@ -236,6 +254,13 @@ nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
           {"residual_absolute_work_stiff_j", r.residual_absolute_work_stiff_j},
           {"marker_rms_normal_m", r.marker_rms_normal_m},
           {"marker_rms_stiff_m", r.marker_rms_stiff_m},
+          {"support", r.support},
+          {"mean_vertical_grf_over_weight_normal", r.grf_over_weight_normal},
+          {"mean_vertical_grf_over_weight_stiff", r.grf_over_weight_stiff},
+          {"residual_saturated_fraction_normal", r.residual_saturated_normal},
+          {"residual_saturated_fraction_stiff", r.residual_saturated_stiff},
+          {"lost_track_frame_normal", r.lost_track_frame_normal >= 0 ? nlohmann::json(r.lost_track_frame_normal) : nlohmann::json(nullptr)},
+          {"lost_track_frame_stiff", r.lost_track_frame_stiff >= 0 ? nlohmann::json(r.lost_track_frame_stiff) : nlohmann::json(nullptr)},
           {"positive_work_by_joint_normal_j", normal},
           {"positive_work_by_joint_stiff_j", stiff}};
 }

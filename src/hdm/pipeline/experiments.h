@@ -65,9 +65,17 @@ struct StiffArmResult {
   std::vector<std::string> joint_names;
   std::vector<double> positive_work_by_joint_normal_j, positive_work_by_joint_stiff_j;
   double marker_rms_normal_m = 0.0, marker_rms_stiff_m = 0.0;
+  std::string support = "contact";
+  // Contact support: the mean vertical ground force over weight and the residual's saturated share of
+  // steps, and the frame each run lost the recording (-1: never), for both walks.
+  double grf_over_weight_normal = 0.0, grf_over_weight_stiff = 0.0;
+  double residual_saturated_normal = 0.0, residual_saturated_stiff = 0.0;
+  int lost_track_frame_normal = -1, lost_track_frame_stiff = -1;
 };
+// support: "contact" (the feet carry the body, the limited pitch/roll residual holds it upright: the
+// paper's method) or "residual" (no floor, the full pelvis residual carries the ground's share).
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
-                             double filter_hz = 6.0);
+                             double filter_hz = 6.0, const std::string& support = "contact");
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
 std::string stiff_arm_svg(const StiffArmResult& r);
 
