@@ -32,7 +32,8 @@ struct CalibrationOptions {
   bool symmetric = true;
   std::optional<double> mass_kg;    // subject mass; without it the mass follows the fitted volumes
   std::optional<double> height_m;   // subject height, used for the starting size
-  int frames = 60;                  // movement frames in each size/offset update
+  int frames = 40;                  // movement frames in each size/offset update (60: the same synthetic
+                                    // recovery, 0.02-0.07 mm lower RMS on CMU, subject01 and BTK, 20% slower)
   int static_frames = 10;           // static-trial frames in each update
   int max_rounds = 4;
   int max_lm_iterations = 25;
