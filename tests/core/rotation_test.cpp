@@ -55,3 +55,23 @@ TEST(Rotation, DistanceIsTheRelativeAngle) {
 
 }  // namespace
 }  // namespace hdm
+
+namespace hdm {
+namespace {
+
+TEST(Rotation, WithHeadingOfKeepsTheTiltAndTakesTheHeading) {
+  const Mat3 tilt = axis_angle(Vec3(1, 0.3, 0).normalized(), 0.2);
+  const Mat3 target = axis_angle(Vec3::UnitZ(), 0.7) * tilt;
+  const Mat3 now = axis_angle(Vec3::UnitZ(), -1.1) * axis_angle(Vec3::UnitX(), 0.05);
+  const Mat3 turned = with_heading_of(target, now);
+  // The tilt from vertical is the target's.
+  EXPECT_NEAR(std::acos(turned.col(2).z()), std::acos(target.col(2).z()), 1e-12);
+  // The forward axis points, on the floor, where now's does.
+  const Eigen::Vector2d a = turned.col(1).head<2>().normalized(), b = now.col(1).head<2>().normalized();
+  EXPECT_NEAR((a - b).norm(), 0.0, 1e-12);
+  // A target with the current heading already is left alone.
+  EXPECT_NEAR((with_heading_of(now, now) - now).norm(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace hdm

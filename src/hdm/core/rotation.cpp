@@ -68,4 +68,10 @@ Quat canonical(const Quat& q) {
 
 double rotation_distance(const Mat3& R_a, const Mat3& R_b) { return log_so3(R_a.transpose() * R_b).norm(); }
 
+Mat3 with_heading_of(const Mat3& R_target, const Mat3& R_now) {
+  const Vec3 f_now = R_now.col(1), f_target = R_target.col(1);
+  const double yaw = std::atan2(f_target.x() * f_now.y() - f_target.y() * f_now.x(), f_target.x() * f_now.x() + f_target.y() * f_now.y());
+  return axis_angle(Vec3::UnitZ(), yaw) * R_target;
+}
+
 }  // namespace hdm

@@ -38,4 +38,8 @@ Quat canonical(const Quat& q);
 // Angle of the rotation R_a^T R_b (rad, in [0, pi]).
 double rotation_distance(const Mat3& R_a, const Mat3& R_b);
 
+// R_target turned about the world vertical (z) so that its forward axis (body y, projected on the
+// floor) points where R_now's does: the same tilt, R_now's heading.
+Mat3 with_heading_of(const Mat3& R_target, const Mat3& R_now);
+
 }  // namespace hdm

@@ -112,14 +112,10 @@ void pelvis_rate(const std::vector<Pose>& poses, int k, double dt, Vec3& v_W, Ve
   w_W = log_so3(pb.root_orientation_W.toRotationMatrix() * pa.root_orientation_W.toRotationMatrix().transpose()) / h;
 }
 
-// The rotation angle (rad) from orientation a to orientation b once b is turned about the vertical
-// to a's heading (the forward axis, y, projected on the floor): the tilt error, heading apart.
+// The tilt error (rad): the rotation from a to b once b is turned to a's heading.
 double tilt_error_rad(const Quat& a, const Quat& b) {
-  const Mat3 Ra = a.toRotationMatrix(), Rb = b.toRotationMatrix();
-  const Vec3 fa = Ra.col(1), fb = Rb.col(1);
-  const double yaw = std::atan2(fb.x() * fa.y() - fb.y() * fa.x(), fb.x() * fa.x() + fb.y() * fa.y());
-  const Mat3 Rb_turned = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * Rb;
-  return log_so3(Rb_turned * Ra.transpose()).norm();
+  const Mat3 Ra = a.toRotationMatrix();
+  return log_so3(with_heading_of(b.toRotationMatrix(), Ra) * Ra.transpose()).norm();
 }
 
 }  // namespace

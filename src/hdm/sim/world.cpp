@@ -524,13 +524,9 @@ void World::update_residual(double dt) {
   const Mat3 R = quat_of(pelvis).normalized().toRotationMatrix();
   const Vec3 e_lin = residual_p_ - p;
   Mat3 R_target = residual_R_.toRotationMatrix();
-  if (!residual_enabled_[5]) {
-    // Without a yaw residual the body may turn about the vertical as its feet make it; pitch and roll
-    // then aim at the fitted tilt about the current heading, not at the fitted heading.
-    const Vec3 f_now = R.col(1), f_target = R_target.col(1);
-    const double yaw = std::atan2(f_target.x() * f_now.y() - f_target.y() * f_now.x(), f_target.x() * f_now.x() + f_target.y() * f_now.y());
-    R_target = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * R_target;
-  }
+  // Without a yaw residual the body may turn about the vertical as its feet make it; pitch and roll
+  // then aim at the fitted tilt about the current heading, not at the fitted heading.
+  if (!residual_enabled_[5]) R_target = with_heading_of(R_target, R);
   const Vec3 e_ang = log_so3(R_target * R.transpose());
   auto fmax = [&](std::size_t i) {
     if (!residual_enabled_[i]) return 0.0;
