@@ -61,6 +61,24 @@ TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
   EXPECT_THAT(g, ::testing::HasSubstr("l_ground_torque_y"));
 }
 
+// A trial with force plates analysed in contact mode: the plates are not used, but compared.
+TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
+  HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
+  HDM_SHARED_FILE_OR_SKIP(still, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
+  const std::string dir = test::temp_dir("analyze_btk");
+  const CmdRun a = run("analyze " + motion + " --static " + still + " --markerset plug-in-gait --mass 47.5 -o " + dir + " --json");
+  ASSERT_EQ(a.status, 0) << a.out;
+  const nlohmann::json s = nlohmann::json::parse(a.out);
+  ASSERT_TRUE(s.contains("contact_vs_plates"));
+  EXPECT_GT(s["contact_vs_plates"]["samples"].get<int>(), 50);
+  const double rmse = s["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>();
+  EXPECT_TRUE(rmse > 0.0 && rmse < 0.6) << rmse;
+  EXPECT_TRUE(s["lost_track_frame"].is_null());
+  std::ifstream html(dir + "/report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(page, ::testing::HasSubstr("plates, vertical (measured)"));
+}
+
 TEST(AnalyzeCli, SynthPhysicsWritesTheTruthTheModelProduced) {
   const std::string dir = test::temp_dir("synth_physics");
   const CmdRun r = run("synth --motion walk --strides 1 --physics residual -o " + dir + "/w.c3d --json");

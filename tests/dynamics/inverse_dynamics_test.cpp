@@ -261,3 +261,36 @@ TEST(Residual, PullsThePelvisTowardItsTargetWithinItsLimit) {
 
 }  // namespace
 }  // namespace hdm
+
+namespace hdm {
+namespace {
+
+// The plate comparison gives each plate to the foot standing on it and measures the difference: with
+// plates that carry exactly the feet's contact forces it is zero, with 30 N more on one foot it is 30 N.
+TEST(InverseDynamics, PlateComparisonAssignsPlatesToTheFeetStandingOnThem) {
+  const BodyModel& m = model();
+  const std::vector<Pose> poses = still(reference_pose(m), 31);
+  const IdResult r = inverse_dynamics(m, Params{}, poses, 120.0, IdOptions{});
+  std::vector<ForcePlate> plates(r.foot_names.size());
+  for (std::size_t g = 0; g < plates.size(); ++g) {
+    for (int k = 0; k < r.steps(); ++k) {
+      const SegmentPoses sp = forward_kinematics(m, poses[static_cast<std::size_t>(k)]);
+      const Vec3 under = sp.p_W[static_cast<std::size_t>(m.contact_groups()[g].segments.front())];
+      plates[g].force_W.push_back(r.grf_W[g].row(k).transpose());
+      plates[g].cop_W.push_back(Vec3(under.x(), under.y(), 0.0));
+      plates[g].free_moment_nm.push_back(0.0);
+    }
+  }
+  // Listed the other way round: the comparison must find the feet by position, not by order.
+  std::reverse(plates.begin(), plates.end());
+  const PlateComparison same = compare_with_plates(m, poses, r, plates);
+  EXPECT_EQ(same.samples, static_cast<int>(plates.size()) * r.steps());
+  EXPECT_LT(same.vertical_rmse_n, 1e-9);
+  for (Vec3& f : plates.front().force_W) f.z() += 30.0;
+  const PlateComparison off = compare_with_plates(m, poses, r, plates);
+  EXPECT_NEAR(off.vertical_rmse_n, 30.0 / std::sqrt(2.0), 1e-6);  // one foot of two is 30 N off
+  EXPECT_NEAR(off.vertical_rmse_over_weight, off.vertical_rmse_n / r.weight_n, 1e-12);
+}
+
+}  // namespace
+}  // namespace hdm

@@ -118,29 +118,10 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   prepare_for_contact(model, poses, fit.rate_hz);
   const IdResult id = inverse_dynamics(model, params, poses, fit.rate_hz, IdOptions{});
   const auto plates = plates_at_frames(motion.force_plates, 0.0, fit.rate_hz, fit.frames(), fit.time_s.front());
-  // Per plate sample, the foot that stands on it: the one whose fitted segments are nearest its COP
-  // (the recording's feet, not the model's, which may walk a few cm beside them).
-  double se = 0.0;
-  int n = 0;
-  for (const ForcePlate& plate : plates) {
-    for (int k = 0; k < id.steps(); ++k) {
-      const double fz = plate.force_W[static_cast<std::size_t>(k)].z();
-      if (!(fz > 20.0)) continue;
-      const Vec3 c = plate.cop_W[static_cast<std::size_t>(k)];
-      const SegmentPoses sp = forward_kinematics(model, poses[static_cast<std::size_t>(k)]);
-      double best = 1e9, est = 0.0;
-      for (std::size_t g = 0; g < id.foot_names.size(); ++g)
-        for (int seg : model.contact_groups()[g].segments) {
-          const Vec3& p = sp.p_W[static_cast<std::size_t>(seg)];
-          const double d = std::hypot(p.x() - c.x(), p.y() - c.y());
-          if (d < best) best = d, est = id.grf_W[g](k, 2);
-        }
-      se += (est - fz) * (est - fz);
-      ++n;
-    }
-  }
-  ASSERT_GT(n, 10);
-  const double rmse_bw = std::sqrt(se / n) / id.weight_n;
+  const PlateComparison cmp = compare_with_plates(model, poses, id, plates);
+  ASSERT_GT(cmp.samples, 10);
+  const double rmse_bw = cmp.vertical_rmse_over_weight;
+  const int n = cmp.samples;
   std::printf(
       "BTK Plug-in Gait, contact mode: per-foot vertical force RMSE %.1f%% of body weight over %d plate samples; "
       "mean vertical GRF / weight %.3f, residual at its limit in %.1f%% of steps (RMS %.1f N m), lost track at frame %d\n",

@@ -126,3 +126,20 @@ bool centre_of_pressure(const std::vector<Vec3>& points_W, const std::vector<Vec
                         double& free_moment_nm);
 
 }  // namespace hdm
+
+namespace hdm {
+
+// Contact-mode ground forces against force plates that were recorded but not used (plates already at
+// the angle frames, sample k = frame k = step k). Each plate sample carrying more than min_force_n is
+// given to the foot whose segments, in the fitted pose of that frame, stand nearest its centre of
+// pressure (the recording's feet, not the model's, which may walk a few cm beside them).
+struct PlateComparison {
+  int samples = 0;                                 // plate samples compared
+  double vertical_rmse_n = 0.0;                    // per-foot vertical force, contact minus plate
+  double vertical_rmse_over_weight = 0.0;
+  std::vector<Eigen::VectorXd> measured_vertical_n;  // per foot: steps, the plates' vertical force given to it
+};
+PlateComparison compare_with_plates(const BodyModel& model, const std::vector<Pose>& poses, const IdResult& id,
+                                    const std::vector<ForcePlate>& plates, double min_force_n = 20.0);
+
+}  // namespace hdm

@@ -83,6 +83,14 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
                                               floor.height_m * 1e3, floor.tilt_rad * 180.0 / M_PI, floor.rms_m * 1e3, snap * 1e3));
     }
     r.id = inverse_dynamics(model, params, r.id_poses, r.fit.rate_hz, io, report("inverse dynamics"));
+    if (!io.measured_forces && io.contacts && !trial.force_plates.empty()) {
+      r.plates_at_frames = plates_at_frames(trial.force_plates, 0.0, r.fit.rate_hz, r.fit.frames(), r.fit.time_s.front());
+      r.plate_comparison = compare_with_plates(model, r.id_poses, r.id, r.plates_at_frames);
+      r.diagnostics.info("plates", fmt::format("contact forces against the trial's force plates (not used): per-foot vertical force RMSE "
+                                               "{:.0f} N = {:.1f}% of body weight over {} samples",
+                                               r.plate_comparison->vertical_rmse_n, 100.0 * r.plate_comparison->vertical_rmse_over_weight,
+                                               r.plate_comparison->samples));
+    }
     for (double& t : r.id.time_s) t += r.fit.time_s.front();
     r.diagnostics.append(r.id.diagnostics);
     r.stages.push_back({"inverse dynamics", since(t0), r.id.steps()});
@@ -179,6 +187,11 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"energetics", energetics_to_json(r.energetics, r.power)},
       {"diagnostics", to_json(r.diagnostics)}};
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
+  j["lost_track_frame"] = r.id.lost_track_frame >= 0 ? nlohmann::json(r.id.lost_track_frame) : nlohmann::json(nullptr);
+  if (r.plate_comparison)
+    j["contact_vs_plates"] = {{"vertical_rmse_n", r.plate_comparison->vertical_rmse_n},
+                              {"vertical_rmse_over_weight", r.plate_comparison->vertical_rmse_over_weight},
+                              {"samples", r.plate_comparison->samples}};
   return j;
 }
 

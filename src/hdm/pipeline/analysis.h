@@ -49,6 +49,8 @@ struct AnalysisResult {
   PowerInput power;
   EnergeticsResult energetics;
   std::vector<ForcePlate> plates_at_frames;  // measured plates at the angle frames (for the report)
+  // Contact mode on a trial with force plates: the contact forces against the plates (not used).
+  std::optional<PlateComparison> plate_comparison;
   std::vector<StageTiming> stages;
   double total_seconds = 0.0;  // wall time of the whole analysis
   Diagnostics diagnostics;

@@ -118,6 +118,12 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
       std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) { return g.cwiseAbs().maxCoeff() < 1e-9; });
   h.paragraph(residual_support
                   ? "No foot forces: the pelvis residual carried the body (--support residual); its forces are under Residuals."
+              : r.plate_comparison
+                  ? fmt::format("Per foot, from the foot-ground contact forces (N); stance shaded. Dashed: the trial's force plates "
+                                "(not used), each given to the foot standing nearest its centre of pressure; per-foot vertical RMSE "
+                                "{:.0f} N = {:.1f}% of body weight over {} samples.",
+                                r.plate_comparison->vertical_rmse_n, 100.0 * r.plate_comparison->vertical_rmse_over_weight,
+                                r.plate_comparison->samples)
               : r.plates_at_frames.empty() ? "Per foot, from the foot-ground contact forces (N); stance shaded."
                                            : "Per foot, the measured force plates applied to the feet (N).");
   for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
@@ -126,6 +132,10 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
     p.series.push_back({"vertical", r.id.time_s, column(r.id.grf_W[g], 2), ""});
     p.series.push_back({"anterior-posterior (y)", r.id.time_s, column(r.id.grf_W[g], 1), ""});
     p.series.push_back({"medio-lateral (x)", r.id.time_s, column(r.id.grf_W[g], 0), ""});
+    if (r.plate_comparison && g < r.plate_comparison->measured_vertical_n.size()) {
+      const Eigen::VectorXd& m = r.plate_comparison->measured_vertical_n[g];
+      p.series.push_back({"plates, vertical (measured)", r.id.time_s, std::vector<double>(m.data(), m.data() + m.size()), "dashed"});
+    }
     h.raw_svg(report::svg_line_plot(p, 1000, 280));
   }
   if (!r.plates_at_frames.empty()) {
