@@ -114,7 +114,8 @@ void register_analyze_command(CLI::App& app) {
                       calibration_report_json(*r.calibration, o->trial, o->static_trial, d + "subject.toml").dump(2) + "\n");
     }
     write_fit_outputs(o->out + "/ik", *r.model, r.fit, o->trial, trial.markers.first_frame + o->fit.first_frame);
-    write_id_outputs(o->out + "/id", *r.model, r.id, r.replay ? &*r.replay : nullptr, o->trial);
+    write_id_outputs(o->out + "/id", *r.model, r.id, r.replay ? &*r.replay : nullptr, o->trial,
+                     r.plate_comparison ? &*r.plate_comparison : nullptr);
     write_sto(d + "power.sto", power_table(r.energetics, r.power));
     const nlohmann::json summary = analysis_summary_json(r, o->trial);
     write_text_file(d + "summary.json", summary.dump(2) + "\n");

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
@@ -142,9 +143,15 @@ void register_id_command(CLI::App& app) {
       replay = replay_forward(model, params, poses, rate, id_options, id);
       for (double& t : replay.time_s) t += first_time;
     }
-    write_id_outputs(o->out, model, id, o->replay ? &replay : nullptr, o->input);
+    // Contact mode on a trial that has force plates: they are not used, but compared.
+    std::optional<PlateComparison> plates;
+    if (!id_options.measured_forces && id_options.contacts && !trial.force_plates.empty())
+      plates = compare_with_plates(model, poses, id,
+                                   plates_at_frames(trial.force_plates, 0.0, rate, static_cast<int>(poses.size()), first_time));
+    const PlateComparison* cmp = plates ? &*plates : nullptr;
+    write_id_outputs(o->out, model, id, o->replay ? &replay : nullptr, o->input, cmp);
     if (o->json) {
-      print_json(id_summary_json(id, o->replay ? &replay : nullptr, o->input));
+      print_json(id_summary_json(id, o->replay ? &replay : nullptr, o->input, cmp));
       return;
     }
     fmt::print("{}: {} frames at {:g} Hz, {} mode\n", o->input, poses.size(), rate,
@@ -160,6 +167,10 @@ void register_id_command(CLI::App& app) {
       fmt::print("; contacts solved again: median {:.1e} rad, worst {:.1e} rad", id.step_check_contact_median_rad,
                  id.step_check_contact_max_rad);
     fmt::print("\n");
+    if (cmp)
+      fmt::print("against the trial's force plates (not used): per-foot vertical force RMSE {:.0f} N = {:.1f}% of body weight over {} "
+                 "samples\n",
+                 cmp->vertical_rmse_n, 100.0 * cmp->vertical_rmse_over_weight, cmp->samples);
     if (o->replay)
       fmt::print("forward replay: drift {:.3f} rad RMS at the end of {} frames{}\n", replay.replay_drift_rad, replay.frames_replayed,
                  replay.fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", replay.fell_at_s) : std::string());

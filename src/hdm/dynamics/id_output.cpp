@@ -142,7 +142,7 @@ TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay)
   return t;
 }
 
-nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source) {
+nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source, const PlateComparison* plates) {
   nlohmann::json feet = nlohmann::json::object();
   for (std::size_t g = 0; g < id.foot_names.size(); ++g)
     feet[id.foot_names[g]] = {{"mean_vertical_n", id.grf_W[g].col(2).mean()}, {"max_vertical_n", id.grf_W[g].col(2).maxCoeff()}};
@@ -189,11 +189,15 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
   } else {
     j["replay_drift_rad"] = nullptr;
   }
+  if (plates)
+    j["contact_vs_plates"] = {{"vertical_rmse_n", plates->vertical_rmse_n},
+                              {"vertical_rmse_over_weight", plates->vertical_rmse_over_weight},
+                              {"samples", plates->samples}};
   return j;
 }
 
 void write_id_outputs(const std::string& dir, const BodyModel& model, const IdResult& id, const ReplayResult* replay,
-                      const std::string& source) {
+                      const std::string& source, const PlateComparison* plates) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
@@ -203,7 +207,7 @@ void write_id_outputs(const std::string& dir, const BodyModel& model, const IdRe
   write_sto(d + "joint_reactions.sto", joint_reaction_table(model, id));
   write_sto(d + "residuals.sto", residual_table(id));
   if (replay) write_sto(d + "replay.sto", replay_table(model, *replay));
-  write_text_file(d + "id_summary.json", id_summary_json(id, replay, source).dump(2) + "\n");
+  write_text_file(d + "id_summary.json", id_summary_json(id, replay, source, plates).dump(2) + "\n");
 }
 
 }  // namespace hdm

@@ -30,10 +30,12 @@ TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay)
 
 // id_summary.json: frames, mean_vertical_grf_over_weight, residual_force_rms_n, residual_torque_rms_nm,
 // residual_saturated_fraction, replay_drift_rad, fps and more, with the diagnostics.
-nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source);
+// `plates`: contact mode against the trial's unused force plates (compare_with_plates), if any.
+nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source,
+                               const PlateComparison* plates = nullptr);
 
 // Writes every file listed above into `dir` (created if needed).
 void write_id_outputs(const std::string& dir, const BodyModel& model, const IdResult& id, const ReplayResult* replay,
-                      const std::string& source);
+                      const std::string& source, const PlateComparison* plates = nullptr);
 
 }  // namespace hdm
