@@ -259,6 +259,37 @@ TEST(Residual, PullsThePelvisTowardItsTargetWithinItsLimit) {
   EXPECT_GT(w.residual_wrench().component[3], 0.0);
 }
 
+// The spring-damper residual applies kp (error at the end of the step) + kd (target rate - rate), as
+// the step's implicit row is built to.
+TEST(Residual, SpringDamperTorqueIsStiffnessTimesErrorPlusDampingTimesRateError) {
+  const BodyModel& m = model();
+  Params params;
+  params.world.gravity_m_s2 = Vec3::Zero();
+  params.residual.torque_stiffness_nm_per_rad = 600.0;
+  params.residual.torque_damping_nm_s_per_rad = 300.0;
+  World w(m, params, SimMode::kDynamics);
+  w.set_contacts_enabled(false);
+  Pose p = reference_pose(m);
+  p.root_position_W.z() += 0.5;
+  w.set_pose(p);
+  w.set_all_motor_limits(0.0);
+  const Mat3 R0 = p.root_orientation_W.toRotationMatrix();
+  const Vec3 a = R0.col(0);  // the pitch axis at the start of the step
+  const double e = 0.01, target_rate = 0.2, dt = 0.01;
+  const Quat target = Quat(Eigen::AngleAxisd(e, a)) * p.root_orientation_W;
+  w.set_residual_dofs({false, false, false, true, true, false}, {0, 0, 0, 1e6, 1e6, 0});
+  w.set_residual_springs(true);
+  w.set_residual_target(p.root_position_W, target, Vec3::Zero(), target_rate * a);
+  w.step(dt);
+  const dReal* om = dBodyGetAngularVel(w.body(m.root_segment()));
+  const double rate_after = Vec3(om[0], om[1], om[2]).dot(a);
+  const double want = 600.0 * (e - dt * rate_after) + 300.0 * (target_rate - rate_after);
+  std::printf("spring-damper residual: pitch torque %.6f N m, kp (e - dt rate) + kd (rate target - rate) = %.6f N m\n",
+              w.residual_wrench().component[3], want);
+  EXPECT_NEAR(w.residual_wrench().component[3], want, 1e-6 * std::abs(want));
+  EXPECT_GT(rate_after, 0.0);
+}
+
 }  // namespace
 }  // namespace hdm
 
