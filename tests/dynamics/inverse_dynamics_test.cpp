@@ -325,3 +325,38 @@ TEST(InverseDynamics, PlateComparisonAssignsPlatesToTheFeetStandingOnThem) {
 
 }  // namespace
 }  // namespace hdm
+
+namespace hdm {
+namespace {
+
+// Contacts given in physical units: standing settles where each point's force is stiffness x depth.
+// (A body on soft feet tips like an inverted pendulum, so the pitch/roll residual holds it upright;
+// it carries no weight.)
+TEST(Contact, PhysicalSpringContactsCarryTheWeightAtStiffnessTimesDepth) {
+  const BodyModel& m = model();
+  Params params;
+  params.contact.stiffness_n_per_m = 5e4;
+  params.contact.damping_n_s_per_m = 3000.0;
+  const std::vector<Pose> poses = still(reference_pose(m), 241);
+  World w(m, params, SimMode::kDynamics);
+  w.set_all_motor_limits(dInfinity);
+  w.set_pose(poses[0]);
+  w.set_residual_dofs(params.residual.enabled, params.residual.limit);
+  for (std::size_t k = 1; k < poses.size(); ++k) {
+    w.set_tracking_target(poses[k]);
+    w.set_residual_target(poses[k].root_position_W, poses[k].root_orientation_W);
+    w.step(1.0 / 120.0);
+  }
+  double fz = 0.0, worst = 0.0;
+  for (const ContactPoint& c : w.contacts()) {
+    fz += c.force_W.z();
+    worst = std::max(worst, std::abs(c.force_W.z() - 5e4 * c.depth_m));
+  }
+  const double weight = m.total_mass_kg() * 9.81;
+  std::printf("spring contacts: %zu points carry %.1f N of %.1f N; worst |force - k depth| %.2f N\n", w.contacts().size(), fz, weight, worst);
+  EXPECT_NEAR(fz / weight, 1.0, 0.01);
+  EXPECT_LT(worst, 0.02 * weight);
+}
+
+}  // namespace
+}  // namespace hdm

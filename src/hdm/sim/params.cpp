@@ -46,6 +46,12 @@ const std::vector<Entry>& entries() {
                   Kind::kNumber, p.contact.rolling_friction_m),
         HDM_PARAM("contact.spinning_friction_m", "m", "dynamics: free moment about the normal a contact holds per newton of its normal force",
                   Kind::kNumber, p.contact.spinning_friction_m),
+        HDM_PARAM("contact.stiffness_n_per_m", "N/m",
+                  "dynamics: each contact point a spring of this stiffness at zero depth (0: use contact.cfm/erp)", Kind::kNumber,
+                  p.contact.stiffness_n_per_m),
+        HDM_PARAM("contact.stiffening_n_per_m2", "N/m^2", "dynamics: the contact spring's stiffness grows by this per metre of depth",
+                  Kind::kNumber, p.contact.stiffening_n_per_m2),
+        HDM_PARAM("contact.damping_n_s_per_m", "N s/m", "dynamics: damping of each contact spring", Kind::kNumber, p.contact.damping_n_s_per_m),
         HDM_PARAM("contact.margin_m", "m", "dynamics: contacts start this far above the floor (touching, no push)", Kind::kNumber, p.contact.margin_m),
         HDM_PARAM("fit.joint_cfm", "", "pose fitting: internal joint softness", Kind::kNumber, p.fit.joint_cfm),
         HDM_PARAM("fit.marker_cfm", "", "pose fitting: marker link softness", Kind::kNumber, p.fit.marker_cfm),
@@ -284,6 +290,8 @@ void validate(const Params& p) {
       !(p.contact.spinning_friction_m >= 0.0 && p.contact.spinning_friction_m <= 0.2))
     fail("parameters contact.rolling_friction_m = {} and contact.spinning_friction_m = {}: must be in [0, 0.2] m", p.contact.rolling_friction_m,
          p.contact.spinning_friction_m);
+  if (!(p.contact.stiffness_n_per_m >= 0.0) || !(p.contact.stiffening_n_per_m2 >= 0.0) || !(p.contact.damping_n_s_per_m >= 0.0))
+    fail("parameters contact.stiffness_n_per_m, contact.stiffening_n_per_m2 and contact.damping_n_s_per_m must be >= 0");
   if (!(p.contact.margin_m >= 0.0 && p.contact.margin_m < 0.05)) fail("parameter contact.margin_m = {}: must be in [0, 0.05) m", p.contact.margin_m);
   if (p.contact.max_points_per_foot < 1 || p.contact.max_points_per_foot > 16)
     fail("parameter contact.max_points_per_foot = {}: must be between 1 and 16", p.contact.max_points_per_foot);

@@ -40,6 +40,12 @@ struct Params {
     // tangent axes (rolling: the pressure may sit this far from the point) and about the normal
     // (spinning: the free moment of the foot's area). 0 = a true point contact.
     double rolling_friction_m = 0.0;
+    // Dynamics: with a stiffness > 0 each point is a spring-damper instead of cfm/erp: stiffness
+    // k0 + k1 x depth (N/m; a pad that stiffens as it is loaded) and damping (N s/m), in physical units
+    // that do not change with the frame rate.
+    double stiffness_n_per_m = 0.0;
+    double stiffening_n_per_m2 = 0.0;
+    double damping_n_s_per_m = 0.0;
     double spinning_friction_m = 0.02;  // a heel or forefoot patch of a few cm: without it a foot on
                                         // one point cannot hold the free moment and the body spins
   } contact;

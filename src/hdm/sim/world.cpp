@@ -345,7 +345,7 @@ void World::update_joint_motors(double dt) {
   }
 }
 
-void World::generate_contacts() {
+void World::generate_contacts(double dt) {
   dJointGroupEmpty(contact_joints_);
   contacts_.clear();
   contact_ids_.clear();
@@ -410,6 +410,15 @@ void World::generate_contacts() {
       c.surface.mu = mode_ == SimMode::kFit ? params_.fit.contact_friction : params_.contact.friction;
       c.surface.soft_cfm = params_.contact.cfm;
       c.surface.soft_erp = params_.contact.erp;
+      if (mode_ == SimMode::kDynamics && params_.contact.stiffness_n_per_m > 0.0) {
+        // A spring-damper per point whose stiffness grows with the depth (a heel pad stiffens as it
+        // is loaded): kp = k0 + k1 depth, kd = damping; implicit in the step (ERP/CFM of kp and kd).
+        const double depth = std::max(0.0, cg.depth);
+        const double kp = params_.contact.stiffness_n_per_m + params_.contact.stiffening_n_per_m2 * depth;
+        const double kd = params_.contact.damping_n_s_per_m;
+        c.surface.soft_cfm = 1.0 / (dt * kp + kd);
+        c.surface.soft_erp = dt * kp / (dt * kp + kd);
+      }
       if (params_.contact.slip_m_s_per_n > 0.0) {
         c.surface.mode |= dContactSlip1 | dContactSlip2;
         c.surface.slip1 = c.surface.slip2 = params_.contact.slip_m_s_per_n;
@@ -466,7 +475,7 @@ void World::step(double dt) {
   if (feedback_) pre_step_ = segment_poses();
   update_joint_motors(dt);
   update_residual(dt);
-  generate_contacts();
+  generate_contacts(dt);
   if (quick_iterations_ > 0) {
     dRandSetSeed(0);  // the same shuffle every step: the same input gives the same answer, in any thread order
     dWorldQuickStep(world_, dt);

@@ -167,7 +167,7 @@ class World {
  private:
   void build();
   void update_joint_motors(double dt);
-  void generate_contacts();
+  void generate_contacts(double dt);
   void read_contact_forces();
   void check_finite() const;
   void update_residual(double dt);
