@@ -32,8 +32,10 @@ struct CalibrationOptions {
   bool symmetric = true;
   std::optional<double> mass_kg;    // subject mass; without it the mass follows the fitted volumes
   std::optional<double> height_m;   // subject height, used for the starting size
-  int frames = 40;                  // movement frames in each size/offset update (60: the same synthetic
-                                    // recovery, 0.02-0.07 mm lower RMS on CMU, subject01 and BTK, 20% slower)
+  int frames = 40;                  // movement frames in each size/offset update. Which frames are drawn
+                                    // matters more than how many: 40/50/60 give CMU 4.11-4.13 mm, but the
+                                    // synthetic walk 0.46/0.21/0.21 mm, and with 50 subject01's right hip
+                                    // moment r fell to 0.77 (0.87 with 40); 60 is 20% slower.
   int static_frames = 10;           // static-trial frames in each update
   int max_rounds = 4;
   int max_lm_iterations = 25;
