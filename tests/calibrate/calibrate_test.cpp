@@ -165,3 +165,27 @@ TEST(Calibrate, PlugInGaitStaticAndMotion) {
 
 }  // namespace
 }  // namespace hdm
+
+namespace hdm {
+namespace {
+
+// Calibrating a trial made with the very model it starts from gives that model back (or one at least
+// as good), never a worse one.
+TEST(Calibrate, NeverReturnsAModelWorseThanItsStart) {
+  const BodyModel start = BodyModel::compile(default_model_spec());
+  WalkOptions w;
+  w.strides = 1;
+  const MarkerData walk = synthesize_walk(start, w).markers;
+  CalibrationOptions co;
+  co.mass_kg = 75.0;
+  const Params params;
+  const CalibrationResult r = calibrate_subject(default_model_spec(), walk, nullptr, params, co);
+  ModelSpec start_with_mass = default_model_spec();
+  start_with_mass.subject.mass_kg = 75.0;
+  const double start_rms = fit_poses(BodyModel::compile(start_with_mass), walk, params, co.fit).marker_rms_m;
+  std::printf("calibrating a walk of the start model itself: start %.3f mm, calibrated %.3f mm\n", start_rms * 1e3, r.marker_rms_m * 1e3);
+  EXPECT_LE(r.marker_rms_m, start_rms * 1.0001);
+}
+
+}  // namespace
+}  // namespace hdm

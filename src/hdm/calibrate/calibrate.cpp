@@ -597,6 +597,23 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     best_fit = fit;
     if (small_gain) break;
   }
+  // A calibration never hands back a model that fits worse than the one it started from (a start that
+  // already is the subject, as for a synthetic trial made with it): when the start's quick fit comes
+  // within 2x of the best round (the quick solver fits a little differently), the start is fitted
+  // densely and kept if it beats every round.
+  if (start_fit.marker_rms_m < 2.0 * best) {
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(scaling.size());
+    FitResult start_dense = fit_poses(BodyModel::compile(subject_spec(ones, templ)), motion, params, o.fit);
+    if (start_dense.marker_rms_m < best) {
+      r.diagnostics.info("calibration_kept_start",
+                         fmt::format("the starting model fits better ({:.2f} mm) than every calibrated round ({:.2f} mm): kept",
+                                     start_dense.marker_rms_m * 1e3, best * 1e3));
+      best = start_dense.marker_rms_m;
+      best_s = ones;
+      best_offsets = templ;
+      best_fit = std::move(start_dense);
+    }
+  }
   // The final model: the best round, with the subject's mass.
   ModelSpec out = subject_spec(best_s, best_offsets);
   if (!out.subject.mass_kg)
