@@ -238,16 +238,23 @@ TEST(InverseDynamics, BadInputIsAnError) {
 namespace hdm {
 namespace {
 
+// The residual tests' world: the body at rest half a metre up, no floor, motors off, so that only
+// the residual acts on the pelvis. Returns the pose it was placed in.
+Pose float_in_the_air(World& w) {
+  w.set_contacts_enabled(false);
+  Pose p = reference_pose(w.model());
+  p.root_position_W.z() += 0.5;
+  w.set_pose(p);
+  w.set_all_motor_limits(0.0);
+  return p;
+}
+
 TEST(Residual, PullsThePelvisTowardItsTargetWithinItsLimit) {
   const BodyModel& m = model();
   Params params;
   params.world.gravity_m_s2 = Vec3::Zero();
   World w(m, params, SimMode::kDynamics);
-  w.set_contacts_enabled(false);
-  Pose p = reference_pose(m);
-  p.root_position_W.z() += 0.5;
-  w.set_pose(p);
-  w.set_all_motor_limits(0.0);
+  const Pose p = float_in_the_air(w);
   const Quat target = p.root_orientation_W * Quat(Eigen::AngleAxisd(0.01, Vec3::UnitX()));
   w.set_residual_dofs({false, false, false, true, true, false}, {0, 0, 0, 1e6, 1e6, 0});
   w.set_residual_target(p.root_position_W, target);
@@ -268,11 +275,7 @@ TEST(Residual, SpringDamperTorqueIsStiffnessTimesErrorPlusDampingTimesRateError)
   params.residual.torque_stiffness_nm_per_rad = 600.0;
   params.residual.torque_damping_nm_s_per_rad = 300.0;
   World w(m, params, SimMode::kDynamics);
-  w.set_contacts_enabled(false);
-  Pose p = reference_pose(m);
-  p.root_position_W.z() += 0.5;
-  w.set_pose(p);
-  w.set_all_motor_limits(0.0);
+  const Pose p = float_in_the_air(w);
   const Mat3 R0 = p.root_orientation_W.toRotationMatrix();
   const Vec3 a = R0.col(0);  // the pitch axis at the start of the step
   const double e = 0.01, target_rate = 0.2, dt = 0.01;

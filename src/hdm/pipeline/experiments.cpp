@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
 
 #include "hdm/analysis/energetics.h"
 #include "hdm/core/error.h"
@@ -28,6 +29,15 @@ IdOptions support_by_residual() {
 
 IdResult dynamics_of(const BodyModel& model, const Params& params, const std::vector<Pose>& poses, double rate) {
   return inverse_dynamics(model, params, poses, rate, support_by_residual());
+}
+
+// The paper's method: the feet on the floor (prepared as hdm id prepares them), the limited pitch/roll
+// residual.
+IdResult dynamics_on_the_floor(const BodyModel& model, const Params& params, std::vector<Pose> poses, double rate) {
+  prepare_for_contact(model, poses, rate);
+  IdOptions o;
+  o.step_check_every = 0;
+  return inverse_dynamics(model, params, poses, rate, o);
 }
 
 }  // namespace
@@ -200,36 +210,46 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
   const FitResult stiff_fit = fit_poses(model, stiff, params, fit);
 
-  auto work = [&](const FitResult& f, std::vector<double>& by_joint, double& absolute, double& residual_absolute, double& grf, double& sat,
-                  int& lost) {
-    std::vector<Pose> poses = lowpass_poses(f.poses, f.rate_hz, filter_hz);
-    IdResult id;
-    if (contact) {
-      prepare_for_contact(model, poses, f.rate_hz);
-      IdOptions o;
-      o.step_check_every = 0;
-      id = inverse_dynamics(model, params, poses, f.rate_hz, o);
-    } else {
-      id = dynamics_of(model, params, poses, f.rate_hz);
-    }
-    grf = id.mean_vertical_grf_over_weight;
-    sat = id.residual_saturated_fraction;
-    lost = id.lost_track_frame;
-    const PowerInput p = power_input(id, model.total_mass_kg());
-    const EnergeticsResult e = compute_energetics(p, {});
-    by_joint.clear();
-    for (const Work& w : e.joint_work) by_joint.push_back(w.positive_j);
-    absolute = e.total_work.absolute_j;
-    residual_absolute = e.residual_work.absolute_j;
-    return e.total_work.positive_j;
+  // One walk's inverse dynamics and work.
+  struct WalkWork {
+    double positive_j = 0.0, absolute_j = 0.0, residual_absolute_j = 0.0;
+    std::vector<double> positive_by_joint_j;
+    double grf_over_weight = 0.0, residual_saturated = 0.0;
+    int lost_track_frame = -1;
   };
+  auto work = [&](const FitResult& f) {
+    std::vector<Pose> poses = lowpass_poses(f.poses, f.rate_hz, filter_hz);
+    const IdResult id =
+        contact ? dynamics_on_the_floor(model, params, std::move(poses), f.rate_hz) : dynamics_of(model, params, poses, f.rate_hz);
+    const EnergeticsResult e = compute_energetics(power_input(id, model.total_mass_kg()), {});
+    WalkWork w;
+    for (const Work& j : e.joint_work) w.positive_by_joint_j.push_back(j.positive_j);
+    w.positive_j = e.total_work.positive_j;
+    w.absolute_j = e.total_work.absolute_j;
+    w.residual_absolute_j = e.residual_work.absolute_j;
+    w.grf_over_weight = id.mean_vertical_grf_over_weight;
+    w.residual_saturated = id.residual_saturated_fraction;
+    w.lost_track_frame = id.lost_track_frame;
+    return w;
+  };
+  const WalkWork a = work(normal), b = work(stiff_fit);
   StiffArmResult r;
   for (const Joint& jt : model.joints()) r.joint_names.push_back(jt.name);
   r.support = support;
-  r.positive_work_normal_j = work(normal, r.positive_work_by_joint_normal_j, r.absolute_work_normal_j, r.residual_absolute_work_normal_j,
-                                  r.grf_over_weight_normal, r.residual_saturated_normal, r.lost_track_frame_normal);
-  r.positive_work_stiff_j = work(stiff_fit, r.positive_work_by_joint_stiff_j, r.absolute_work_stiff_j, r.residual_absolute_work_stiff_j,
-                                 r.grf_over_weight_stiff, r.residual_saturated_stiff, r.lost_track_frame_stiff);
+  r.positive_work_normal_j = a.positive_j;
+  r.positive_work_stiff_j = b.positive_j;
+  r.absolute_work_normal_j = a.absolute_j;
+  r.absolute_work_stiff_j = b.absolute_j;
+  r.residual_absolute_work_normal_j = a.residual_absolute_j;
+  r.residual_absolute_work_stiff_j = b.residual_absolute_j;
+  r.positive_work_by_joint_normal_j = a.positive_by_joint_j;
+  r.positive_work_by_joint_stiff_j = b.positive_by_joint_j;
+  r.grf_over_weight_normal = a.grf_over_weight;
+  r.grf_over_weight_stiff = b.grf_over_weight;
+  r.residual_saturated_normal = a.residual_saturated;
+  r.residual_saturated_stiff = b.residual_saturated;
+  r.lost_track_frame_normal = a.lost_track_frame;
+  r.lost_track_frame_stiff = b.lost_track_frame;
   r.positive_change_percent = 100.0 * (r.positive_work_stiff_j / r.positive_work_normal_j - 1.0);
   r.absolute_change_percent = 100.0 * (r.absolute_work_stiff_j / r.absolute_work_normal_j - 1.0);
   r.marker_rms_normal_m = normal.marker_rms_m;
