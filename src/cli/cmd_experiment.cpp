@@ -111,9 +111,10 @@ void register_experiment_command(CLI::App& app) {
   add_common(s, *stiff, "experiment_stiff_arm");
   auto stiff_support = std::make_shared<std::string>("contact");
   s->add_option("--support", *stiff_support,
-                "what holds the body up: 'contact' (the feet on the floor, the limited pitch/roll residual; the paper's method) or "
-                "'residual' (no floor, the full pelvis residual carries the ground's share)")
-      ->check(CLI::IsMember({"contact", "residual"}))
+                "what holds the body up: 'contact' (the feet on the floor, the limited pitch/roll residual; the paper's method), "
+                "'distributed' (the whole-body wrench shared over the sole points, docs/dynamics.md) or 'residual' (no floor, the "
+                "full pelvis residual carries the ground's share)")
+      ->check(CLI::IsMember({"contact", "distributed", "residual"}))
       ->capture_default_str();
   s->callback([stiff, stiff_support] {
     const Params params = load_params(stiff->params);

@@ -62,9 +62,11 @@ void register_id_command(CLI::App& app) {
           ->check(CLI::ExistingFile);
   cmd->add_flag("--force-plates", o->force_plates, "measured-force mode with the trial's own C3D force plates")->excludes(grf);
   cmd->add_option("--support", o->support,
-                  "what holds the body up without force plates: 'contact' (the feet on the floor, a weak limited pitch/roll residual; "
-                  "the paper's method) or 'residual' (feet off the floor, the full 6-DOF pelvis residual carries the ground's share)")
-      ->check(CLI::IsMember({"contact", "residual"}))
+                  "what holds the body up without force plates: 'contact' (the feet on the floor, ODE's contact solver, a weak limited "
+                  "pitch/roll residual; the paper's method), 'distributed' (the pelvis held on its path, the whole-body wrench shared "
+                  "over the sole points near the floor and slow; follows a treadmill belt) or 'residual' (feet off the floor, the full "
+                  "6-DOF pelvis residual carries the ground's share)")
+      ->check(CLI::IsMember({"contact", "distributed", "residual"}))
       ->capture_default_str();
   cmd->add_option("--filter-hz", o->filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")
       ->capture_default_str();
@@ -107,7 +109,7 @@ void register_id_command(CLI::App& app) {
         fmt::print("pose fitting: {} frames, marker RMS {:.2f} mm, {:.0f} frames/s\n", fit.frames(), fit.marker_rms_m * 1e3, fit.fps);
     }
     poses = lowpass_poses(poses, rate, o->filter_hz);
-    if (o->fit.contacts && o->grf.empty() && !o->force_plates && o->support == "contact") {
+    if (o->fit.contacts && o->grf.empty() && !o->force_plates && o->support != "residual") {
       const ContactPreparation prep = prepare_for_contact(model, poses, rate, o->flatten_feet);
       const FloorAlignment& floor = prep.floor;
       const double snap = prep.snap_rms_m;
@@ -157,6 +159,7 @@ void register_id_command(CLI::App& app) {
     fmt::print("{}: {} frames at {:g} Hz, {} mode\n", o->input, poses.size(), rate,
                !id_options.force_plates.empty() ? "measured-force"
                : id_options.measured_forces     ? "residual-support"
+               : id_options.distributed         ? "contact (distributed)"
                                                 : "contact");
     fmt::print(
         "mean vertical ground force / weight {:.3f}; residual force RMS {:.1f} N, torque RMS {:.1f} N·m, saturated in {:.1f}% of steps\n",

@@ -108,6 +108,8 @@ void apply_support_options(IdOptions& id, const std::string& grf, bool force_pla
     id.measured_forces = true;
   } else if (support == "residual") {
     id.measured_forces = true;  // no plates: the full residual carries the ground's share
+  } else if (support == "distributed") {
+    id.distributed = true;  // contact mode, the whole-body wrench shared over the sole points
   }
 }
 

@@ -77,6 +77,16 @@ TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
   std::ifstream html(dir + "/report.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_THAT(page, ::testing::HasSubstr("plates, vertical (measured)"));
+
+  // hdm id with the distributed contact model on the calibrated subject: compared with the same plates.
+  const CmdRun d = run("id " + motion + " --model " + dir + "/subject.toml --support distributed -o " + dir +
+                       "/dist --json");
+  ASSERT_EQ(d.status, 0) << d.out;
+  const nlohmann::json j = nlohmann::json::parse(d.out);
+  ASSERT_TRUE(j.contains("distributed_contacts"));
+  EXPECT_LT(j["distributed_contacts"]["ground_velocity_m_s"][0].get<double>(), 0.2);  // overground
+  ASSERT_TRUE(j.contains("contact_vs_plates"));
+  EXPECT_LT(j["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>(), rmse);
 }
 
 TEST(AnalyzeCli, SynthPhysicsWritesTheTruthTheModelProduced) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "hdm/core/error.h"
+#include "hdm/dynamics/ground_forces.h"
 #include "hdm/model/default_model.h"
 #include "hdm/sim/world.h"
 #include "hdm/synth/ground_placement.h"
@@ -35,29 +36,15 @@ std::vector<Pose> still(const Pose& p, int frames) {
   return std::vector<Pose>(static_cast<std::size_t>(frames), p);
 }
 
-TEST(InverseDynamics, StandingWeightAndStaticsFromMassProperties) {
-  const BodyModel& m = model();
-  const Params params;
-  const Pose stand = reference_pose(m);
-  const std::vector<Pose> poses = still(stand, 121);
-  IdOptions opt;
-  const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
-  ASSERT_EQ(r.steps(), 120);
-  // Settled second half: the ground carries the weight.
-  double fz = 0.0;
-  int n = 0;
-  for (int k = 60; k < r.steps(); ++k, ++n)
-    for (const auto& g : r.grf_W) fz += g(k, 2);
-  fz /= n;
-  std::printf("standing: vertical ground force %.2f N, weight %.2f N (ratio %.5f)\n", fz, r.weight_n, fz / r.weight_n);
-  EXPECT_NEAR(fz / r.weight_n, 1.0, 0.005);
-
-  // Statics of every joint: the torque on the child's subtree about the joint centre balances gravity
-  // and the ground forces acting on that subtree.
-  const int k = r.steps() - 1;
+// Statics of every joint at step k: the torque on the child's subtree about the joint centre balances
+// gravity and the ground forces acting on that subtree (written from the mass properties alone).
+struct StaticsCheck {
+  double worst_nm = 0.0, largest_nm = 0.0;
+};
+StaticsCheck statics_check(const BodyModel& m, const Params& params, const IdResult& r, int k) {
   const SegmentPoses sp = forward_kinematics(m, r.achieved[static_cast<std::size_t>(k)]);
   const Vec3 g = params.world.gravity_m_s2;
-  double worst = 0.0, largest = 0.0;
+  StaticsCheck out;
   for (std::size_t j = 0; j < m.joints().size(); ++j) {
     const Joint& jt = m.joints()[j];
     const Vec3 a = joint_anchor_from_child_W(jt, sp);
@@ -83,11 +70,103 @@ TEST(InverseDynamics, StandingWeightAndStaticsFromMassProperties) {
     }
     const Vec3 expected = -external;
     const Vec3 got = r.joint_torque_W.block<1, 3>(k, 3 * static_cast<int>(j)).transpose();
-    worst = std::max(worst, (got - expected).norm());
-    largest = std::max(largest, expected.norm());
+    out.worst_nm = std::max(out.worst_nm, (got - expected).norm());
+    out.largest_nm = std::max(out.largest_nm, expected.norm());
   }
-  std::printf("standing statics: worst joint torque error %.4f N m (largest torque %.2f N m)\n", worst, largest);
-  EXPECT_LT(worst, 0.01 * largest + 0.05);
+  return out;
+}
+
+TEST(InverseDynamics, StandingWeightAndStaticsFromMassProperties) {
+  const BodyModel& m = model();
+  const Params params;
+  const Pose stand = reference_pose(m);
+  const std::vector<Pose> poses = still(stand, 121);
+  IdOptions opt;
+  const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
+  ASSERT_EQ(r.steps(), 120);
+  // Settled second half: the ground carries the weight.
+  double fz = 0.0;
+  int n = 0;
+  for (int k = 60; k < r.steps(); ++k, ++n)
+    for (const auto& g : r.grf_W) fz += g(k, 2);
+  fz /= n;
+  std::printf("standing: vertical ground force %.2f N, weight %.2f N (ratio %.5f)\n", fz, r.weight_n, fz / r.weight_n);
+  EXPECT_NEAR(fz / r.weight_n, 1.0, 0.005);
+
+  const StaticsCheck st = statics_check(m, params, r, r.steps() - 1);
+  std::printf("standing statics: worst joint torque error %.4f N m (largest torque %.2f N m)\n", st.worst_nm, st.largest_nm);
+  EXPECT_LT(st.worst_nm, 0.01 * st.largest_nm + 0.05);
+}
+
+// The distributed contact model on the same standing body: the feet carry the weight, evenly, and
+// the joint torques meet the same statics.
+TEST(DistributedContacts, StandingFeetCarryTheWeightEvenlyAndStaticsHold) {
+  const BodyModel& m = model();
+  const Params params;
+  const std::vector<Pose> poses = still(reference_pose(m), 61);
+  IdOptions opt;
+  opt.distributed = true;
+  const IdResult r = inverse_dynamics(m, params, poses, 120.0, opt);
+  ASSERT_EQ(r.distributed_ground.size(), m.contact_groups().size());
+  const int k = r.steps() / 2;
+  const double left = r.grf_W[0](k, 2), right = r.grf_W[1](k, 2);
+  // Settled second half (the first few steps of both passes settle the joints).
+  double worst_residual = 0.0;
+  for (int j = k; j < r.steps(); ++j) worst_residual = std::max(worst_residual, r.residual_force_W.row(j).norm());
+  std::printf("distributed standing: feet %.2f + %.2f N, weight %.2f N; residual force at most %.3f N over the second half\n", left, right,
+              r.weight_n, worst_residual);
+  EXPECT_NEAR((left + right) / r.weight_n, 1.0, 1e-3);
+  EXPECT_NEAR(left / right, 1.0, 0.02);  // the default body is left-right symmetric
+  EXPECT_LT(worst_residual, 0.001 * r.weight_n);
+  EXPECT_DOUBLE_EQ(r.residual_saturated_fraction, 0.0);
+  const StaticsCheck st = statics_check(m, params, r, k);
+  std::printf("distributed standing statics: worst joint torque error %.4f N m (largest %.2f N m)\n", st.worst_nm, st.largest_nm);
+  EXPECT_LT(st.worst_nm, 0.01 * st.largest_nm + 0.05);
+}
+
+// On a treadmill the standing feet ride the belt: the belt's velocity is found from the feet, and with
+// it they carry the weight; told the ground is still, feet sliding at 1.2 m/s carry nothing.
+TEST(DistributedContacts, TreadmillBeltIsFoundAndTheFeetRideIt) {
+  const BodyModel& m = model();
+  const Params params;
+  std::vector<Pose> poses = still(reference_pose(m), 61);
+  const Vec3 belt(-1.2, 0.1, 0.0);
+  for (std::size_t f = 0; f < poses.size(); ++f) poses[f].root_position_W += belt * (static_cast<double>(f) / 120.0);
+  const Vec3 v = estimate_ground_velocity(m, poses, 120.0);
+  std::printf("treadmill: belt (%.3f, %.3f) m/s found as (%.3f, %.3f)\n", belt.x(), belt.y(), v.x(), v.y());
+  EXPECT_LT((v - belt).norm(), 1e-6);
+  IdOptions opt;
+  opt.distributed = true;
+  const IdResult riding = inverse_dynamics(m, params, poses, 120.0, opt);
+  EXPECT_NEAR(riding.mean_vertical_grf_over_weight, 1.0, 1e-3);
+  opt.ground.ground_velocity_W = Vec3::Zero();
+  const IdResult sliding = inverse_dynamics(m, params, poses, 120.0, opt);
+  EXPECT_LT(sliding.mean_vertical_grf_over_weight, 0.01);
+  EXPECT_GT(sliding.residual_force_rms_n, 0.99 * sliding.weight_n);  // the held pelvis carries it instead
+}
+
+TEST(DistributedContacts, NonnegativeLeastSquaresMeetsItsOptimalityConditions) {
+  std::srand(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int rows = 4 + trial % 9, cols = 2 + trial % 11;
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Random(rows, cols);
+    const Eigen::VectorXd b = Eigen::VectorXd::Random(rows) * 3.0;
+    const Eigen::VectorXd x = nonnegative_least_squares(A, b);
+    const Eigen::VectorXd grad = A.transpose() * (A * x - b);
+    for (int j = 0; j < cols; ++j) {
+      EXPECT_GE(x[j], 0.0);
+      if (x[j] > 1e-12)
+        EXPECT_NEAR(grad[j], 0.0, 1e-8) << "trial " << trial << " column " << j;  // free: stationary
+      else
+        EXPECT_GE(grad[j], -1e-8) << "trial " << trial << " column " << j;  // at the bound: pushing into it
+    }
+  }
+  // A problem whose least-squares solution is non-negative is solved by it.
+  const Eigen::MatrixXd A = (Eigen::MatrixXd(3, 2) << 1, 0, 0, 1, 1, 1).finished();
+  const Eigen::VectorXd x = nonnegative_least_squares(A, Eigen::Vector3d(1, 2, 3));
+  EXPECT_NEAR(x[0], 1.0, 1e-12);
+  EXPECT_NEAR(x[1], 2.0, 1e-12);
+  EXPECT_THROW(nonnegative_least_squares(A, Eigen::Vector2d(1, 2)), Error);
 }
 
 TEST(InverseDynamics, SwingingArmShoulderTorqueIsInertiaTimesAccelerationPlusGravity) {

@@ -1,5 +1,6 @@
 // Inverse dynamics on real recordings: OpenSim subject01 in measured-force mode against OpenSim's own
-// inverse_dynamics.sto, and the BTK Plug-in Gait walk in contact mode against its force plates.
+// inverse_dynamics.sto (and its treadmill forces against the distributed contact model), and the BTK Plug-in Gait walk in
+// contact mode against its force plates.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,6 +100,23 @@ TEST(RealDataId, OpenSimSubject01MeasuredForcesAgainstOpenSimMoments) {
     // reaches 0.89 (stated in the issue note), so its line guards against getting worse.
     EXPECT_GE(a.r, p.min_r) << p.opensim;
   }
+
+  // The same walk with no plates, the distributed contact model: subject01 walked on a treadmill,
+  // whose belt the feet ride in stance; its forces are the plates' per-foot columns.
+  std::vector<Pose> standing_poses = poses;
+  prepare_for_contact(model, standing_poses, fit.rate_hz);
+  IdOptions dist;
+  dist.distributed = true;
+  const IdResult d = inverse_dynamics(model, params, standing_poses, fit.rate_hz, dist);
+  const PlateComparison cmp = compare_with_plates(model, standing_poses, d, opt.force_plates);
+  std::printf("subject01, distributed contacts (treadmill belt found at (%.2f, %.2f) m/s): per-foot vertical force RMSE %.1f%% of body "
+              "weight over %d samples, mean vertical GRF / weight %.3f, residual force RMS %.1f N\n",
+              d.ground_velocity_W.x(), d.ground_velocity_W.y(), 100.0 * cmp.vertical_rmse_over_weight, cmp.samples,
+              d.mean_vertical_grf_over_weight, d.residual_force_rms_n);
+  EXPECT_GT(d.ground_velocity_W.norm(), 0.8);
+  EXPECT_GT(cmp.samples, 100);
+  EXPECT_LT(cmp.vertical_rmse_over_weight, 0.12);  // measured 9.8%
+  EXPECT_NEAR(d.mean_vertical_grf_over_weight, 1.0, 0.05);
 }
 
 TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
@@ -132,6 +150,21 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   // reach rather than the target.
   EXPECT_LT(rmse_bw, 0.6);
   EXPECT_NEAR(id.mean_vertical_grf_over_weight, 1.0, 0.05);
+
+  // The distributed contact model on the same poses: the whole-body wrench shared over the sole points.
+  IdOptions dist;
+  dist.distributed = true;
+  const IdResult d = inverse_dynamics(model, params, poses, fit.rate_hz, dist);
+  const PlateComparison dc = compare_with_plates(model, poses, d, plates);
+  std::printf("BTK Plug-in Gait, distributed contacts: per-foot vertical force RMSE %.1f%% of body weight over %d samples; mean vertical "
+              "GRF / weight %.3f, residual force RMS %.1f N, torque RMS %.1f N m\n",
+              100.0 * dc.vertical_rmse_over_weight, dc.samples, d.mean_vertical_grf_over_weight, d.residual_force_rms_n,
+              d.residual_torque_rms_nm);
+  // The issue's target is 10%; this reaches about 15% (the leading heel takes its share some 40 ms
+  // early in double support: docs/dynamics.md), so the line guards what it does reach.
+  EXPECT_LT(dc.vertical_rmse_over_weight, 0.18);
+  EXPECT_LT(dc.vertical_rmse_over_weight, rmse_bw);
+  EXPECT_NEAR(d.mean_vertical_grf_over_weight, 1.0, 0.05);
 }
 
 // The paper's method on the CMU walk (no static trial, no plates): the feet carry the body's weight
@@ -157,6 +190,18 @@ TEST(RealDataId, CmuWalkContactModeCarriesTheWeight) {
   EXPECT_LT(id.residual_saturated_fraction, 0.05);
   EXPECT_EQ(id.lost_track_frame, -1);
   EXPECT_LT(id.step_check_max_rad, 1e-6);
+
+  IdOptions dist;
+  dist.distributed = true;
+  const IdResult d = inverse_dynamics(model, params, poses, fit.rate_hz, dist);
+  std::printf("CMU 02_01, distributed contacts: mean vertical GRF / weight %.3f, left to the residual %.1f N and %.1f N m RMS, pitch/roll "
+              "beyond %.0f N m in %.1f%% of steps, step check %.1e rad\n",
+              d.mean_vertical_grf_over_weight, d.residual_force_rms_n, d.residual_torque_rms_nm, params.residual.limit[3],
+              100.0 * d.residual_saturated_fraction, d.step_check_max_rad);
+  EXPECT_NEAR(d.mean_vertical_grf_over_weight, 1.0, 0.05);
+  EXPECT_LT(d.residual_saturated_fraction, 0.05);
+  EXPECT_LT(d.residual_force_rms_n, 0.05 * d.weight_n);
+  EXPECT_LT(d.step_check_max_rad, 1e-6);
 }
 
 }  // namespace

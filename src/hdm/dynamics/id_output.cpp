@@ -86,7 +86,7 @@ TimeSeriesTable grf_foot_table(const IdResult& id) {
       }
     }
   }
-  t.metadata["source"] = "hdm inverse dynamics (foot contact)";
+  t.metadata["source"] = id.distributed_ground.empty() ? "hdm inverse dynamics (foot contact)" : "hdm inverse dynamics (foot contact, distributed model)";
   return t;
 }
 
@@ -189,6 +189,8 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
   } else {
     j["replay_drift_rad"] = nullptr;
   }
+  if (!id.distributed_ground.empty())
+    j["distributed_contacts"] = {{"ground_velocity_m_s", {id.ground_velocity_W.x(), id.ground_velocity_W.y()}}};
   if (plates)
     j["contact_vs_plates"] = {{"vertical_rmse_n", plates->vertical_rmse_n},
                               {"vertical_rmse_over_weight", plates->vertical_rmse_over_weight},

@@ -9,6 +9,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/core/rotation.h"
+#include "hdm/dynamics/ground_forces.h"
 #include "hdm/sim/world.h"
 
 namespace hdm {
@@ -142,6 +143,8 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const st
                           const IdOptions& options, const std::function<void(int, int)>& progress) {
   check_poses(model, poses, rate_hz);
   if (options.step_check_every < 0) fail("inverse dynamics: step_check_every must be >= 0, got {}", options.step_check_every);
+  if (options.distributed && options.contacts && !options.measured_forces)
+    return distributed_inverse_dynamics(model, params, poses, rate_hz, options, progress);
   const double dt = 1.0 / rate_hz;
   const int frames = static_cast<int>(poses.size());
   const int steps = frames - 1;
@@ -420,7 +423,7 @@ ReplayResult replay_forward(const BodyModel& model, const Params& params, const 
   out.pelvis_drift_m = Eigen::VectorXd::Constant(frames, kNaN);
 
   World w(model, params, SimMode::kDynamics);
-  w.set_contacts_enabled(options.contacts && !options.measured_forces);
+  w.set_contacts_enabled(options.contacts && !options.measured_forces && id.distributed_ground.empty());
   w.set_all_motor_limits(0.0);
   w.set_stops_enabled(false);
   w.set_pose(poses[0], poses[1], dt);
@@ -454,6 +457,7 @@ ReplayResult replay_forward(const BodyModel& model, const Params& params, const 
     w.add_force_at(root, id.residual_force_W.row(k).transpose(), now.p_W[static_cast<std::size_t>(root)]);
     w.add_torque(root, Rp_now * (Rp_then.transpose() * id.residual_torque_W.row(k).transpose()));
     if (options.measured_forces) apply_loads(w, plate_loads(model, options.force_plates, k, now, options.plate_min_force_n));
+    if (!id.distributed_ground.empty()) apply_loads(w, plate_loads(model, id.distributed_ground, k, now, 1e-3));
     try {
       w.step(dt);
     } catch (const Error&) {

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,8 +28,28 @@
 
 namespace hdm {
 
+// The `distributed` contact model (ground_forces.h): how available a sole point is to carry load.
+struct GroundForceOptions {
+  double full_height_m = 0.01;   // a sole point this close to the floor is fully available
+  double zero_height_m = 0.04;   // from this height up it carries nothing
+  double full_speed_m_s = 0.3;   // horizontal speed (against the ground) under which a point is fully available
+  double zero_speed_m_s = 1.0;   // and from which on it carries nothing (a swinging foot skimming the floor)
+  // Velocity of the ground (m/s, world): a treadmill belt's. Not given: estimated from the trial
+  // (estimate_ground_velocity), zero for overground walking.
+  std::optional<Vec3> ground_velocity_W;
+  double friction = 1.0;      // Coulomb mu of the linearized (4-sided, inscribed) cone
+  double moment_arm_m = 0.1;  // weighs torque rows against force rows: 1 N m unmatched counts as 10 N
+  double spread = 1e-6;       // weight of the load-spreading term against an unmatched newton squared
+  double load_change_n_per_s = 1000.0;  // how fast a point's force may change before it costs (0: free)
+};
+
 struct IdOptions {
   bool contacts = true;  // foot-ground contact (off in measured-force mode)
+  // Contact mode with the `distributed` contact model instead of ODE's contact solver: the pelvis is
+  // held on its fitted path, the whole-body wrench the motion needs is shared out over the sole points
+  // that can carry it (ground_forces.h), and the joint torques follow with those loads applied.
+  bool distributed = false;
+  GroundForceOptions ground;
   // Shipped: the motors have no force limit (equality rows, the dense solver is faster) and a torque
   // over dynamics.motor_fmax_nm is reported as a diagnostic; false: the paper's force-limited motors.
   bool unlimited_motors = true;
@@ -93,6 +114,10 @@ struct IdResult {
   double step_check_contact_median_rad = 0.0;
   double step_check_max_grf_n = 0.0;  // worst ground force difference in that check
   int motor_over_limit_steps = 0;      // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
+  // The distributed contact model: each foot's load as a virtual force plate (sample k = step k),
+  // what the feet could not carry (steps x 6, N and N m about the pelvis), and the ground's velocity.
+  std::vector<ForcePlate> distributed_ground;
+  Vec3 ground_velocity_W = Vec3::Zero();
   double seconds = 0.0;
   double fps = 0.0;
   Diagnostics diagnostics;

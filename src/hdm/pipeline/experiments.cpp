@@ -32,11 +32,12 @@ IdResult dynamics_of(const BodyModel& model, const Params& params, const std::ve
 }
 
 // The paper's method: the feet on the floor (prepared as hdm id prepares them), the limited pitch/roll
-// residual.
-IdResult dynamics_on_the_floor(const BodyModel& model, const Params& params, std::vector<Pose> poses, double rate) {
+// residual; or the distributed contact model on the same floor.
+IdResult dynamics_on_the_floor(const BodyModel& model, const Params& params, std::vector<Pose> poses, double rate, bool distributed) {
   prepare_for_contact(model, poses, rate);
   IdOptions o;
   o.step_check_every = 0;
+  o.distributed = distributed;
   return inverse_dynamics(model, params, poses, rate, o);
 }
 
@@ -171,8 +172,9 @@ std::string reduced_markers_svg(const ReducedMarkersResult& r) {
 
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
                              double filter_hz, const std::string& support) {
-  if (support != "contact" && support != "residual") fail("stiff-arm: support must be 'contact' or 'residual', got '{}'", support);
-  const bool contact = support == "contact";
+  if (support != "contact" && support != "distributed" && support != "residual")
+    fail("stiff-arm: support must be 'contact', 'distributed' or 'residual', got '{}'", support);
+  const bool contact = support != "residual";
   const FitResult normal = fit_poses(model, trial, params, fit);
   // The arm segments: everything below each shoulder joint (the joint whose parent is a collar, or
   // the segments named upper_arm / forearm / hand).
@@ -220,7 +222,7 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   auto work = [&](const FitResult& f) {
     std::vector<Pose> poses = lowpass_poses(f.poses, f.rate_hz, filter_hz);
     const IdResult id =
-        contact ? dynamics_on_the_floor(model, params, std::move(poses), f.rate_hz) : dynamics_of(model, params, poses, f.rate_hz);
+        contact ? dynamics_on_the_floor(model, params, std::move(poses), f.rate_hz, support == "distributed") : dynamics_of(model, params, poses, f.rate_hz);
     const EnergeticsResult e = compute_energetics(power_input(id, model.total_mass_kg()), {});
     WalkWork w;
     for (const Work& j : e.joint_work) w.positive_by_joint_j.push_back(j.positive_j);

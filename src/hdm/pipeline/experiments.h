@@ -73,7 +73,8 @@ struct StiffArmResult {
   int lost_track_frame_normal = -1, lost_track_frame_stiff = -1;
 };
 // support: "contact" (the feet carry the body, the limited pitch/roll residual holds it upright: the
-// paper's method) or "residual" (no floor, the full pelvis residual carries the ground's share).
+// paper's method), "distributed" (the feet carry the whole-body wrench shared over their sole points:
+// ground_forces.h) or "residual" (no floor, the full pelvis residual carries the ground's share).
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
                              double filter_hz = 6.0, const std::string& support = "contact");
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
