@@ -116,16 +116,19 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
   const bool residual_support =
       r.plates_at_frames.empty() &&
       std::all_of(r.id.grf_W.begin(), r.id.grf_W.end(), [](const Eigen::MatrixXd& g) { return g.cwiseAbs().maxCoeff() < 1e-9; });
+  const std::string source = r.id.distributed_ground.empty()
+                                 ? "from the foot-ground contact forces"
+                                 : "from the distributed contact model (the whole-body wrench shared over the sole points near the floor)";
   h.paragraph(residual_support
                   ? "No foot forces: the pelvis residual carried the body (--support residual); its forces are under Residuals."
               : r.plate_comparison
-                  ? fmt::format("Per foot, from the foot-ground contact forces (N); stance shaded. Dashed: the trial's force plates "
+                  ? fmt::format("Per foot, {} (N); stance shaded. Dashed: the trial's force plates "
                                 "(not used), each given to the foot standing nearest its centre of pressure; per-foot vertical RMSE "
                                 "{:.0f} N = {:.1f}% of body weight over {} samples.",
-                                r.plate_comparison->vertical_rmse_n, 100.0 * r.plate_comparison->vertical_rmse_over_weight,
+                                source, r.plate_comparison->vertical_rmse_n, 100.0 * r.plate_comparison->vertical_rmse_over_weight,
                                 r.plate_comparison->samples)
-              : r.plates_at_frames.empty() ? "Per foot, from the foot-ground contact forces (N); stance shaded."
-                                           : "Per foot, the measured force plates applied to the feet (N).");
+              : r.plates_at_frames.empty() ? fmt::format("Per foot, {} (N); stance shaded.", source)
+                                           : std::string("Per foot, the measured force plates applied to the feet (N)."));
   for (std::size_t g = 0; g < r.id.foot_names.size(); ++g) {
     LinePlot p{fmt::format("{}", r.id.foot_names[g]), "time (s)", "force (N)", {}, {}};
     p.shaded_x = stance_ranges(r.id.time_s, r.id.grf_W[g], 0.05 * r.id.weight_n);
