@@ -101,13 +101,16 @@ void register_bench_command(CLI::App& app) {
     IdOptions id_shipped, id_plain;
     id_shipped.step_check_every = id_plain.step_check_every = 0;
     id_plain.unlimited_motors = false;
+    IdOptions id_distributed = id_shipped;
+    id_distributed.distributed = true;
     IdResult is, ip;
-    double id_fps = 0.0, id_fps_plain = 0.0;
+    double id_fps = 0.0, id_fps_plain = 0.0, id_fps_distributed = 0.0;
     for (int i = 0; i < o->repeats; ++i) {
       is = inverse_dynamics(model, params, poses, fs.rate_hz, id_shipped);
       id_fps = std::max(id_fps, is.fps);
       ip = inverse_dynamics(model, params, poses, fs.rate_hz, id_plain);
       id_fps_plain = std::max(id_fps_plain, ip.fps);
+      id_fps_distributed = std::max(id_fps_distributed, inverse_dynamics(model, params, poses, fs.rate_hz, id_distributed).fps);
     }
     const int id_steps_compared = std::min(is.steps(), ip.steps());
     const Eigen::MatrixXd id_diff = (is.tau_nm.topRows(id_steps_compared) - ip.tau_nm.topRows(id_steps_compared)).cwiseAbs();
@@ -123,7 +126,9 @@ void register_bench_command(CLI::App& app) {
                            {"id_fps", id_fps},
                            {"id_fps_plain", id_fps_plain},
                            {"id_speedup", id_fps / id_fps_plain},
+                           {"id_fps_distributed", id_fps_distributed},
                            {"id_configuration", "dense dWorldStep, contact, tracking motors without force limit"},
+                           {"id_configuration_distributed", "the distributed contact model: two dense passes and a least-squares split"},
                            {"id_configuration_plain", "dense dWorldStep, contact, force-limited tracking motors (the paper)"},
                            {"id_max_torque_difference_nm", id_torque_diff},
                            {"id_rms_torque_difference_nm", id_torque_diff_rms},
@@ -164,6 +169,7 @@ void register_bench_command(CLI::App& app) {
     fmt::print("inverse dynamics with contact, one thread, best of {}:\n", o->repeats);
     fmt::print("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", id_fps);
     fmt::print("  plain   (dense, force-limited motors, paper): {:7.0f} frames/s\n", id_fps_plain);
+    fmt::print("  distributed contact model (--support distributed): {:7.0f} frames/s\n", id_fps_distributed);
     fmt::print(
         "  speed-up {:.2f}x; torque difference RMS {:.3g} N m, largest {:.3g} N m, first over 1 N m at step {} ({} steps needed more "
         "than the plain limit; the rest is the contact split, which need not be unique)\n",
