@@ -4,15 +4,15 @@
 //
 // With the pelvis held on its fitted path by an unlimited 6-DOF residual and no ground, the residual
 // carries the whole external wrench the motion needs: weight plus the rates of linear and angular
-// momentum. Each step, that wrench is given to the feet: every sole point (the bottom of a heel sphere,
-// the two bottoms of a toe capsule, the lowest corners of a box) may push with a force inside a
-// linearized friction cone, and its share is weighted by how available it is: fully when it is within
-// full_height_m of the floor and slower than full_speed_m_s, not at all from zero_height_m or
-// zero_speed_m_s on, linearly between. A non-negative least-squares problem finds the forces whose
-// wrench matches the needed one, spreading the load in proportion to availability where the wrench
-// leaves a choice (the split of the weight between two feet is not a choice: the moment the body needs
-// about its centre of mass settles it). What the feet cannot carry (a pull, a push outside the feet)
-// stays with the residual.
+// momentum. Each step, that wrench is given to the feet. Every sole point (the bottom of a heel
+// sphere, the two bottoms of a toe capsule and the two bottom edges of its front half, the lowest
+// corners of a box) may push with a force inside a linearized friction cone, weighted by how available
+// it is: fully within full_height_m of the floor and slower than full_speed_m_s against the ground,
+// not at all from zero_height_m or zero_speed_m_s on, linearly between (GroundForceOptions,
+// inverse_dynamics.h). A non-negative least-squares problem finds the forces whose wrench matches the
+// needed one; where the wrench leaves a choice (in double support, how the feet share the load) the
+// forces change as little as they can from the previous step and spread in proportion to
+// availability. What the feet cannot carry (a pull, a push outside the feet) stays with the residual.
 //
 // The result is one virtual force plate per foot (force, centre of pressure, free moment), which
 // measured-force inverse dynamics applies like recorded plates.
