@@ -132,8 +132,9 @@ void register_analyze_command(CLI::App& app) {
                  r.calibration->marker_rms_m * 1e3);
     fmt::print("pose fitting: marker RMS {:.2f} mm\n", r.fit.marker_rms_m * 1e3);
     fmt::print(
-        "inverse dynamics: mean vertical ground force / weight {:.3f}, residual torque RMS {:.1f} N·m, at its limit {:.1f}% of steps\n",
-        r.id.mean_vertical_grf_over_weight, r.id.residual_torque_rms_nm, 100.0 * r.id.residual_saturated_fraction);
+        "inverse dynamics: mean vertical ground force / weight {:.3f}, residual force RMS {:.1f} N, torque RMS {:.1f} N·m, at its "
+        "limit {:.1f}% of steps\n",
+        r.id.mean_vertical_grf_over_weight, r.id.residual_force_rms_n, r.id.residual_torque_rms_nm, 100.0 * r.id.residual_saturated_fraction);
     fmt::print("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j,
                r.energetics.total_work.negative_j, r.energetics.strides.size());
     for (const StageTiming& s : r.stages)
