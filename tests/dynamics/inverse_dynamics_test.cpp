@@ -145,6 +145,55 @@ TEST(DistributedContacts, TreadmillBeltIsFoundAndTheFeetRideIt) {
   EXPECT_GT(sliding.residual_force_rms_n, 0.99 * sliding.weight_n);  // the held pelvis carries it instead
 }
 
+// Wrenches whose centre of pressure lies inside the feet are carried exactly, and where the feet put
+// it is where it was asked for; one outside every foot is left, in part, to the residual.
+TEST(DistributedContacts, WrenchesInsideTheFeetAreCarriedExactly) {
+  const BodyModel& m = model();
+  const std::vector<Pose> poses = still(reference_pose(m), 6);
+  const SegmentPoses sp = forward_kinematics(m, poses[0]);
+  const Vec3 pelvis = sp.p_W[static_cast<std::size_t>(m.root_segment())];
+  auto floor_point = [&](const char* segment) {
+    Vec3 p = sp.p_W[static_cast<std::size_t>(*m.find_segment(segment))];
+    p.z() = 0.0;
+    return p;
+  };
+  const Vec3 heel_r = floor_point("heel_r"), toes_r = floor_point("toes_r"), heel_l = floor_point("heel_l");
+  const std::vector<Vec3> targets{0.5 * (heel_r + toes_r), 0.3 * heel_r + 0.7 * heel_l, (heel_r + toes_r + heel_l) / 3.0,
+                                  heel_r + Vec3(0.0, -0.5, 0.0)};  // the last: half a metre behind the heels
+  IdResult held;
+  held.weight_n = 700.0;
+  held.time_s.assign(targets.size(), 0.0);
+  held.residual_force_W.setZero(static_cast<Eigen::Index>(targets.size()), 3);
+  held.residual_torque_W.setZero(static_cast<Eigen::Index>(targets.size()), 3);
+  const Vec3 F(20.0, -10.0, 700.0);
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    held.residual_force_W.row(static_cast<Eigen::Index>(k)) = F.transpose();
+    held.residual_torque_W.row(static_cast<Eigen::Index>(k)) = ((targets[k] - pelvis).cross(F)).transpose();
+  }
+  GroundForceOptions o;
+  o.load_change_n_per_s = 0.0;  // each step on its own
+  const GroundForceEstimate est = distribute_ground_forces(m, poses, 120.0, held, o);
+  for (std::size_t k = 0; k + 1 < targets.size(); ++k) {
+    Vec3 total = Vec3::Zero(), moment = Vec3::Zero();
+    for (const ForcePlate& f : est.feet) {
+      if (!f.cop_W[k].allFinite()) continue;
+      total += f.force_W[k];
+      moment += f.cop_W[k].cross(f.force_W[k]) + Vec3(0, 0, f.free_moment_nm[k]);
+    }
+    const Vec3 cop(-moment.y() / total.z(), moment.x() / total.z(), 0.0);
+    std::printf("target %zu: centre of pressure asked (%.3f, %.3f), given (%.3f, %.3f); unmatched %.2g N, %.2g N m\n", k, targets[k].x(),
+                targets[k].y(), cop.x(), cop.y(), est.unmatched.row(static_cast<Eigen::Index>(k)).head(3).norm(),
+                est.unmatched.row(static_cast<Eigen::Index>(k)).tail(3).norm());
+    EXPECT_LT((total - F).norm(), 0.05);
+    EXPECT_LT((cop - targets[k]).head<2>().norm(), 1e-3);
+  }
+  // Outside the feet the residual keeps a real part of the wrench (force, or moment at 1 N m = 10 N).
+  const double left = est.unmatched.row(3).head(3).norm() + est.unmatched.row(3).tail(3).norm() / o.moment_arm_m;
+  std::printf("half a metre behind the heels: unmatched %.0f N, %.1f N m\n", est.unmatched.row(3).head(3).norm(),
+              est.unmatched.row(3).tail(3).norm());
+  EXPECT_GT(left, 100.0);
+}
+
 TEST(DistributedContacts, NonnegativeLeastSquaresMeetsItsOptimalityConditions) {
   std::srand(7);
   for (int trial = 0; trial < 50; ++trial) {
