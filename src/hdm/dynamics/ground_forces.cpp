@@ -59,8 +59,48 @@ struct SolePoint {
   int segment = -1;
   int index = 0;  // among its segment's sole points
   Vec3 p_W = Vec3::Zero();
+  Vec3 v_W = Vec3::Zero();  // from this frame to the next, against the world
   double availability = 0.0;
 };
+
+// The sole points of every foot in each step (frame k to k + 1), with their velocities.
+std::vector<std::vector<SolePoint>> sole_motion(const BodyModel& model, const std::vector<Pose>& poses, int steps, double rate_hz) {
+  std::vector<std::vector<SolePoint>> out(static_cast<std::size_t>(steps));
+  SegmentPoses now, next;
+  std::vector<Vec3> here, there;
+  for (int k = 0; k < steps; ++k) {
+    forward_kinematics(model, poses[static_cast<std::size_t>(k)], now);
+    forward_kinematics(model, poses[static_cast<std::size_t>(k + 1)], next);
+    for (std::size_t g = 0; g < model.contact_groups().size(); ++g)
+      for (int s : model.contact_groups()[g].segments) {
+        const auto si = static_cast<std::size_t>(s);
+        here.clear();
+        there.clear();
+        sole_points(model.segments()[si].shape, now.p_W[si], now.R_W[si], here);
+        sole_points(model.segments()[si].shape, next.p_W[si], next.R_W[si], there);
+        for (std::size_t i = 0; i < here.size() && i < there.size(); ++i)
+          out[static_cast<std::size_t>(k)].push_back({static_cast<int>(g), s, static_cast<int>(i), here[i], (there[i] - here[i]) * rate_hz, 0.0});
+      }
+  }
+  return out;
+}
+
+// Median horizontal velocity of the sole points within `height` of the floor.
+Vec3 ground_velocity(const std::vector<std::vector<SolePoint>>& motion, double height) {
+  std::vector<double> vx, vy;
+  for (const auto& step : motion)
+    for (const SolePoint& sp : step) {
+      if (sp.p_W.z() > height) continue;
+      vx.push_back(sp.v_W.x());
+      vy.push_back(sp.v_W.y());
+    }
+  if (vx.empty()) return Vec3::Zero();
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  return Vec3(median(vx), median(vy), 0.0);
+}
 
 }  // namespace
 
@@ -127,32 +167,8 @@ Eigen::VectorXd nonnegative_least_squares(const Eigen::MatrixXd& A, const Eigen:
 
 Vec3 estimate_ground_velocity(const BodyModel& model, const std::vector<Pose>& poses, double rate_hz, const GroundForceOptions& o) {
   if (!(rate_hz > 0.0)) fail("ground velocity: the frame rate must be positive, got {} Hz", rate_hz);
-  std::vector<double> vx, vy;
-  SegmentPoses now, next;
-  std::vector<Vec3> here, there;
-  for (std::size_t k = 0; k + 1 < poses.size(); ++k) {
-    forward_kinematics(model, poses[k], now);
-    forward_kinematics(model, poses[k + 1], next);
-    for (const ContactGroup& g : model.contact_groups())
-      for (int s : g.segments) {
-        const auto si = static_cast<std::size_t>(s);
-        here.clear();
-        there.clear();
-        sole_points(model.segments()[si].shape, now.p_W[si], now.R_W[si], here);
-        sole_points(model.segments()[si].shape, next.p_W[si], next.R_W[si], there);
-        for (std::size_t i = 0; i < here.size() && i < there.size(); ++i) {
-          if (here[i].z() > o.full_height_m) continue;
-          vx.push_back((there[i].x() - here[i].x()) * rate_hz);
-          vy.push_back((there[i].y() - here[i].y()) * rate_hz);
-        }
-      }
-  }
-  if (vx.empty()) return Vec3::Zero();
-  auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  return Vec3(median(vx), median(vy), 0.0);
+  const int steps = poses.empty() ? 0 : static_cast<int>(poses.size()) - 1;
+  return ground_velocity(sole_motion(model, poses, steps, rate_hz), o.full_height_m);
 }
 
 GroundForceEstimate distribute_ground_forces(const BodyModel& model, const std::vector<Pose>& poses, double rate_hz, const IdResult& held,
@@ -165,7 +181,8 @@ GroundForceEstimate distribute_ground_forces(const BodyModel& model, const std::
   const double dt = 1.0 / rate_hz;
   const int feet = static_cast<int>(model.contact_groups().size());
   const int root = model.root_segment();
-  const Vec3 ground_v = o.ground_velocity_W ? *o.ground_velocity_W : estimate_ground_velocity(model, poses, rate_hz, o);
+  const std::vector<std::vector<SolePoint>> motion = sole_motion(model, poses, steps, rate_hz);
+  const Vec3 ground_v = o.ground_velocity_W ? *o.ground_velocity_W : ground_velocity(motion, o.full_height_m);
   GroundForceEstimate out;
   out.ground_velocity_W = ground_v;
   out.feet.resize(static_cast<std::size_t>(feet));
@@ -183,9 +200,8 @@ GroundForceEstimate distribute_ground_forces(const BodyModel& model, const std::
   const double mu = o.friction / std::sqrt(2.0);
   const std::array<Vec3, 4> edges{Vec3(mu, 0, 1), Vec3(-mu, 0, 1), Vec3(0, mu, 1), Vec3(0, -mu, 1)};
   const double wt = 1.0 / o.moment_arm_m;
-  SegmentPoses now, next;
+  SegmentPoses now;
   std::vector<SolePoint> pts;
-  std::vector<Vec3> here, there;
   double fz_sum = 0.0;
   std::map<std::pair<int, int>, std::array<double, 4>> prev;
   // A point's force may change by about load_change_n_per_s per second before that costs as much as a
@@ -194,23 +210,14 @@ GroundForceEstimate distribute_ground_forces(const BodyModel& model, const std::
   const double change_w = o.load_change_n_per_s > 0.0 ? 1.0 / (o.load_change_n_per_s * dt) : 0.0;
   for (int k = 0; k < steps; ++k) {
     forward_kinematics(model, poses[static_cast<std::size_t>(k)], now);
-    forward_kinematics(model, poses[static_cast<std::size_t>(k + 1)], next);
     pts.clear();
-    for (int g = 0; g < feet; ++g) {
-      for (int s : model.contact_groups()[static_cast<std::size_t>(g)].segments) {
-        const auto si = static_cast<std::size_t>(s);
-        here.clear();
-        there.clear();
-        sole_points(model.segments()[si].shape, now.p_W[si], now.R_W[si], here);
-        sole_points(model.segments()[si].shape, next.p_W[si], next.R_W[si], there);
-        for (std::size_t i = 0; i < here.size() && i < there.size(); ++i) {
-          const Vec3 v = (there[i] - here[i]) / dt - ground_v;
-          const double a = ramp(here[i].z(), o.full_height_m, o.zero_height_m) *
-                           ramp(std::hypot(v.x(), v.y()), o.full_speed_m_s, o.zero_speed_m_s);
-          if (a <= 0.0) continue;
-          pts.push_back({g, s, static_cast<int>(i), Vec3(here[i].x(), here[i].y(), std::max(0.0, here[i].z())), a});
-        }
-      }
+    for (SolePoint sp : motion[static_cast<std::size_t>(k)]) {
+      const Vec3 v = sp.v_W - ground_v;
+      sp.availability =
+          ramp(sp.p_W.z(), o.full_height_m, o.zero_height_m) * ramp(std::hypot(v.x(), v.y()), o.full_speed_m_s, o.zero_speed_m_s);
+      if (sp.availability <= 0.0) continue;
+      sp.p_W.z() = std::max(0.0, sp.p_W.z());
+      pts.push_back(sp);
     }
     // The wrench the residual carried, about the pelvis: what the feet should carry instead.
     const Vec3 ref = now.p_W[static_cast<std::size_t>(root)];
@@ -300,7 +307,7 @@ IdResult distributed_inverse_dynamics(const BodyModel& model, const Params& para
   applied.distributed = false;
   applied.measured_forces = true;
   applied.force_plates = est.feet;
-  applied.plate_min_force_n = 1e-3;
+  applied.plate_min_force_n = kVirtualPlateMinForceN;
   IdResult r = inverse_dynamics(model, params, poses, rate_hz, applied, half(1));
   r.distributed_ground = est.feet;
   r.ground_velocity_W = est.ground_velocity_W;

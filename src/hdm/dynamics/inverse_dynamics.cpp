@@ -457,7 +457,7 @@ ReplayResult replay_forward(const BodyModel& model, const Params& params, const 
     w.add_force_at(root, id.residual_force_W.row(k).transpose(), now.p_W[static_cast<std::size_t>(root)]);
     w.add_torque(root, Rp_now * (Rp_then.transpose() * id.residual_torque_W.row(k).transpose()));
     if (options.measured_forces) apply_loads(w, plate_loads(model, options.force_plates, k, now, options.plate_min_force_n));
-    if (!id.distributed_ground.empty()) apply_loads(w, plate_loads(model, id.distributed_ground, k, now, 1e-3));
+    if (!id.distributed_ground.empty()) apply_loads(w, plate_loads(model, id.distributed_ground, k, now, kVirtualPlateMinForceN));
     try {
       w.step(dt);
     } catch (const Error&) {

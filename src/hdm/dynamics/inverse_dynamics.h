@@ -63,6 +63,10 @@ struct IdOptions {
   int step_check_every = 10;
 };
 
+// A virtual plate of the distributed contact model is applied down to this force (N); recorded plates
+// use IdOptions::plate_min_force_n, which keeps their noise off the feet.
+inline constexpr double kVirtualPlateMinForceN = 1e-3;
+
 struct IdResult {
   double rate_hz = 0.0;
   double weight_n = 0.0;
@@ -116,7 +120,7 @@ struct IdResult {
   int motor_over_limit_steps = 0;      // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
   // The distributed contact model: each foot's load as a virtual force plate (sample k = step k),
   // what the feet could not carry (steps x 6, N and N m about the pelvis), and the ground's velocity.
-  std::vector<ForcePlate> distributed_ground;
+  std::vector<ForcePlate> distributed_ground;  // applied down to kVirtualPlateMinForceN
   Vec3 ground_velocity_W = Vec3::Zero();
   double seconds = 0.0;
   double fps = 0.0;
