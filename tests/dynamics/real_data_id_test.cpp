@@ -9,6 +9,7 @@
 #include "hdm/calibrate/calibrate.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/pose_filter.h"
+#include "hdm/io/filters.h"
 #include "hdm/io/sto.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
@@ -119,23 +120,48 @@ TEST(RealDataId, OpenSimSubject01MeasuredForcesAgainstOpenSimMoments) {
   EXPECT_NEAR(d.mean_vertical_grf_over_weight, 1.0, 0.05);
 }
 
+// The BTK Plug-in Gait walk (static + motion, 47.5 kg), calibrated and fitted once for the tests below.
+struct PigWalk {
+  Trial motion;
+  BodyModel model;
+  FitResult fit;
+  std::vector<Pose> poses;         // low-passed at 6 Hz
+  std::vector<ForcePlate> plates;  // at the fit's frames
+};
+
+const PigWalk* pig_walk(const std::string& motion_path, const std::string& static_path) {
+  static const PigWalk walk = [&] {
+    Trial motion = read_trial(motion_path);
+    const Trial standing = read_trial(static_path);
+    ModelSpec spec = default_model_spec();
+    spec.markers = load_markerset("plug-in-gait").markers;
+    CalibrationOptions co;
+    co.mass_kg = 47.5;
+    const CalibrationResult cal = calibrate_subject(spec, motion.markers, &standing.markers, Params{}, co);
+    BodyModel model = BodyModel::compile(cal.spec);
+    FitResult fit = fit_poses(model, motion.markers, Params{}, FitOptions{});
+    std::vector<Pose> poses = lowpass_poses(fit.poses, fit.rate_hz, 6.0);
+    std::vector<ForcePlate> plates = plates_at_frames(motion.force_plates, 0.0, fit.rate_hz, fit.frames(), fit.time_s.front());
+    return PigWalk{std::move(motion), std::move(model), std::move(fit), std::move(poses), std::move(plates)};
+  }();
+  return &walk;
+}
+
+#define HDM_PIG_WALK_OR_SKIP(w)                                                                                   \
+  HDM_SHARED_FILE_OR_SKIP(pig_motion_, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");      \
+  HDM_SHARED_FILE_OR_SKIP(pig_static_, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d"); \
+  const PigWalk& w = *pig_walk(pig_motion_, pig_static_)
+
 TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
-  HDM_SHARED_FILE_OR_SKIP(motion_path, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
-  HDM_SHARED_FILE_OR_SKIP(static_path, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
-  const Trial motion = read_trial(motion_path), standing = read_trial(static_path);
-  ASSERT_FALSE(motion.force_plates.empty());
-  ModelSpec spec = default_model_spec();
-  spec.markers = load_markerset("plug-in-gait").markers;
-  CalibrationOptions co;
-  co.mass_kg = 47.5;
+  HDM_PIG_WALK_OR_SKIP(walk);
+  ASSERT_FALSE(walk.motion.force_plates.empty());
+  const BodyModel& model = walk.model;
+  const FitResult& fit = walk.fit;
   const Params params;
-  const CalibrationResult cal = calibrate_subject(spec, motion.markers, &standing.markers, params, co);
-  const BodyModel model = BodyModel::compile(cal.spec);
-  const FitResult fit = fit_poses(model, motion.markers, params, FitOptions{});
-  std::vector<Pose> poses = lowpass_poses(fit.poses, fit.rate_hz, 6.0);
+  std::vector<Pose> poses = walk.poses;
+  const std::vector<ForcePlate>& plates = walk.plates;
   prepare_for_contact(model, poses, fit.rate_hz);
   const IdResult id = inverse_dynamics(model, params, poses, fit.rate_hz, IdOptions{});
-  const auto plates = plates_at_frames(motion.force_plates, 0.0, fit.rate_hz, fit.frames(), fit.time_s.front());
   const PlateComparison cmp = compare_with_plates(model, poses, id, plates);
   ASSERT_GT(cmp.samples, 10);
   const double rmse_bw = cmp.vertical_rmse_over_weight;
@@ -145,7 +171,7 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
       "mean vertical GRF / weight %.3f, residual at its limit in %.1f%% of steps (RMS %.1f N m), lost track at frame %d\n",
       100.0 * rmse_bw, n, id.mean_vertical_grf_over_weight, 100.0 * id.residual_saturated_fraction, id.residual_torque_rms_nm,
       id.lost_track_frame);
-  // The target is 10% of body weight; contact mode reaches about 44% (heel-strike spikes, and
+  // The target is 10% of body weight; contact mode reaches about 48% (heel-strike spikes, and
   // the trailing foot unloads early in double support: docs/dynamics.md), so this guards what it does
   // reach rather than the target.
   EXPECT_LT(rmse_bw, 0.6);
@@ -165,6 +191,62 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   EXPECT_LT(dc.vertical_rmse_over_weight, 0.18);
   EXPECT_LT(dc.vertical_rmse_over_weight, rmse_bw);
   EXPECT_NEAR(d.mean_vertical_grf_over_weight, 1.0, 0.05);
+}
+
+// What any split of the kinematic wrench can reach on this walk. From 1.22 s (after the left foot
+// off, 1.18 s) to 2.10 s (the right foot strikes off the plates) every foot on the ground stands on a
+// plate, so the plates' summed vertical force must equal m (g + z''), z the whole-body centre of mass.
+// Ours, from the fitted poses, and Vicon Plug-in Gait's own CentreOfMass point in the file (an
+// independent model of the same markers) agree with each other and miss the plates by the same
+// amount: the floor under the per-foot comparison above lies in the recording, not in the split.
+TEST(RealDataId, PlugInGaitCentreOfMassAgreesWithViconAndBoundsThePlates) {
+  HDM_PIG_WALK_OR_SKIP(walk);
+  const int n = walk.fit.frames();
+  const double rate = walk.fit.rate_hz, mass = walk.model.total_mass_kg(), g = Params{}.world.gravity_m_s2.norm();
+  const MarkerData markers = lowpass_markers(walk.motion.markers, 6.0);
+  const auto vicon_index = markers.find("CentreOfMass");
+  ASSERT_TRUE(vicon_index.has_value());
+  std::vector<Vec3> ours(static_cast<std::size_t>(n)), vicon(static_cast<std::size_t>(n));
+  std::vector<double> plates_z(static_cast<std::size_t>(n), 0.0);
+  for (int k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    ours[i] = center_of_mass_W(walk.model, forward_kinematics(walk.model, walk.poses[i]));
+    vicon[i] = markers.at(k, *vicon_index);
+    for (const ForcePlate& p : walk.plates)
+      if (k < p.samples() && p.force_W[i].allFinite()) plates_z[i] += p.force_W[i].z();
+  }
+  const auto force_z = [&](const std::vector<Vec3>& c, int k) {  // m (g + z''), central difference
+    const auto i = static_cast<std::size_t>(k);
+    return mass * (g + (c[i + 1].z() - 2.0 * c[i].z() + c[i - 1].z()) * rate * rate);
+  };
+  double se_pos = 0.0, se_ours_vicon = 0.0, se_ours_plates = 0.0, se_vicon_plates = 0.0, bias = 0.0;
+  int compared = 0, windowed = 0;
+  const int first = static_cast<int>(std::lround(1.22 * rate)), last = static_cast<int>(std::lround(2.10 * rate));
+  for (int k = 1; k + 1 < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!vicon[i - 1].allFinite() || !vicon[i].allFinite() || !vicon[i + 1].allFinite()) continue;
+    se_pos += (ours[i] - vicon[i]).squaredNorm();
+    const double fo = force_z(ours, k), fv = force_z(vicon, k);
+    se_ours_vicon += (fo - fv) * (fo - fv);
+    ++compared;
+    if (k < first || k > last) continue;
+    se_ours_plates += (fo - plates_z[i]) * (fo - plates_z[i]);
+    se_vicon_plates += (fv - plates_z[i]) * (fv - plates_z[i]);
+    bias += fo - plates_z[i];
+    ++windowed;
+  }
+  ASSERT_GT(compared, 200);
+  ASSERT_GT(windowed, 80);
+  const double weight = mass * g;
+  const double pos_rms = std::sqrt(se_pos / compared), ours_vicon = std::sqrt(se_ours_vicon / compared);
+  const double ours_plates = std::sqrt(se_ours_plates / windowed), vicon_plates = std::sqrt(se_vicon_plates / windowed);
+  std::printf("BTK Plug-in Gait centre of mass: ours vs Vicon's %.1f mm RMS over %d frames, m (g + z'') apart by %.1f N RMS; "
+              "against the plates' sum over 1.22-2.10 s: ours %.1f N (%.1f%% BW; %+.1f N on average), Vicon's %.1f N (%.1f%% BW)\n",
+              1e3 * pos_rms, compared, ours_vicon, ours_plates, 100.0 * ours_plates / weight, bias / windowed, vicon_plates,
+              100.0 * vicon_plates / weight);
+  EXPECT_LT(pos_rms, 0.04);                    // measured 27 mm, mostly a constant offset
+  EXPECT_LT(ours_vicon, 0.5 * ours_plates);    // the two models agree better than either agrees with the plates
+  EXPECT_LT(ours_plates, 1.1 * vicon_plates);  // ours is as consistent with the plates as the vendor's
 }
 
 // The paper's method on the CMU walk (no static trial, no plates): the feet carry the body's weight

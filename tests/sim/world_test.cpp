@@ -9,6 +9,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/model/default_model.h"
+#include "hdm/model/kinematics.h"
 
 namespace hdm {
 namespace {
@@ -42,6 +43,22 @@ TEST(World, PlacesAndReadsBackAPose) {
   EXPECT_LT((back.q - p.q).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((back.root_position_W - p.root_position_W).norm(), 1e-12);
   EXPECT_LT(w.max_joint_separation_m(), 1e-12);
+}
+
+// The whole-body centre of mass from forward kinematics (no ODE) is the one of ODE's placed bodies,
+// and bending the right leg forward and the left arm out moves it forward and to the left.
+TEST(World, CentreOfMassFromKinematicsIsTheWorlds) {
+  World w(model(), Params{}, SimMode::kDynamics);
+  const Pose p = bent_pose();
+  w.set_pose(p);
+  const Vec3 c = center_of_mass_W(model(), forward_kinematics(model(), p));
+  EXPECT_LT((c - w.center_of_mass_W()).norm(), 1e-12);
+  Pose straight = p;
+  straight.q.setZero();
+  const Vec3 c0 = center_of_mass_W(model(), forward_kinematics(model(), straight));
+  const Vec3 shift = straight.root_orientation_W.inverse() * (c - c0);  // pelvis frame: +y forward, +x right
+  EXPECT_GT(shift.y(), 0.005);
+  EXPECT_LT(shift.x(), -0.005);
 }
 
 TEST(World, VelocityFromTwoPosesCarriesTheBodyThere) {

@@ -167,6 +167,12 @@ std::vector<Vec3> marker_positions(const BodyModel& model, const SegmentPoses& s
   return out;
 }
 
+Vec3 center_of_mass_W(const BodyModel& model, const SegmentPoses& segments) {
+  Vec3 c = Vec3::Zero();
+  for (std::size_t s = 0; s < model.segments().size(); ++s) c += model.segments()[s].mass.mass_kg * segments.p_W[s];
+  return c / model.total_mass_kg();
+}
+
 Vec3 joint_anchor_from_parent_W(const Joint& joint, const SegmentPoses& segments) {
   const auto p = static_cast<std::size_t>(joint.parent);
   return segments.p_W[p] + segments.R_W[p] * joint.anchor_parent_S;

@@ -53,6 +53,10 @@ Mat3 joint_rate_axes(const BodyModel& model, const Joint& joint, const double* q
 // Place every segment from a pose.
 void forward_kinematics(const BodyModel& model, const Pose& pose, SegmentPoses& out);
 
+// Whole-body centre of mass (m, world frame): the segments' centres weighted by their masses (each
+// segment's frame sits at its centre of mass).
+Vec3 center_of_mass_W(const BodyModel& model, const SegmentPoses& segments);
+
 // Joint centres per joint, in the parent's and the child's frame (BodyModel::joints() order): the
 // model's own, or trial values while a calibration varies segment sizes.
 struct JointAnchors {
