@@ -186,11 +186,39 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
               "GRF / weight %.3f, residual force RMS %.1f N, torque RMS %.1f N m\n",
               100.0 * dc.vertical_rmse_over_weight, dc.samples, d.mean_vertical_grf_over_weight, d.residual_force_rms_n,
               d.residual_torque_rms_nm);
-  // The target is 10%; this reaches about 15% (the leading heel takes its share some 40 ms
-  // early in double support: docs/dynamics.md), so the line guards what it does reach.
+  // The target is 10%; this reaches about 15%, so the line guards what it does reach. The
+  // total the fitted motion needs is itself off the plates (the test below), most of all in the
+  // loading response after each heel strike. The best any split of the same total could do is the
+  // total's error shared evenly by the loaded feet: over 1.22-2.10 s, where every loaded foot stands on
+  // a plate, that scores about 9.7% and this split 11.0% (docs/dynamics.md).
   EXPECT_LT(dc.vertical_rmse_over_weight, 0.18);
   EXPECT_LT(dc.vertical_rmse_over_weight, rmse_bw);
   EXPECT_NEAR(d.mean_vertical_grf_over_weight, 1.0, 0.05);
+  double se_split = 0.0, se_best = 0.0;
+  int split_samples = 0;
+  for (int k = static_cast<int>(std::lround(1.22 * fit.rate_hz)); k <= std::lround(2.10 * fit.rate_hz) && k < d.steps(); ++k) {
+    double carried = 0.0, measured = 0.0;
+    int loaded = 0;
+    for (std::size_t g = 0; g < dc.measured_vertical_n.size(); ++g) {
+      carried += d.grf_W[g](k, 2);
+      if (dc.measured_vertical_n[g][k] <= 0.0) continue;
+      measured += dc.measured_vertical_n[g][k];
+      ++loaded;
+    }
+    for (std::size_t g = 0; g < dc.measured_vertical_n.size(); ++g) {
+      if (dc.measured_vertical_n[g][k] <= 0.0) continue;
+      const double e = d.grf_W[g](k, 2) - dc.measured_vertical_n[g][k], best = (carried - measured) / loaded;
+      se_split += e * e;
+      se_best += best * best;
+      ++split_samples;
+    }
+  }
+  ASSERT_GT(split_samples, 80);
+  const double split = std::sqrt(se_split / split_samples) / d.weight_n, best = std::sqrt(se_best / split_samples) / d.weight_n;
+  std::printf("  over 1.22-2.10 s (%d samples, every loaded foot on a plate): this split %.1f%% of body weight, the best split of the same "
+              "total %.1f%%\n",
+              split_samples, 100.0 * split, 100.0 * best);
+  EXPECT_LT(split, 1.25 * best);
 }
 
 // What any split of the kinematic wrench can reach on this walk. From 1.22 s (after the left foot
