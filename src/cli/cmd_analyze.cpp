@@ -84,8 +84,6 @@ void register_analyze_command(CLI::App& app) {
     ao.id.contacts = o->fit.contacts;
     ModelOptions start = o->model;
     if (ao.calibrate) start.mass_kg.reset();  // calibration rescales to the mass at the end
-    if (ao.calibrate && !o->model.mass_kg)
-      fmt::print(stderr, "note: no --mass given; the body mass follows from the fitted segment volumes at 1000 kg/m^3\n");
     const ModelSpec spec = load_model_spec(start);
 
     const int frames = trial.markers.frames() - o->fit.first_frame;
@@ -126,7 +124,12 @@ void register_analyze_command(CLI::App& app) {
       print_json(summary);
       return;
     }
-    fmt::print("{}: {} frames at {:g} Hz, {:.1f} kg\n", o->trial, r.fit.frames(), r.fit.rate_hz, r.model->total_mass_kg());
+    fmt::print("{}: {} frames at {:g} Hz, {:.1f} kg{}\n", o->trial, r.fit.frames(), r.fit.rate_hz, r.model->total_mass_kg(),
+               r.body_mass.source == "file"      ? " (the file's PROCESSING:Bodymass; --mass KG overrides it)"
+               : r.body_mass.source == "volumes" ? " (no --mass given: from the fitted segment volumes at 1000 kg/m^3)"
+                                                 : "");
+    for (const auto& item : r.diagnostics.items())
+      if (item.code == "body_mass_vs_plates") fmt::print("{}{}\n", item.severity == Severity::kWarning ? "warning: " : "", item.message);
     if (r.calibration)
       fmt::print("calibration: marker RMS {:.2f} mm -> {:.2f} mm\n", r.calibration->marker_rms_m_start * 1e3,
                  r.calibration->marker_rms_m * 1e3);

@@ -11,6 +11,7 @@
 #include "hdm/core/file_util.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/model_file.h"
+#include "hdm/pipeline/body_mass.h"
 
 namespace hdm::cli {
 
@@ -49,7 +50,6 @@ void register_calibrate_command(CLI::App& app) {
   cal->callback([o] {
     finish_fit_options(o->calibration.fit, o->solver, o->trial_options.strict);
     o->calibration.symmetric = !o->no_symmetry;
-    o->calibration.mass_kg = o->model.mass_kg;
     o->calibration.height_m = o->model.height_m;
     ModelOptions start = o->model;
     start.mass_kg.reset();
@@ -59,6 +59,9 @@ void register_calibrate_command(CLI::App& app) {
     const Trial motion = read_trial(o->trial, ro);
     Trial still;
     if (!o->static_trial.empty()) still = read_trial(o->static_trial, ro);
+    const BodyMass mass =
+        choose_body_mass(o->model.mass_kg, motion, o->static_trial.empty() ? nullptr : &still, params.world.gravity_m_s2.norm());
+    o->calibration.mass_kg = mass.mass_kg;
     Progress progress("calibration", !o->json);
     const CalibrationResult r = calibrate_subject(spec, motion.markers, o->static_trial.empty() ? nullptr : &still.markers, params,
                                                   o->calibration, [&](int round, int rounds, const std::string&) {
@@ -68,7 +71,11 @@ void register_calibrate_command(CLI::App& app) {
     write_model_file(r.spec, o->out);
     const std::filesystem::path out(o->out);
     const std::string report_path = (out.parent_path() / out.stem()).string() + "_calibration.json";
-    const nlohmann::json report = calibration_report_json(r, o->trial, o->static_trial, o->out);
+    Diagnostics mass_notes;
+    report_body_mass(mass, r.mass_kg, mass_notes);
+    nlohmann::json report = calibration_report_json(r, o->trial, o->static_trial, o->out);
+    report["mass_source"] = mass.source;
+    report["static_plates_mass_kg"] = mass.static_plates_kg ? nlohmann::json(*mass.static_plates_kg) : nlohmann::json(nullptr);
     write_text_file(report_path, report.dump(2) + "\n");
     if (o->json) {
       print_json(report);
@@ -76,7 +83,12 @@ void register_calibrate_command(CLI::App& app) {
     }
     fmt::print("{}: marker RMS {:.2f} mm with the starting model, {:.2f} mm calibrated ({} rounds, {:.1f} s)\n", o->trial,
                r.marker_rms_m_start * 1e3, r.marker_rms_m * 1e3, r.iterations, r.seconds);
-    fmt::print("subject: height {:.3f} m, mass {:.1f} kg\n", r.height_m, r.mass_kg);
+    fmt::print("subject: height {:.3f} m, mass {:.1f} kg{}\n", r.height_m, r.mass_kg,
+               mass.source == "file"      ? " (the file's PROCESSING:Bodymass; --mass KG overrides it)"
+               : mass.source == "volumes" ? " (no --mass given: from the fitted segment volumes at 1000 kg/m^3)"
+                                          : "");
+    for (const auto& item : mass_notes.items())
+      if (item.code == "body_mass_vs_plates") fmt::print("{}{}\n", item.severity == Severity::kWarning ? "warning: " : "", item.message);
     fmt::print("segment lengths (m, joint centre to joint centre):\n");
     for (const auto& [name, len] : r.segment_lengths_m) {
       const auto it = r.segment_lengths_m_start.find(name);

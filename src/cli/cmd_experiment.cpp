@@ -12,6 +12,7 @@
 #include "hdm/core/file_util.h"
 #include "hdm/fit/marker_selection.h"
 #include "hdm/io/trial_io.h"
+#include "hdm/pipeline/body_mass.h"
 #include "hdm/pipeline/experiments.h"
 
 namespace hdm::cli {
@@ -41,17 +42,21 @@ void add_common(CLI::App* cmd, Common& c, const std::string& default_out) {
 }
 
 // The subject's body: the given model, or the default one calibrated to the trial.
-BodyModel subject_model(Common& c, const MarkerData& markers, const Params& params) {
+BodyModel subject_model(Common& c, const Trial& trial, const Params& params) {
   finish_fit_options(c.fit, c.solver, c.trial_options.strict);
   if (!c.model.model_path.empty()) return load_model(c.model);
   ModelOptions start = c.model;
   start.mass_kg.reset();
   CalibrationOptions co;
-  co.mass_kg = c.model.mass_kg;
+  const BodyMass mass = choose_body_mass(c.model.mass_kg, trial, nullptr, params.world.gravity_m_s2.norm());
+  co.mass_kg = mass.mass_kg;
   co.height_m = c.model.height_m;
   co.fit = c.fit;
-  if (!c.json) fmt::print("calibrating the body to the trial (give --model to skip)...\n");
-  return BodyModel::compile(calibrate_subject(load_model_spec(start), markers, nullptr, params, co).spec);
+  if (!c.json) {
+    fmt::print("calibrating the body to the trial (give --model to skip)...\n");
+    if (mass.source == "file") fmt::print("body mass {:.1f} kg from the trial's C3D PROCESSING:Bodymass (--mass KG overrides it)\n", *mass.mass_kg);
+  }
+  return BodyModel::compile(calibrate_subject(load_model_spec(start), trial.markers, nullptr, params, co).spec);
 }
 
 void write_outputs(const Common& c, const std::string& name, const nlohmann::json& j, const std::string& svg) {
@@ -82,7 +87,7 @@ void register_experiment_command(CLI::App& app) {
   n->callback([noise, sigmas, seeds] {
     const Params params = load_params(noise->params);
     const Trial trial = read_trial(noise->trial, read_options(noise->trial_options));
-    const BodyModel model = subject_model(*noise, trial.markers, params);
+    const BodyModel model = subject_model(*noise, trial, params);
     NoiseOptions o;
     o.sigmas_mm = *sigmas;
     o.seeds = *seeds;
@@ -119,7 +124,7 @@ void register_experiment_command(CLI::App& app) {
   s->callback([stiff, stiff_support] {
     const Params params = load_params(stiff->params);
     const Trial trial = read_trial(stiff->trial, read_options(stiff->trial_options));
-    const BodyModel model = subject_model(*stiff, trial.markers, params);
+    const BodyModel model = subject_model(*stiff, trial, params);
     const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, *stiff_support);
     const nlohmann::json j = stiff_arm_to_json(r);
     write_outputs(*stiff, "stiff_arm", j, stiff_arm_svg(r));
@@ -156,7 +161,7 @@ void register_experiment_command(CLI::App& app) {
   rm->callback([reduced, markers] {
     const Params params = load_params(reduced->params);
     const Trial trial = read_trial(reduced->trial, read_options(reduced->trial_options));
-    const BodyModel model = subject_model(*reduced, trial.markers, params);
+    const BodyModel model = subject_model(*reduced, trial, params);
     const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, split_list(*markers));
     const nlohmann::json j = reduced_markers_to_json(r);
     write_outputs(*reduced, "reduced_markers", j, reduced_markers_svg(r));

@@ -11,6 +11,7 @@
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
 #include "hdm/io/c3d.h"
+#include "hdm/io/force_plates.h"
 #include "hdm/io/sto.h"
 #include "hdm/io/trial_io.h"
 
@@ -116,6 +117,9 @@ void print_trial(const Trial& t) {
     fmt::print("units: positions {} in the file, m here; up axis {}\n", file_units.empty() ? "?" : file_units, get(t.metadata, "up_axis"));
     if (!m.subject_prefix.empty()) fmt::print("subject prefix '{}' stripped from the labels\n", m.subject_prefix);
   }
+  if (auto mass = get(t.metadata, "subject_mass_kg"), height = get(t.metadata, "subject_height_m"); !mass.empty() || !height.empty())
+    fmt::print("subject: {}{}{} (recorded in the file)\n", mass.empty() ? "" : mass + " kg", !mass.empty() && !height.empty() ? ", " : "",
+               height.empty() ? "" : height + " m");
   if (t.analog.channels() > 0) {
     fmt::print("analog: {} channels at {} Hz, {} samples:", t.analog.channels(), t.analog.rate_hz, t.analog.samples());
     for (int c = 0; c < t.analog.channels(); ++c) {
@@ -141,6 +145,8 @@ void print_trial(const Trial& t) {
     for (const Vec3& c : p.corners_W) fmt::print(" ({:.4f}, {:.4f}, {:.4f})", c.x(), c.y(), c.z());
     fmt::print(", peak vertical force {:.1f} N\n", peak);
   }
+  if (const std::optional<double> w = standing_weight_n(t.force_plates))
+    fmt::print("  the plates carry a steady {:.1f} N: a subject of {:.1f} kg (at 9.81 m/s²) standing still\n", *w, *w / 9.81);
   fmt::print("events: {}\n", t.events.size());
   for (const Event& e : t.events) fmt::print("  {:8.3f} s  {} {}\n", e.time_s, e.context, e.label);
   if (t.derived_points.points() > 0)

@@ -61,14 +61,22 @@ TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
   EXPECT_THAT(g, ::testing::HasSubstr("l_ground_torque_y"));
 }
 
-// A trial with force plates analysed in contact mode: the plates are not used, but compared.
+// A trial with force plates analysed in contact mode: the plates are not used, but compared. No
+// --mass: the motion file records 47.5 kg (PROCESSING:Bodymass), and the static trial's plates,
+// stood on still, weigh the subject at 46.3 kg, more than 2% off, which is a warning.
 TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
   HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
   HDM_SHARED_FILE_OR_SKIP(still, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
   const std::string dir = test::temp_dir("analyze_btk");
-  const CmdRun a = run("analyze " + motion + " --static " + still + " --markerset plug-in-gait --mass 47.5 -o " + dir + " --json");
+  const CmdRun a = run("analyze " + motion + " --static " + still + " --markerset plug-in-gait -o " + dir + " --json");
   ASSERT_EQ(a.status, 0) << a.out;
   const nlohmann::json s = nlohmann::json::parse(a.out);
+  EXPECT_NEAR(s["mass_kg"].get<double>(), 47.5, 1e-6);
+  EXPECT_EQ(s["mass_source"], "file");
+  EXPECT_NEAR(s["static_plates_mass_kg"].get<double>(), 46.3, 0.1);
+  bool weighed = false;
+  for (const auto& d : s["diagnostics"]) weighed = weighed || (d["code"] == "body_mass_vs_plates" && d["severity"] == "warning");
+  EXPECT_TRUE(weighed) << s["diagnostics"].dump();
   ASSERT_TRUE(s.contains("contact_vs_plates"));
   EXPECT_GT(s["contact_vs_plates"]["samples"].get<int>(), 50);
   const double rmse = s["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>();

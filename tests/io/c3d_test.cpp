@@ -1,6 +1,7 @@
 // C3D reader and writer: OpenSim's expected tables for walking2/walking5, the BTK DEC file with type-4
 // plates, the CMU float file, the Plug-in Gait files with events, round trips, and bad input.
 #include "hdm/io/c3d.h"
+#include "hdm/io/force_plates.h"
 
 #include <gtest/gtest.h>
 
@@ -355,6 +356,11 @@ TEST(C3dFiles, PlugInGaitEventsPlatesAndModelOutputs) {
     EXPECT_GT(peak, 0.9 * 47.5 * 9.81);  // 47.5 kg subject
     EXPECT_LT(peak, 1.6 * 47.5 * 9.81);
   }
+  // Vicon's subject record: PROCESSING:Bodymass 47.5 (kg), Height 1505 (mm).
+  EXPECT_EQ(t.metadata.at("subject_mass_kg"), "47.5");
+  EXPECT_EQ(t.metadata.at("subject_height_m"), "1.505");
+  // The subject walks: the plates are no scale here.
+  EXPECT_FALSE(standing_weight_n(t.force_plates).has_value());
 }
 
 TEST(C3dFiles, PlugInGaitStaticTrial) {
@@ -363,6 +369,10 @@ TEST(C3dFiles, PlugInGaitStaticTrial) {
   EXPECT_EQ(t.markers.frames(), 94);
   EXPECT_EQ(t.markers.markers() + t.derived_points.points(), 137);
   EXPECT_EQ(t.force_plates.size(), 2u);
+  // Standing still on both plates: 454 N, steady within 1%, i.e. 46.3 kg against the 47.5 kg recorded.
+  const std::optional<double> weight = standing_weight_n(t.force_plates);
+  ASSERT_TRUE(weight.has_value());
+  EXPECT_NEAR(*weight, 454.1, 1.0);
 }
 
 // ---------------------------------------------------------------------------------------------------

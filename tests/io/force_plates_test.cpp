@@ -129,5 +129,31 @@ TEST(ForcePlates, GivenCopPlateKeepsTheWholeTorque) {
   EXPECT_FALSE(p.corners_W[0].allFinite());
 }
 
+// The plates as a scale: a steady load is the weight; a walk, a plate nobody stands on, no plates or a
+// plate without values is none.
+TEST(ForcePlates, StandingWeightOnlyFromASteadyLoad) {
+  const auto plate = [](std::vector<double> fz) {
+    ForcePlate p;
+    for (double f : fz) p.force_W.emplace_back(0.0, 0.0, f);
+    return p;
+  };
+  std::vector<double> left(200), right(200), walk(200);
+  for (int k = 0; k < 200; ++k) {
+    left[k] = 300.0 + 3.0 * std::sin(0.3 * k);
+    right[k] = 400.0 - 2.0 * std::cos(0.2 * k);
+    walk[k] = k < 100 ? 700.0 : 0.0;
+  }
+  const std::optional<double> w = standing_weight_n({plate(left), plate(right)});
+  ASSERT_TRUE(w.has_value());
+  EXPECT_NEAR(*w, 700.0, 0.5);
+  EXPECT_FALSE(standing_weight_n({plate(walk)}).has_value());
+  EXPECT_FALSE(standing_weight_n({plate(std::vector<double>(200, 2.0))}).has_value());
+  EXPECT_FALSE(standing_weight_n({}).has_value());
+  EXPECT_FALSE(standing_weight_n({plate(std::vector<double>(200, std::nan("")))}).has_value());
+  std::vector<double> gappy = left;
+  for (int k = 0; k < 50; ++k) gappy[k] = std::nan("");
+  EXPECT_NEAR(standing_weight_n({plate(gappy)}).value_or(0.0), 300.0, 1.0);
+}
+
 }  // namespace
 }  // namespace hdm

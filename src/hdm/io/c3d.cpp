@@ -18,6 +18,7 @@
 #include "hdm/core/version.h"
 #include "hdm/io/axes.h"
 #include "hdm/io/force_plates.h"
+#include "hdm/io/text_fields.h"
 #include "hdm/io/units.h"
 
 namespace hdm {
@@ -732,6 +733,13 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   if (auto s = P.string("MANUFACTURER", "COMPANY"); !s.empty()) t.metadata["manufacturer"] = s;
   if (auto s = P.string("MANUFACTURER", "SOFTWARE"); !s.empty()) t.metadata["software"] = s;
   if (auto names = P.strings("SUBJECTS", "NAMES"); !names.empty() && !names[0].empty()) t.metadata["subject"] = names[0];
+  // Vicon's subject anthropometrics: PROCESSING:Bodymass in kg, Height in mm (in m when under 3).
+  if (auto m = P.number("PROCESSING", "BODYMASS"); m && std::isfinite(*m) && *m >= 1.0 && *m <= 500.0)
+    t.metadata["subject_mass_kg"] = format_number(*m);
+  if (auto h = P.number("PROCESSING", "HEIGHT"); h && std::isfinite(*h) && *h > 0.0) {
+    const double m = *h > 3.0 ? *h / 1000.0 : *h;
+    if (m >= 0.3 && m <= 3.0) t.metadata["subject_height_m"] = format_number(m);
+  }
   return t;
 }
 

@@ -1,6 +1,7 @@
 #include "hdm/io/force_plates.h"
 
 #include <cassert>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -138,6 +139,31 @@ ForcePlate force_plate_from_cop(const std::vector<Vec3>& force_W, const std::vec
     p.free_moment_nm[i] = point_W[i].allFinite() ? torque_W[i].z() : kNaN;
   }
   return p;
+}
+
+std::optional<double> standing_weight_n(const std::vector<ForcePlate>& plates, double max_relative_sd) {
+  if (plates.empty()) return std::nullopt;
+  std::size_t samples = plates.front().force_W.size();
+  for (const ForcePlate& p : plates) samples = std::min(samples, p.force_W.size());
+  double sum = 0.0, sum_sq = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < samples; ++k) {
+    double fz = 0.0;
+    bool finite = true;
+    for (const ForcePlate& p : plates) {
+      finite = finite && std::isfinite(p.force_W[k].z());
+      fz += p.force_W[k].z();
+    }
+    if (!finite) continue;
+    sum += fz;
+    sum_sq += fz * fz;
+    ++n;
+  }
+  if (n < 10 || n < samples / 2) return std::nullopt;
+  const double mean = sum / static_cast<double>(n);
+  const double sd = std::sqrt(std::max(0.0, sum_sq / static_cast<double>(n) - mean * mean));
+  if (!(mean > 50.0) || sd > max_relative_sd * mean) return std::nullopt;
+  return mean;
 }
 
 }  // namespace hdm

@@ -8,6 +8,7 @@
 // M_S_P about S, both in plate axes; everything is SI.
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "hdm/core/rotation.h"
@@ -52,5 +53,10 @@ bool centre_of_pressure(const Vec3& force_W, const Vec3& moment_about_surface_W,
 // as some GRF files have, are kept).
 ForcePlate force_plate_from_cop(const std::vector<Vec3>& force_W, const std::vector<Vec3>& point_W, const std::vector<Vec3>& torque_W,
                                 double rate_hz);
+
+// The plates as a scale: the summed vertical force (N) of a trial in which the subject stands still on
+// them, when it is steady (its standard deviation at most `max_relative_sd` of its mean over the
+// samples where every plate has a value) and above 50 N; nullopt otherwise, or with no plates.
+std::optional<double> standing_weight_n(const std::vector<ForcePlate>& plates, double max_relative_sd = 0.03);
 
 }  // namespace hdm

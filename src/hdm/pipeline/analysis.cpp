@@ -39,10 +39,13 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     };
   };
 
-  // 1. Calibration.
+  // 1. Calibration, to the given mass or the one the file records.
+  r.body_mass = choose_body_mass(options.calibration.mass_kg, trial, static_trial, params.world.gravity_m_s2.norm());
+  if (!options.calibrate) r.body_mass.source = "model";
   if (options.calibrate) {
     const auto t0 = Clock::now();
     CalibrationOptions co = options.calibration;
+    co.mass_kg = r.body_mass.mass_kg;
     co.fit = options.fit;
     co.fit.first_frame = 0;
     co.fit.last_frame = -1;
@@ -58,6 +61,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   }
   r.model = std::make_shared<const BodyModel>(BodyModel::compile(r.spec));
   const BodyModel& model = *r.model;
+  report_body_mass(r.body_mass, model.total_mass_kg(), r.diagnostics);
 
   // 2. Pose fitting (the calibration's last fit is this very fit when it covered the same frames).
   {
@@ -167,6 +171,8 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"frames", r.fit.frames()},
       {"rate_hz", r.fit.rate_hz},
       {"mass_kg", mass},
+      {"mass_source", r.body_mass.source},
+      {"static_plates_mass_kg", r.body_mass.static_plates_kg ? nlohmann::json(*r.body_mass.static_plates_kg) : nlohmann::json(nullptr)},
       {"marker_rms_m", r.fit.marker_rms_m},
       {"marker_max_m", r.fit.marker_max_m},
       {"mean_vertical_grf_over_weight", r.id.mean_vertical_grf_over_weight},

@@ -15,13 +15,14 @@
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
+#include "hdm/pipeline/body_mass.h"
 #include "hdm/sim/params.h"
 
 namespace hdm {
 
 struct AnalysisOptions {
   bool calibrate = true;           // false: use the starting model as it is (a subject model)
-  CalibrationOptions calibration;  // mass_kg, height_m, ...
+  CalibrationOptions calibration;  // mass_kg (unset: the C3D's recorded mass, else the fitted volumes), height_m, ...
   FitOptions fit;
   IdOptions id;             // contacts, measured forces (plates already at the angle rate)
   double filter_hz = 6.0;   // low-pass of the fitted angles before inverse dynamics (0: off)
@@ -51,6 +52,7 @@ struct AnalysisResult {
   std::vector<ForcePlate> plates_at_frames;  // measured plates at the angle frames (for the report)
   // Contact mode on a trial with force plates: the contact forces against the plates (not used).
   std::optional<PlateComparison> plate_comparison;
+  BodyMass body_mass;  // where the mass came from; the static trial's plates as a scale
   std::vector<StageTiming> stages;
   double total_seconds = 0.0;  // wall time of the whole analysis
   Diagnostics diagnostics;
