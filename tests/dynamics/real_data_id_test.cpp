@@ -3,6 +3,7 @@
 // contact mode against its force plates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -275,6 +276,73 @@ TEST(RealDataId, PlugInGaitCentreOfMassAgreesWithViconAndBoundsThePlates) {
   EXPECT_LT(pos_rms, 0.04);                    // measured 27 mm, mostly a constant offset
   EXPECT_LT(ours_vicon, 0.5 * ours_plates);    // the two models agree better than either agrees with the plates
   EXPECT_LT(ours_plates, 1.1 * vicon_plates);  // ours is as consistent with the plates as the vendor's
+}
+
+// Measured-force mode on the BTK walk with its own plates, against the joint moments Vicon Plug-in
+// Gait computed from the same markers and plates (stored in the file, N·m per kg of body mass; sagittal
+// component X in the distal segment's frame, extensor and plantarflexor positive, so opposite in sign
+// to our flexion and dorsiflexion moments). Compared wherever Plug-in Gait has a value (it has none for
+// a foot on the floor beside the plates). The ankle agrees closely; knee and hip less, and the knee
+// centres show why: ours sit 2.5-3 cm below Plug-in Gait's (its knee centre is at the knee marker's
+// level by construction; ours, fitted to the motion, 3.6 cm below it).
+TEST(RealDataId, PlugInGaitMeasuredForcesAgainstViconMoments) {
+  HDM_PIG_WALK_OR_SKIP(walk);
+  const BodyModel& model = walk.model;
+  IdOptions opt;
+  opt.force_plates = walk.plates;
+  opt.measured_forces = true;
+  const IdResult id = inverse_dynamics(model, Params{}, walk.poses, walk.fit.rate_hz, opt);
+  const DerivedPoints& dp = walk.motion.derived_points;
+  const double recorded_mass_kg = 47.5;  // PROCESSING:Bodymass, which Plug-in Gait normalises by
+  struct Pair {
+    const char* vicon;
+    const char* ours;
+    double min_r;
+  };
+  const Pair pairs[] = {{"LHipMoment", "hip_flexion_l", 0.7},         {"RHipMoment", "hip_flexion_r", 0.7},
+                        {"LKneeMoment", "knee_flexion_l", 0.8},       {"RKneeMoment", "knee_flexion_r", 0.7},
+                        {"LAnkleMoment", "ankle_dorsiflexion_l", 0.95}, {"RAnkleMoment", "ankle_dorsiflexion_r", 0.95}};
+  const auto points = static_cast<std::size_t>(dp.points());
+  for (const Pair& p : pairs) {
+    const auto vi = dp.find(p.vicon);
+    ASSERT_TRUE(vi.has_value()) << p.vicon;
+    const int hc = *model.find_dof(p.ours);
+    std::vector<double> x, y;
+    for (int k = 0; k < id.steps(); ++k) {
+      const Vec3& v = dp.values[static_cast<std::size_t>(k) * points + static_cast<std::size_t>(*vi)];
+      if (!v.allFinite()) continue;
+      x.push_back(id.tau_nm(k, hc));
+      y.push_back(-recorded_mass_kg * v.x());
+    }
+    ASSERT_GT(x.size(), 100u) << p.vicon;
+    const Agreement a = agree(x, y);
+    std::printf("  %-13s vs %-21s r = %.3f, RMSE %.1f N m (%zu frames)\n", p.vicon, p.ours, a.r, a.rmse, x.size());
+    EXPECT_GE(a.r, p.min_r) << p.vicon;
+  }
+  // Where the two models put the knee and ankle centres: Plug-in Gait's femur and tibia origins.
+  const MarkerData& m = walk.motion.markers;
+  const std::pair<const char*, const char*> centres[] = {{"knee_l", "LFEO"}, {"knee_r", "RFEO"}, {"ankle_l", "LTIO"}, {"ankle_r", "RTIO"}};
+  for (const auto& [joint_name, vicon] : centres) {
+    const auto mi = m.find(vicon);
+    ASSERT_TRUE(mi.has_value()) << vicon;
+    const auto& joints = model.joints();
+    const auto jt = std::find_if(joints.begin(), joints.end(), [&](const Joint& j) { return j.name == joint_name; });
+    ASSERT_NE(jt, joints.end());
+    const auto shank = static_cast<std::size_t>(jt->name.rfind("knee", 0) == 0 ? jt->child : jt->parent);
+    Vec3 mean = Vec3::Zero();
+    int n = 0;
+    for (int k = 0; k < walk.fit.frames(); ++k) {
+      if (!m.valid(k, *mi)) continue;
+      const SegmentPoses sp = forward_kinematics(model, walk.fit.poses[static_cast<std::size_t>(k)]);
+      mean += sp.R_W[shank].transpose() * (joint_anchor_from_child_W(*jt, sp) - m.at(k, *mi));
+      ++n;
+    }
+    ASSERT_GT(n, 100);
+    mean /= n;
+    std::printf("  %-7s centre minus Plug-in Gait's %s, shank frame (right, forward, up): (%.0f, %.0f, %.0f) mm\n", joint_name, vicon,
+                1e3 * mean.x(), 1e3 * mean.y(), 1e3 * mean.z());
+    EXPECT_LT(mean.norm(), 0.05) << joint_name;
+  }
 }
 
 // The paper's method on the CMU walk (no static trial, no plates): the feet carry the body's weight
