@@ -97,6 +97,30 @@ TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
   EXPECT_LT(j["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>(), rmse);
 }
 
+// hdm calibrate takes the recorded mass the same way and reports the static trial's plate weight;
+// hdm info shows both.
+TEST(AnalyzeCli, CalibrateTakesTheRecordedMassAndWeighsTheStaticTrial) {
+  HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
+  HDM_SHARED_FILE_OR_SKIP(still, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
+  const std::string dir = test::temp_dir("calibrate_btk");
+  const CmdRun c = run("calibrate " + motion + " --static " + still + " --markerset plug-in-gait -o " + dir + "/subject.toml --json");
+  ASSERT_EQ(c.status, 0) << c.out;
+  const nlohmann::json j = nlohmann::json::parse(c.out);
+  EXPECT_NEAR(j["mass_kg"].get<double>(), 47.5, 1e-6);
+  EXPECT_EQ(j["mass_source"], "file");
+  EXPECT_NEAR(j["static_plates_mass_kg"].get<double>(), 46.3, 0.1);
+  const CmdRun given = run("calibrate " + motion + " --markerset plug-in-gait --mass 50 -o " + dir + "/given.toml --json");
+  ASSERT_EQ(given.status, 0) << given.out;
+  const nlohmann::json g = nlohmann::json::parse(given.out);
+  EXPECT_NEAR(g["mass_kg"].get<double>(), 50.0, 1e-6);
+  EXPECT_EQ(g["mass_source"], "given");
+  EXPECT_TRUE(g["static_plates_mass_kg"].is_null());
+  const CmdRun info = run("info " + still);
+  ASSERT_EQ(info.status, 0) << info.out;
+  EXPECT_THAT(info.out, ::testing::HasSubstr("subject: 47.5 kg, 1.505 m"));
+  EXPECT_THAT(info.out, ::testing::HasSubstr("a subject of 46.3 kg"));
+}
+
 TEST(AnalyzeCli, SynthPhysicsWritesTheTruthTheModelProduced) {
   const std::string dir = test::temp_dir("synth_physics");
   const CmdRun r = run("synth --motion walk --strides 1 --physics residual -o " + dir + "/w.c3d --json");
