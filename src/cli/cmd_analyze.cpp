@@ -51,13 +51,7 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   auto* grf = cmd->add_option("--grf", o->grf, "measured ground forces: an OpenSim GRF .mot applied to the feet")->check(CLI::ExistingFile);
   cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);
-  cmd->add_option("--support", o->support,
-                  "what holds the body up without force plates: 'contact' (the feet on the floor, ODE's contact solver, a weak limited "
-                  "pitch/roll residual; the paper's method), 'distributed' (the pelvis held on its path, the whole-body wrench shared "
-                  "over the sole points near the floor and slow; follows a treadmill belt) or 'residual' (feet off the floor, the full "
-                  "6-DOF pelvis residual carries the ground's share)")
-      ->check(CLI::IsMember({"contact", "distributed", "residual"}))
-      ->capture_default_str();
+  add_support_option(cmd, o->support);
   cmd->add_option("--filter-hz", o->filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")
       ->capture_default_str();
   cmd->add_flag("!--no-replay", o->replay, "skip the forward-dynamics replay");

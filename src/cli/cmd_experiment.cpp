@@ -115,12 +115,7 @@ void register_experiment_command(CLI::App& app) {
                           "walk; prints the change of total positive and absolute joint work (%)");
   add_common(s, *stiff, "experiment_stiff_arm");
   auto stiff_support = std::make_shared<std::string>("contact");
-  s->add_option("--support", *stiff_support,
-                "what holds the body up: 'contact' (the feet on the floor, the limited pitch/roll residual; the paper's method), "
-                "'distributed' (the whole-body wrench shared over the sole points, docs/dynamics.md) or 'residual' (no floor, the "
-                "full pelvis residual carries the ground's share)")
-      ->check(CLI::IsMember({"contact", "distributed", "residual"}))
-      ->capture_default_str();
+  add_support_option(s, *stiff_support);
   s->callback([stiff, stiff_support] {
     const Params params = load_params(stiff->params);
     const Trial trial = read_trial(stiff->trial, read_options(stiff->trial_options));

@@ -61,13 +61,7 @@ void register_id_command(CLI::App& app) {
       cmd->add_option("--grf", o->grf, "measured-force mode: an OpenSim GRF .mot (per-foot or per-plate columns) applied to the feet")
           ->check(CLI::ExistingFile);
   cmd->add_flag("--force-plates", o->force_plates, "measured-force mode with the trial's own C3D force plates")->excludes(grf);
-  cmd->add_option("--support", o->support,
-                  "what holds the body up without force plates: 'contact' (the feet on the floor, ODE's contact solver, a weak limited "
-                  "pitch/roll residual; the paper's method), 'distributed' (the pelvis held on its path, the whole-body wrench shared "
-                  "over the sole points near the floor and slow; follows a treadmill belt) or 'residual' (feet off the floor, the full "
-                  "6-DOF pelvis residual carries the ground's share)")
-      ->check(CLI::IsMember({"contact", "distributed", "residual"}))
-      ->capture_default_str();
+  add_support_option(cmd, o->support);
   cmd->add_option("--filter-hz", o->filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")
       ->capture_default_str();
   cmd->add_option("--check-every", o->check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();

@@ -96,6 +96,16 @@ void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict)
   fit.strict = strict;
 }
 
+void add_support_option(CLI::App* app, std::string& support) {
+  app->add_option("--support", support,
+                  "what holds the body up without force plates: 'contact' (the feet on the floor, ODE's contact solver, a weak limited "
+                  "pitch/roll residual; the paper's method), 'distributed' (the pelvis held on its path, the whole-body wrench shared "
+                  "over the sole points near the floor and slow; follows a treadmill belt; docs/dynamics.md) or 'residual' (feet off "
+                  "the floor, the full 6-DOF pelvis residual carries the ground's share)")
+      ->check(CLI::IsMember({"contact", "distributed", "residual"}))
+      ->capture_default_str();
+}
+
 void apply_support_options(IdOptions& id, const std::string& grf, bool force_plates, const std::string& support, const Trial* trial,
                            const std::string& trial_name, const ReadOptions& read, double rate_hz, int frames, double first_frame_s) {
   if (!grf.empty()) {

@@ -46,6 +46,9 @@ ReadOptions read_options(const TrialOptions& options);
 void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver);
 void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict);
 
+// --support contact|distributed|residual (hdm id, hdm analyze, hdm experiment stiff-arm).
+void add_support_option(CLI::App* app, std::string& support);
+
 // What holds the body in inverse dynamics, from --grf FILE, --force-plates and --support (hdm id and
 // hdm analyze): measured plates at the angle frames (`frames` from first_frame_s at rate_hz), or the
 // full residual, or foot contact. `trial` is the marker trial (null for an angle file).
