@@ -61,19 +61,27 @@ TEST(AnalyzeCli, SyntheticWalkGivesEveryFileAndKey) {
   EXPECT_THAT(g, ::testing::HasSubstr("l_ground_torque_y"));
 }
 
+#define HDM_PIG_FILES_OR_SKIP(motion, still)                                                                \
+  HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d"); \
+  HDM_SHARED_FILE_OR_SKIP(still, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d")
+
+// The BTK files record 47.5 kg (PROCESSING:Bodymass); their static trial's plates weigh 46.3 kg.
+void expect_recorded_mass(const nlohmann::json& j) {
+  EXPECT_NEAR(j["mass_kg"].get<double>(), 47.5, 1e-6);
+  EXPECT_EQ(j["mass_source"], "file");
+  EXPECT_NEAR(j["static_plates_mass_kg"].get<double>(), 46.3, 0.1);
+}
+
 // A trial with force plates analysed in contact mode: the plates are not used, but compared. No
 // --mass: the motion file records 47.5 kg (PROCESSING:Bodymass), and the static trial's plates,
 // stood on still, weigh the subject at 46.3 kg, more than 2% off, which is a warning.
 TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
-  HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
-  HDM_SHARED_FILE_OR_SKIP(still, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
+  HDM_PIG_FILES_OR_SKIP(motion, still);
   const std::string dir = test::temp_dir("analyze_btk");
   const CmdRun a = run("analyze " + motion + " --static " + still + " --markerset plug-in-gait -o " + dir + " --json");
   ASSERT_EQ(a.status, 0) << a.out;
   const nlohmann::json s = nlohmann::json::parse(a.out);
-  EXPECT_NEAR(s["mass_kg"].get<double>(), 47.5, 1e-6);
-  EXPECT_EQ(s["mass_source"], "file");
-  EXPECT_NEAR(s["static_plates_mass_kg"].get<double>(), 46.3, 0.1);
+  expect_recorded_mass(s);
   bool weighed = false;
   for (const auto& d : s["diagnostics"]) weighed = weighed || (d["code"] == "body_mass_vs_plates" && d["severity"] == "warning");
   EXPECT_TRUE(weighed) << s["diagnostics"].dump();
@@ -100,15 +108,12 @@ TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
 // hdm calibrate takes the recorded mass the same way and reports the static trial's plate weight;
 // hdm info shows both.
 TEST(AnalyzeCli, CalibrateTakesTheRecordedMassAndWeighsTheStaticTrial) {
-  HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
-  HDM_SHARED_FILE_OR_SKIP(still, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
+  HDM_PIG_FILES_OR_SKIP(motion, still);
   const std::string dir = test::temp_dir("calibrate_btk");
   const CmdRun c = run("calibrate " + motion + " --static " + still + " --markerset plug-in-gait -o " + dir + "/subject.toml --json");
   ASSERT_EQ(c.status, 0) << c.out;
   const nlohmann::json j = nlohmann::json::parse(c.out);
-  EXPECT_NEAR(j["mass_kg"].get<double>(), 47.5, 1e-6);
-  EXPECT_EQ(j["mass_source"], "file");
-  EXPECT_NEAR(j["static_plates_mass_kg"].get<double>(), 46.3, 0.1);
+  expect_recorded_mass(j);
   const CmdRun given = run("calibrate " + motion + " --markerset plug-in-gait --mass 50 -o " + dir + "/given.toml --json");
   ASSERT_EQ(given.status, 0) << given.out;
   const nlohmann::json g = nlohmann::json::parse(given.out);
