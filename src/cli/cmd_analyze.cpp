@@ -119,11 +119,8 @@ void register_analyze_command(CLI::App& app) {
       return;
     }
     fmt::print("{}: {} frames at {:g} Hz, {:.1f} kg{}\n", o->trial, r.fit.frames(), r.fit.rate_hz, r.model->total_mass_kg(),
-               r.body_mass.source == "file"      ? " (the file's PROCESSING:Bodymass; --mass KG overrides it)"
-               : r.body_mass.source == "volumes" ? " (no --mass given: from the fitted segment volumes at 1000 kg/m^3)"
-                                                 : "");
-    for (const auto& item : r.diagnostics.items())
-      if (item.code == "body_mass_vs_plates") fmt::print("{}{}\n", item.severity == Severity::kWarning ? "warning: " : "", item.message);
+               mass_source_note(r.body_mass));
+    print_mass_checks(r.diagnostics);
     if (r.calibration)
       fmt::print("calibration: marker RMS {:.2f} mm -> {:.2f} mm\n", r.calibration->marker_rms_m_start * 1e3,
                  r.calibration->marker_rms_m * 1e3);

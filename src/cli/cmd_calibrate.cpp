@@ -83,12 +83,8 @@ void register_calibrate_command(CLI::App& app) {
     }
     fmt::print("{}: marker RMS {:.2f} mm with the starting model, {:.2f} mm calibrated ({} rounds, {:.1f} s)\n", o->trial,
                r.marker_rms_m_start * 1e3, r.marker_rms_m * 1e3, r.iterations, r.seconds);
-    fmt::print("subject: height {:.3f} m, mass {:.1f} kg{}\n", r.height_m, r.mass_kg,
-               mass.source == "file"      ? " (the file's PROCESSING:Bodymass; --mass KG overrides it)"
-               : mass.source == "volumes" ? " (no --mass given: from the fitted segment volumes at 1000 kg/m^3)"
-                                          : "");
-    for (const auto& item : mass_notes.items())
-      if (item.code == "body_mass_vs_plates") fmt::print("{}{}\n", item.severity == Severity::kWarning ? "warning: " : "", item.message);
+    fmt::print("subject: height {:.3f} m, mass {:.1f} kg{}\n", r.height_m, r.mass_kg, mass_source_note(mass));
+    print_mass_checks(mass_notes);
     fmt::print("segment lengths (m, joint centre to joint centre):\n");
     for (const auto& [name, len] : r.segment_lengths_m) {
       const auto it = r.segment_lengths_m_start.find(name);

@@ -54,7 +54,7 @@ BodyModel subject_model(Common& c, const Trial& trial, const Params& params) {
   co.fit = c.fit;
   if (!c.json) {
     fmt::print("calibrating the body to the trial (give --model to skip)...\n");
-    if (mass.source == "file") fmt::print("body mass {:.1f} kg from the trial's C3D PROCESSING:Bodymass (--mass KG overrides it)\n", *mass.mass_kg);
+    if (mass.source == "file") fmt::print("body mass {:.1f} kg{}\n", *mass.mass_kg, mass_source_note(mass));
   }
   return BodyModel::compile(calibrate_subject(load_model_spec(start), trial.markers, nullptr, params, co).spec);
 }

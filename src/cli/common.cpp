@@ -96,6 +96,17 @@ void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict)
   fit.strict = strict;
 }
 
+std::string mass_source_note(const BodyMass& mass) {
+  if (mass.source == "file") return " (the file's PROCESSING:Bodymass; --mass KG overrides it)";
+  if (mass.source == "volumes") return " (no --mass given: from the fitted segment volumes at 1000 kg/m^3)";
+  return "";
+}
+
+void print_mass_checks(const Diagnostics& diagnostics) {
+  for (const auto& item : diagnostics.items())
+    if (item.code == "body_mass_vs_plates") fmt::print("{}{}\n", item.severity == Severity::kWarning ? "warning: " : "", item.message);
+}
+
 void add_support_option(CLI::App* app, std::string& support) {
   app->add_option("--support", support,
                   "what holds the body up without force plates: 'contact' (the feet on the floor, ODE's contact solver, a weak limited "

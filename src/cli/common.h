@@ -12,6 +12,7 @@
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/body_model.h"
+#include "hdm/pipeline/body_mass.h"
 #include "hdm/sim/params.h"
 
 namespace hdm::cli {
@@ -45,6 +46,11 @@ ReadOptions read_options(const TrialOptions& options);
 // --strict after parsing.
 void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver);
 void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict);
+
+// Console text for where the body mass came from (BodyMass::source): " (the file's ...)", or "".
+std::string mass_source_note(const BodyMass& mass);
+// Prints the static-trial weighing (report_body_mass's "body_mass_vs_plates"), "warning: " first if it is one.
+void print_mass_checks(const Diagnostics& diagnostics);
 
 // --support contact|distributed|residual (hdm id, hdm analyze, hdm experiment stiff-arm).
 void add_support_option(CLI::App* app, std::string& support);

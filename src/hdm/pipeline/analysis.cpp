@@ -41,7 +41,10 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
 
   // 1. Calibration, to the given mass or the one the file records.
   r.body_mass = choose_body_mass(options.calibration.mass_kg, trial, static_trial, params.world.gravity_m_s2.norm());
-  if (!options.calibrate) r.body_mass.source = "model";
+  if (!options.calibrate && !options.calibration.mass_kg) {  // a subject model keeps its own mass; the file's is not applied
+    r.body_mass.mass_kg.reset();
+    r.body_mass.source = "model";
+  }
   if (options.calibrate) {
     const auto t0 = Clock::now();
     CalibrationOptions co = options.calibration;

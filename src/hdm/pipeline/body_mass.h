@@ -10,7 +10,7 @@ namespace hdm {
 
 struct BodyMass {
   std::optional<double> mass_kg;           // the mass to calibrate to; nullopt: it follows the fitted volumes
-  std::string source;                      // "given" (--mass), "file" (the motion trial's C3D PROCESSING:Bodymass), "volumes"
+  std::string source;  // "given" (--mass), "file" (the motion trial's C3D PROCESSING:Bodymass), "volumes"; "model" (a subject model's own)
   std::optional<double> static_plates_kg;  // the static trial's plates as a scale, when the subject stood still on them
 };
 
