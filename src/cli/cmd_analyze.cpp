@@ -20,7 +20,7 @@ void register_analyze_command(CLI::App& app) {
     std::string out = "analysis";
     std::string grf;
     bool force_plates = false;
-    std::string support = "contact";
+    std::string support = "distributed";
     AnalysisOptions analysis;
     ModelOptions model;
     ParamOptions params;

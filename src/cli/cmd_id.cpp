@@ -13,7 +13,7 @@ void register_id_command(CLI::App& app) {
   struct Opts {
     IdStageOptions stage;
     std::string out = "id_out";
-    std::string support = "contact";
+    std::string support = "distributed";
     bool plain = false;
     ModelOptions model;
     ParamOptions params;

@@ -98,10 +98,11 @@ void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict)
 
 void add_support_option(CLI::App* app, std::string& support) {
   app->add_option("--support", support,
-                  "what holds the body up without force plates: 'contact' (the feet on the floor, ODE's contact solver, a weak limited "
-                  "pitch/roll residual; the paper's method), 'distributed' (the pelvis held on its path, the whole-body wrench shared "
-                  "over the sole points near the floor and slow; follows a treadmill belt; docs/dynamics.md) or 'residual' (feet off "
-                  "the floor, the full 6-DOF pelvis residual carries the ground's share)")
+                  "what holds the body up without force plates: 'distributed' (the default and the most accurate against force plates: "
+                  "the pelvis held on its path, the whole-body wrench shared over the sole points near the floor and slow; follows a "
+                  "treadmill belt), 'contact' (the feet on the floor, ODE's contact solver, a weak limited pitch/roll residual; the "
+                  "paper's method) or 'residual' (feet off the floor, the full 6-DOF pelvis residual carries the ground's share); "
+                  "docs/dynamics.md compares them")
       ->check(CLI::IsMember({"contact", "distributed", "residual"}))
       ->capture_default_str();
 }

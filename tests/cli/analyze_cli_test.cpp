@@ -77,7 +77,7 @@ void expect_recorded_mass(const nlohmann::json& j) {
 // A trial with force plates analysed in contact mode: the plates are not used, but compared. No
 // --mass: the motion file records 47.5 kg (PROCESSING:Bodymass), and the static trial's plates,
 // stood on still, weigh the subject at 46.3 kg, more than 2% off, which is a warning.
-TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
+TEST(AnalyzeCli, PlugInGaitComparesItsForcesWithItsPlates) {
   HDM_PIG_FILES_OR_SKIP(motion, still);
   const std::string dir = test::temp_dir("analyze_btk");
   const CmdRun a = run("analyze " + motion + " --static " + still + " --markerset plug-in-gait -o " + dir + " --json");
@@ -89,21 +89,30 @@ TEST(AnalyzeCli, PlugInGaitComparesContactWithItsPlates) {
   EXPECT_TRUE(weighed) << s["diagnostics"].dump();
   ASSERT_TRUE(s.contains("contact_vs_plates"));
   EXPECT_GT(s["contact_vs_plates"]["samples"].get<int>(), 50);
+  // The default support is the distributed model (about 15% of body weight here: docs/dynamics.md).
+  EXPECT_EQ(s["support"], "distributed");
   const double rmse = s["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>();
-  EXPECT_TRUE(rmse > 0.0 && rmse < 0.6) << rmse;
+  EXPECT_TRUE(rmse > 0.0 && rmse < 0.2) << rmse;
   EXPECT_TRUE(s["lost_track_frame"].is_null());
   std::ifstream html(dir + "/report.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_THAT(page, ::testing::HasSubstr("plates, vertical (measured)"));
 
-  // hdm id with the distributed contact model on the calibrated subject: compared with the same plates.
-  const CmdRun d = run("id " + motion + " --model " + dir + "/subject.toml --support distributed -o " + dir + "/dist --json");
+  // hdm id with the paper's contact solver on the calibrated subject, against the same plates: the
+  // default measures better. hdm id alone defaults to the distributed model too.
+  const CmdRun c = run("id " + motion + " --model " + dir + "/subject.toml --support contact -o " + dir + "/contact --json");
+  ASSERT_EQ(c.status, 0) << c.out;
+  const nlohmann::json cj = nlohmann::json::parse(c.out);
+  EXPECT_EQ(cj["support"], "contact");
+  EXPECT_GT(cj["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>(), rmse);
+  const CmdRun d = run("id " + motion + " --model " + dir + "/subject.toml -o " + dir + "/dist --json");
   ASSERT_EQ(d.status, 0) << d.out;
   const nlohmann::json j = nlohmann::json::parse(d.out);
   ASSERT_TRUE(j.contains("distributed_contacts"));
   EXPECT_LT(j["distributed_contacts"]["ground_velocity_m_s"][0].get<double>(), 0.2);  // overground
   ASSERT_TRUE(j.contains("contact_vs_plates"));
-  EXPECT_LT(j["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>(), rmse);
+  EXPECT_EQ(j["support"], "distributed");
+  EXPECT_LT(j["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>(), 0.2);
 }
 
 // hdm calibrate takes the recorded mass the same way and reports the static trial's plate weight;

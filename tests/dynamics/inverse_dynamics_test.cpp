@@ -224,28 +224,32 @@ TEST(DistributedContacts, NonnegativeLeastSquaresMeetsItsOptimalityConditions) {
   EXPECT_THROW(nonnegative_least_squares(A, Eigen::Vector2d(1, 2)), Error);
 }
 
-TEST(InverseDynamics, SwingingArmShoulderTorqueIsInertiaTimesAccelerationPlusGravity) {
+// The right arm swinging at the shoulder (flexion A sin(w t)) with the elbow held at `elbow_rad`, the
+// body in the air held by the full residual: the shoulder flexion torque against I(t) theta'' minus the
+// gravity moment of the arm, written from the mass properties alone. Returns its RMS error relative to
+// the RMS torque, and the inverse dynamics.
+double swinging_arm_error(double elbow_rad, IdResult& r, const Params& params = Params{}) {
   const BodyModel& m = model();
-  const Params params;
   const int dof = *m.find_dof("shoulder_flexion_r");
   const Joint& jt = m.joints()[static_cast<std::size_t>(m.dofs()[static_cast<std::size_t>(dof)].joint)];
   const double rate = 240.0, A = 0.8, w = 2.0 * M_PI * 0.8;
   std::vector<Pose> poses;
   Pose p = reference_pose(m);
   p.root_position_W.z() += 0.2;  // in the air; the pelvis is held by the full residual
+  p.q[*m.find_dof("elbow_flexion_r")] = elbow_rad;
   for (int k = 0; k <= 480; ++k) {
     p.q[dof] = A * std::sin(w * k / rate);
     poses.push_back(p);
   }
   IdOptions opt;
   opt.support = Support::Residual;  // no floor: the full unlimited residual holds the pelvis
-  const IdResult r = inverse_dynamics(m, params, test::track_of(poses, rate), opt);
+  r = inverse_dynamics(m, params, test::track_of(poses, rate), opt);
 
   const std::vector<int> sub = subtree(m, jt.child);
   double err2 = 0.0, ref2 = 0.0;
   for (int k = 2; k < r.steps() - 2; ++k) {
     const double t = k / rate;
-    const double th = A * std::sin(w * t), thdd = -A * w * w * std::sin(w * t);
+    const double thdd = -A * w * w * std::sin(w * t);
     const SegmentPoses sp = forward_kinematics(m, poses[static_cast<std::size_t>(k)]);
     const Vec3 a = joint_anchor_from_child_W(jt, sp);
     const Mat3 R_P = sp.R_W[static_cast<std::size_t>(jt.parent)];
@@ -260,15 +264,56 @@ TEST(InverseDynamics, SwingingArmShoulderTorqueIsInertiaTimesAccelerationPlusGra
       gravity += u.dot(rr.cross(mp.mass_kg * params.world.gravity_m_s2));
     }
     const double expected = I * thdd - gravity;
-    (void)th;
     const double got = r.tau_nm(k, dof);
     err2 += (got - expected) * (got - expected);
     ref2 += expected * expected;
   }
-  const double rel = std::sqrt(err2 / ref2);
-  std::printf("swinging arm: shoulder flexion torque RMS error %.3f%% of RMS torque %.2f N m\n", 100.0 * rel,
-              std::sqrt(ref2 / (r.steps() - 4)));
-  EXPECT_LT(rel, 0.01);
+  std::printf("swinging arm, elbow at %.2f rad: shoulder flexion torque RMS error %.3f%% of RMS torque %.2f N m\n", elbow_rad,
+              100.0 * std::sqrt(err2 / ref2), std::sqrt(ref2 / (r.steps() - 4)));
+  return std::sqrt(err2 / ref2);
+}
+
+TEST(InverseDynamics, SwingingArmShoulderTorqueIsInertiaTimesAccelerationPlusGravity) {
+  IdResult r;
+  EXPECT_LT(swinging_arm_error(0.5, r), 0.01);
+}
+
+// The elbow held hyperextended, beyond its stop (0 rad), as noisy kinematics put it: the torques are
+// still the dynamics of the motion, the stop holds nothing and the frames are flagged. With the stop
+// acting against the tracking motor its constraint force entered the torques (a model sitting at the
+// elbow's stop once reported 120,160 N m).
+TEST(InverseDynamics, JointBeyondItsStopGivesTheDynamicsNotTheStop) {
+  IdResult r;
+  EXPECT_LT(swinging_arm_error(-0.3, r), 0.01);
+  const int elbow = *model().find_dof("elbow_flexion_r");
+  EXPECT_EQ(r.stop_torque_nm.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT(r.tau_nm.col(elbow).cwiseAbs().maxCoeff(), 20.0);  // a 1.7 kg forearm and hand swinging
+  EXPECT_EQ(r.beyond_range_frames[static_cast<std::size_t>(elbow)], static_cast<int>(r.achieved.size()));
+  bool warned = false;
+  for (const auto& d : r.diagnostics.items()) warned |= d.code == "id.beyond_range" && d.message.find("elbow_flexion_r") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+// Torques no person makes are warned about with the DOF and the frames: the arm's swing is about
+// 0.2 N m/kg, within the shipped bound and far over a bound of 0.05 N m/kg.
+TEST(InverseDynamics, TorqueOverItsPhysiologicalBoundIsAWarning) {
+  const int shoulder = *model().find_dof("shoulder_flexion_r");
+  auto warned = [](const IdResult& r) {
+    for (const auto& d : r.diagnostics.items())
+      if (d.code == "id.torque_bound" && d.message.find("shoulder_flexion_r") != std::string::npos) return true;
+    return false;
+  };
+  IdResult shipped, strict;
+  swinging_arm_error(0.5, shipped);
+  EXPECT_FALSE(warned(shipped));
+  EXPECT_EQ(shipped.over_bound_steps[static_cast<std::size_t>(shoulder)], 0);
+  Params p;
+  p.dynamics.torque_bound_arm_nm_per_kg = 0.03;
+  swinging_arm_error(0.5, strict, p);
+  std::printf("swinging arm: shoulder torque up to %.3f N m/kg\n", strict.max_torque_nm_per_kg[static_cast<std::size_t>(shoulder)]);
+  EXPECT_TRUE(warned(strict));
+  EXPECT_GT(strict.over_bound_steps[static_cast<std::size_t>(shoulder)], 10);
+  EXPECT_DOUBLE_EQ(strict.torque_bound_nm_per_kg[static_cast<std::size_t>(shoulder)], 0.03);
 }
 
 std::vector<Pose> walk(const BodyModel& m, double rate = 120.0) {
@@ -283,6 +328,7 @@ TEST(InverseDynamics, WalkFeetCarryTheWeightAndPowerIdentityHolds) {
   const Params params;
   const std::vector<Pose> poses = walk(m);
   IdOptions opt;
+  opt.support = Support::Contact;  // the synthetic walk's plan is not balanced: the feet alone carry it
   const IdResult r = inverse_dynamics(m, params, test::track_of(poses, 120.0), opt);
   std::printf(
       "synthetic walk: mean vertical GRF / weight %.4f, residual saturated %.1f%% of steps, residual torque RMS %.2f N m, "
@@ -337,8 +383,29 @@ TEST(InverseDynamics, ForwardReplayOfStandingTorquesStaysStanding) {
   const Params params;
   const std::vector<Pose> poses = still(reference_pose(m), 121);
   IdOptions opt;
+  opt.support = Support::Contact;  // the replay through the contacts then meets the contacts that made the torques
   const IdResult r = inverse_dynamics(m, params, test::track_of(poses, 120.0), opt);
-  const ReplayResult rep = replay_forward(m, params, test::track_of(poses, 120.0), opt, r);
+  const ReplayResult rep = replay_through_contacts(m, params, test::track_of(poses, 120.0), r);
+  const ReplayResult all = replay_consistency(m, params, test::track_of(poses, 120.0), r);
+  std::printf("consistency replay of standing: largest drift RMS %.2e rad over %d frames, fell at %.2f s\n", all.max_drift_rad,
+              all.frames_replayed, all.fell_at_s);
+  EXPECT_EQ(all.frames_replayed, 121);
+  EXPECT_LT(all.max_drift_rad, 1e-9);
+  // The servo only caught round-off, and without it the replay held for a few frames at least.
+  std::printf("consistency replay: servo at most %.2e N m, open loop held %.3f s\n", all.servo_max_nm, all.open_loop_followed_s);
+  EXPECT_LT(all.servo_max_nm, 1e-6);
+  EXPECT_GT(all.open_loop_followed_s, 0.05);
+  // Torques that are wrong by more than the servo's limit cannot hide: 5 N m more at the left knee.
+  IdResult wrong = r;
+  const int knee = m.find_dof("knee_flexion_l").value();
+  const int knee_joint = m.dofs()[static_cast<std::size_t>(knee)].joint;
+  const Vec3 axis = m.dofs()[static_cast<std::size_t>(knee)].axis;
+  for (int k = 0; k < wrong.steps(); ++k) wrong.actuated_torque_P.block<1, 3>(k, 3 * knee_joint) += 5.0 * axis.transpose();
+  const ReplayResult off = replay_consistency(m, params, test::track_of(poses, 120.0), wrong);
+  std::printf("consistency replay with 5 N m too much at a knee: drift up to %.3f rad RMS, servo at most %.2f N m\n", off.max_drift_rad,
+              off.servo_max_nm);
+  EXPECT_GT(off.max_drift_rad, 0.01);
+  EXPECT_GT(off.servo_max_nm, 0.99 * params.dynamics.replay_servo_limit_nm);
   std::printf("forward replay of standing: drift RMS %.2e rad after 1 s (%d frames), pelvis %.2e m, fell at %.2f s\n", rep.replay_drift_rad,
               rep.frames_replayed, rep.pelvis_drift_m[rep.frames_replayed - 1], rep.fell_at_s);
   for (int f : {1, 10, 20, 30, 60})
@@ -510,7 +577,9 @@ TEST(InverseDynamicsSolver, SteppingEachSupportIsTheWholeTrackBitForBit) {
   const Params params;
   const PoseTrack track = test::track_of(walk(m), 120.0);
   // Plates for the measured-force support: the feet's loads of a contact-mode run.
-  const IdResult contact = inverse_dynamics(m, params, track, IdOptions{});
+  IdOptions contact_mode;
+  contact_mode.support = Support::Contact;
+  const IdResult contact = inverse_dynamics(m, params, track, contact_mode);
   std::vector<ForcePlate> plates(contact.foot_names.size());
   for (std::size_t g = 0; g < plates.size(); ++g) {
     plates[g].type = 0;

@@ -166,7 +166,9 @@ TEST(RealDataId, PlugInGaitContactForcesAgainstForcePlates) {
   PoseTrack poses = walk.poses;
   const std::vector<ForcePlate>& plates = walk.plates;
   prepare_for_contact(model, poses);
-  const IdResult id = inverse_dynamics(model, params, poses, IdOptions{});
+  IdOptions contact;
+  contact.support = Support::Contact;
+  const IdResult id = inverse_dynamics(model, params, poses, contact);
   const PlateComparison cmp = compare_with_plates(model, poses, id, plates);
   ASSERT_GT(cmp.samples, 10);
   const double rmse_bw = cmp.vertical_rmse_over_weight;
@@ -364,7 +366,9 @@ TEST(RealDataId, CmuWalkContactModeCarriesTheWeight) {
   const FitResult fit = fit_poses(model, trial.markers, params, FitOptions{});
   PoseTrack poses = lowpass_poses(fit.track, 6.0);
   prepare_for_contact(model, poses);
-  const IdResult id = inverse_dynamics(model, params, poses, IdOptions{});
+  IdOptions contact;
+  contact.support = Support::Contact;
+  const IdResult id = inverse_dynamics(model, params, poses, contact);
   std::printf(
       "CMU 02_01, contact mode: mean vertical GRF / weight %.3f, residual at its limit (%.0f N m) in %.1f%% of steps, residual torque "
       "RMS %.1f N m, pelvis tilt error max %.3f rad, height error max %.1f mm, lost track at frame %d, step check %.1e rad\n",

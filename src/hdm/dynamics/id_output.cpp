@@ -129,6 +129,17 @@ TimeSeriesTable residual_table(const IdResult& id) {
   return t;
 }
 
+nlohmann::json replay_summary_json(const DynamicsResult& dynamics) {
+  const auto or_null = [](bool have, double v) { return have ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const ReplayResult* b = dynamics.replay ? &*dynamics.replay : nullptr;
+  const ReplayResult* a = dynamics.consistency ? &*dynamics.consistency : nullptr;
+  return {{"replay_drift_rad", or_null(b, b ? b->replay_drift_rad : 0.0)},
+          {"replay_contact_followed_s", or_null(b, b ? b->followed_s : 0.0)},
+          {"replay_consistency_drift_rad", or_null(a, a ? a->max_drift_rad : 0.0)},
+          {"replay_consistency_servo_max_nm", or_null(a, a ? a->servo_max_nm : 0.0)},
+          {"replay_consistency_open_loop_followed_s", or_null(a, a ? a->open_loop_followed_s : 0.0)}};
+}
+
 TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay) {
   const int n = replay.frames_replayed;
   std::vector<double> time(replay.time_s.begin(), replay.time_s.begin() + n);
@@ -143,13 +154,26 @@ TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay)
   return t;
 }
 
-nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source, const PlateComparison* plates) {
+nlohmann::json id_summary_json(const DynamicsResult& dynamics, const std::string& source) {
+  const IdResult& id = dynamics.id;
+  const ReplayResult* replay = dynamics.replay ? &*dynamics.replay : nullptr;
+  const PlateComparison* plates = dynamics.plate_comparison ? &*dynamics.plate_comparison : nullptr;
   nlohmann::json feet = nlohmann::json::object();
   for (std::size_t g = 0; g < id.foot_names.size(); ++g)
     feet[id.foot_names[g]] = {{"mean_vertical_n", id.grf_W[g].col(2).mean()}, {"max_vertical_n", id.grf_W[g].col(2).maxCoeff()}};
   nlohmann::json sat = nlohmann::json::object();
   for (int i = 0; i < 6; ++i) sat[kResidualDofNames[static_cast<std::size_t>(i)]] = id.residual_saturated.col(i).cast<double>().mean();
+  nlohmann::json bounds = nlohmann::json::object(), beyond = nlohmann::json::object();
+  for (std::size_t i = 0; i < id.over_bound_steps.size(); ++i)
+    if (id.over_bound_steps[i] > 0)
+      bounds[id.dof_names[i]] = {{"steps", id.over_bound_steps[i]},
+                                 {"max_nm_per_kg", id.max_torque_nm_per_kg[i]},
+                                 {"bound_nm_per_kg", id.torque_bound_nm_per_kg[i]}};
+  for (std::size_t i = 0; i < id.beyond_range_frames.size(); ++i)
+    if (id.beyond_range_frames[i] > 0) beyond[id.dof_names[i]] = id.beyond_range_frames[i];
   nlohmann::json j = {{"source", source},
+                      {"support", support_name(id.support)},
+                      {"peak_vertical_grf_over_weight", peak_vertical_grf_over_weight(id)},
                       {"frames", id.steps() + 1},
                       {"steps", id.steps()},
                       {"rate_hz", id.rate_hz},
@@ -176,20 +200,21 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
                         {"contacts_resolved_max_angle_rad", id.step_check_contact_max_rad},
                         {"contacts_resolved_median_angle_rad", id.step_check_contact_median_rad}}},
                       {"max_abs_torque_nm", id.tau_nm.size() ? id.tau_nm.cwiseAbs().maxCoeff() : 0.0},
+                      {"stop_torque_max_nm", id.stop_torque_nm.size() ? id.stop_torque_nm.cwiseAbs().maxCoeff() : 0.0},
+                      {"torque_over_bound", bounds},
+                      {"beyond_range_frames", beyond},
                       {"motor_over_limit_steps", id.motor_over_limit_steps},
                       {"seconds", id.seconds},
                       {"fps", id.fps},
                       {"diagnostics", to_json(id.diagnostics)}};
   if (replay) {
-    j["replay_drift_rad"] = replay->replay_drift_rad;
     j["replay"] = {
         {"frames", replay->frames_replayed},
         {"fell_at_s", replay->fell_at_s >= 0 ? nlohmann::json(replay->fell_at_s) : nlohmann::json(nullptr)},
         {"drift_rms_rad_after_0_1_s",
          replay->drift_rms_rad[std::min<Eigen::Index>(replay->frames_replayed - 1, static_cast<Eigen::Index>(0.1 * id.rate_hz + 0.5))]}};
-  } else {
-    j["replay_drift_rad"] = nullptr;
   }
+  j.update(replay_summary_json(dynamics));
   if (!id.distributed_ground.empty())
     j["distributed_contacts"] = {{"ground_velocity_m_s", {id.ground_velocity_W.x(), id.ground_velocity_W.y()}}};
   if (plates)
@@ -199,8 +224,8 @@ nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, c
   return j;
 }
 
-void write_id_outputs(const std::string& dir, const BodyModel& model, const IdResult& id, const ReplayResult* replay,
-                      const nlohmann::json& summary) {
+void write_id_outputs(const std::string& dir, const BodyModel& model, const DynamicsResult& dynamics, const nlohmann::json& summary) {
+  const IdResult& id = dynamics.id;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
@@ -209,7 +234,8 @@ void write_id_outputs(const std::string& dir, const BodyModel& model, const IdRe
   write_sto(d + "grf.mot", grf_foot_table(id));
   write_sto(d + "joint_reactions.sto", joint_reaction_table(model, id));
   write_sto(d + "residuals.sto", residual_table(id));
-  if (replay) write_sto(d + "replay.sto", replay_table(model, *replay));
+  if (dynamics.replay) write_sto(d + "replay.sto", replay_table(model, *dynamics.replay));
+  if (dynamics.consistency) write_sto(d + "replay_consistency.sto", replay_table(model, *dynamics.consistency));
   write_text_file(d + "id_summary.json", summary.dump(2) + "\n");
 }
 

@@ -7,7 +7,8 @@
 //                         exerts on the child, world frame z up: `<joint>_on_<child>_fx` .. `_mz`
 //   residuals.sto         residual along tx ty tz (N) and pitch roll yaw (N·m), 0/1 saturation flags, and
 //                         the pelvis position (m) and orientation (rad) error at the end of each step
-//   replay.sto            forward-dynamics replay: drift RMS over DOF (rad), pelvis drift (m), per DOF drift
+//   replay.sto            forward replay through the contacts: drift RMS over DOF (rad), pelvis drift (m), per DOF drift
+//   replay_consistency.sto  the consistency replay (every recovered load applied again), the same columns
 //   id_summary.json       the figures and the diagnostics
 #include <nlohmann/json_fwd.hpp>
 #include <string>
@@ -15,6 +16,7 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/plate_comparison.h"
 #include "hdm/dynamics/replay.h"
+#include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
 #include "hdm/io/motion_data.h"
 
@@ -33,12 +35,17 @@ TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay)
 // id_summary.json: frames, mean_vertical_grf_over_weight, residual_force_rms_n, residual_torque_rms_nm,
 // residual_saturated_fraction, replay_drift_rad, fps and more, with the diagnostics.
 // `plates`: contact mode against the trial's unused force plates (compare_with_plates), if any.
-nlohmann::json id_summary_json(const IdResult& id, const ReplayResult* replay, const std::string& source,
-                               const PlateComparison* plates = nullptr);
+// With the dynamics recipe's replays and plate comparison: support, peak_vertical_grf_over_weight,
+// replay_consistency_drift_rad (the largest RMS drift of the consistency replay), replay_contact_followed_s
+// (how long the replay through the contacts stayed within 0.1 rad), the stops' and the bounds' figures.
+nlohmann::json id_summary_json(const DynamicsResult& dynamics, const std::string& source);
+// The replays' keys of id_summary.json and summary.json (null where a replay was not run):
+// replay_drift_rad, replay_contact_followed_s, replay_consistency_drift_rad,
+// replay_consistency_servo_max_nm, replay_consistency_open_loop_followed_s.
+nlohmann::json replay_summary_json(const DynamicsResult& dynamics);
 
 // Writes every file listed above into `dir` (created if needed), with `summary` (id_summary_json and
 // whatever the caller adds: its provenance) as id_summary.json.
-void write_id_outputs(const std::string& dir, const BodyModel& model, const IdResult& id, const ReplayResult* replay,
-                      const nlohmann::json& summary);
+void write_id_outputs(const std::string& dir, const BodyModel& model, const DynamicsResult& dynamics, const nlohmann::json& summary);
 
 }  // namespace hdm

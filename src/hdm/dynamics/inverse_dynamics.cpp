@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "hdm/core/error.h"
 #include "hdm/core/rotation.h"
@@ -54,6 +55,10 @@ class Engine {
     world_.ground().set_enabled(config.contacts);
     limits_ = Eigen::VectorXd::Constant(D, config.unlimited_motors ? kInfinity : params.dynamics.motor_fmax_nm);
     world_.set_motor_limits(limits_);
+    // Motors without a limit make the joints follow the angles exactly: a stop could only fight them
+    // where the angles leave the range, and its constraint force would enter the torque.
+    stops_ = !config.unlimited_motors;
+    world_.set_stops_enabled(stops_);
     if (config.contacts) {
       world_.residual().set_dofs(params.residual.enabled, params.residual.limit);
     } else {
@@ -62,11 +67,18 @@ class Engine {
     }
     frame_.tau_nm.setZero(D);
     frame_.qdot_rad_s.setZero(D);
+    frame_.stop_torque_nm.setZero(D);
     frame_.joint_torque_W.assign(J, Vec3::Zero());
     frame_.joint_force_W.assign(J, Vec3::Zero());
     frame_.actuated_torque_W.assign(J, Vec3::Zero());
+    frame_.actuated_torque_P.assign(J, Vec3::Zero());
     frame_.omega_rel_W.assign(J, Vec3::Zero());
     frame_.feet.assign(F, PlateSample{});
+    segments_of_ground_ = ground_segments(model);
+    for (std::size_t i = 0; i < segments_of_ground_.size(); ++i) ground_index_[segments_of_ground_[i]] = static_cast<int>(i);
+    frame_.segment_force_W.assign(segments_of_ground_.size(), Vec3::Zero());
+    frame_.segment_torque_W.assign(segments_of_ground_.size(), Vec3::Zero());
+    frame_.segment_point_W.assign(segments_of_ground_.size(), Vec3::Zero());
     frame_.achieved.q.setZero(D);
     q_pre_.q.setZero(D);
     q_motor_.q.setZero(D);
@@ -121,15 +133,19 @@ class Engine {
       const Small An = A.leftCols(n);
       const Small G = (An.transpose() * An).inverse() * An.transpose();
       const SmallVec qd = G * (R_P.transpose() * w_rel);
+      // The stops' part is reported apart (range-of-motion constraint, not the dynamics of the motion).
+      const Vec3 net_W = jw.torque_W - jw.stop_torque_W;
       for (int i = 0; i < n; ++i) {
         const Vec3 a = R_P * A.col(i);
-        out.tau_nm[jt.first_dof + i] = jw.torque_W.dot(a);
+        out.tau_nm[jt.first_dof + i] = net_W.dot(a);
+        out.stop_torque_nm[jt.first_dof + i] = jw.stop_torque_W.dot(a);
         out.qdot_rad_s[jt.first_dof + i] = qd[i];
       }
       const auto js = static_cast<std::size_t>(j);
-      out.joint_torque_W[js] = jw.torque_W;
+      out.joint_torque_W[js] = net_W;
       out.joint_force_W[js] = jw.force_W;
       out.actuated_torque_W[js] = jw.actuated_torque_W;
+      out.actuated_torque_P[js] = R_P.transpose() * jw.actuated_torque_W;
       out.omega_rel_W[js] = w_rel;
     }
 
@@ -165,6 +181,25 @@ class Engine {
       if (centre_of_pressure(points_, forces_, height, cop, tz)) {
         foot.cop_W = cop;
         foot.free_moment_nm = tz + extra_free;
+      }
+    }
+
+    // Per contact segment: the ground's force and its torque about the segment's centre of mass.
+    std::fill(out.segment_force_W.begin(), out.segment_force_W.end(), Vec3::Zero());
+    std::fill(out.segment_torque_W.begin(), out.segment_torque_W.end(), Vec3::Zero());
+    for (std::size_t i = 0; i < segments_of_ground_.size(); ++i) out.segment_point_W[i] = pre_.p_W[static_cast<std::size_t>(segments_of_ground_[i])];
+    if (config_.contacts) {
+      for (const ContactPoint& c : world_.ground().points()) {
+        const auto i = static_cast<std::size_t>(ground_index_.at(c.segment));
+        out.segment_force_W[i] += c.force_W;
+        out.segment_torque_W[i] += c.torque_W;
+      }
+    } else {
+      for (const AppliedLoad& l : loads_) {
+        const auto i = static_cast<std::size_t>(ground_index_.at(l.segment));
+        const Vec3& com = pre_.p_W[static_cast<std::size_t>(l.segment)];
+        out.segment_force_W[i] += l.force_W;
+        out.segment_torque_W[i] += (l.cop_W - com).cross(l.force_W) + Vec3(0.0, 0.0, l.free_moment_nm);
       }
     }
 
@@ -230,7 +265,7 @@ class Engine {
     }
     world_.restore_state(after_);
     world_.set_motor_limits(limits_);
-    world_.set_stops_enabled(true);
+    world_.set_stops_enabled(stops_);
     // The residual target is set again at the next step; the contact forces of the motor-driven step
     // are what the frame already holds.
   }
@@ -240,6 +275,7 @@ class Engine {
   Config config_;
   World world_;
   double dt_ = 0.0;
+  bool stops_ = true;
   Eigen::VectorXd limits_;
   IdFrame frame_;
   SegmentPoses segments_, pre_;
@@ -248,7 +284,87 @@ class Engine {
   std::vector<AppliedLoad> loads_;
   std::vector<ContactPoint> contacts_;
   std::vector<Vec3> points_, forces_;
+  std::vector<int> segments_of_ground_;
+  std::map<int, int> ground_index_;  // segment -> its place in segments_of_ground_
 };
+
+bool arm_joint(const Joint& j) {
+  for (const char* name : {"clavicle", "shoulder", "elbow", "wrist"})
+    if (j.name.starts_with(name)) return true;
+  return false;
+}
+
+// "knee_flexion_r (12 frames from frame 40), ..." for the DOF whose count is positive.
+std::string dof_list(const BodyModel& model, const std::vector<int>& count, const std::vector<int>& first, const std::vector<double>* value,
+                     const char* value_unit) {
+  std::string out;
+  int listed = 0, more = 0;
+  for (std::size_t i = 0; i < count.size(); ++i) {
+    if (count[i] == 0) continue;
+    if (listed == 6) {
+      ++more;
+      continue;
+    }
+    out += fmt::format("{}{} ({} from frame {}{})", listed ? ", " : "", model.dofs()[i].name, count[i], first[i],
+                       value ? fmt::format(", up to {:.1f} {}", (*value)[i], value_unit) : std::string());
+    ++listed;
+  }
+  if (more) out += fmt::format(" and {} more", more);
+  return out;
+}
+
+// The earliest of the frames given (-1: none).
+int first_of(const std::vector<int>& frames) {
+  int first = -1;
+  for (int f : frames)
+    if (f >= 0 && (first < 0 || f < first)) first = f;
+  return first;
+}
+
+// Angles outside the model's range of motion, and torques no person makes: counted per DOF and warned
+// about with the DOF and frames.
+void check_ranges_and_bounds(const BodyModel& model, const Params& params, const PoseTrack& track, IdResult& r) {
+  const auto D = static_cast<std::size_t>(model.dof_count());
+  const double mass = model.total_mass_kg();
+  r.beyond_range_frames.assign(D, 0);
+  r.over_bound_steps.assign(D, 0);
+  r.max_torque_nm_per_kg.assign(D, 0.0);
+  r.torque_bound_nm_per_kg.assign(D, params.dynamics.torque_bound_leg_nm_per_kg);
+  std::vector<int> first_beyond(D, -1), first_over(D, -1);
+  for (const Joint& jt : model.joints())
+    if (arm_joint(jt))
+      for (int k = 0; k < jt.dof_count; ++k) r.torque_bound_nm_per_kg[static_cast<std::size_t>(jt.first_dof + k)] = params.dynamics.torque_bound_arm_nm_per_kg;
+  constexpr double kTolerance = 1e-9;
+  for (int f = 0; f < track.frames(); ++f)
+    for (std::size_t i = 0; i < D; ++i) {
+      const double q = track.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)];
+      const Dof& dof = model.dofs()[i];
+      if (q >= dof.lo_rad - kTolerance && q <= dof.hi_rad + kTolerance) continue;
+      if (r.beyond_range_frames[i]++ == 0) first_beyond[i] = f;
+    }
+  for (int k = 0; k < r.steps(); ++k)
+    for (std::size_t i = 0; i < D; ++i) {
+      const double per_kg = std::abs(r.tau_nm(k, static_cast<Eigen::Index>(i))) / mass;
+      r.max_torque_nm_per_kg[i] = std::max(r.max_torque_nm_per_kg[i], per_kg);
+      if (!(per_kg > r.torque_bound_nm_per_kg[i])) continue;
+      if (r.over_bound_steps[i]++ == 0) first_over[i] = k;
+    }
+  const int beyond = static_cast<int>(std::count_if(r.beyond_range_frames.begin(), r.beyond_range_frames.end(), [](int c) { return c > 0; }));
+  if (beyond > 0)
+    r.diagnostics.warn("id.beyond_range",
+                       fmt::format("the angles leave the model's range of motion at {} DOF: {}; the torques there are the dynamics of the "
+                                   "recorded motion (no stop acts in them), but check the fit or the ranges (docs/model.md)",
+                                   beyond, dof_list(model, r.beyond_range_frames, first_beyond, nullptr, "")),
+                       first_of(first_beyond));
+  const int over = static_cast<int>(std::count_if(r.over_bound_steps.begin(), r.over_bound_steps.end(), [](int c) { return c > 0; }));
+  if (over > 0)
+    r.diagnostics.warn("id.torque_bound",
+                       fmt::format("torques no person makes at {} DOF (over {} N m/kg on a leg or trunk DOF, {} on an arm DOF): {}; "
+                                   "the kinematics, the model or the support is wrong there",
+                                   over, params.dynamics.torque_bound_leg_nm_per_kg, params.dynamics.torque_bound_arm_nm_per_kg,
+                                   dof_list(model, r.over_bound_steps, first_over, &r.max_torque_nm_per_kg, "N m/kg")),
+                       first_of(first_over));
+}
 
 }  // namespace
 
@@ -274,6 +390,12 @@ Support parse_support(std::string_view name) {
 
 bool stands_on_floor(Support support) {
   return support == Support::Contact || support == Support::Distributed;
+}
+
+std::vector<int> ground_segments(const BodyModel& model) {
+  std::vector<int> out;
+  for (const ContactGroup& g : model.contact_groups()) out.insert(out.end(), g.segments.begin(), g.segments.end());
+  return out;
 }
 
 // The solver: one engine, and for the distributed support a second that holds the pelvis and finds
@@ -365,6 +487,13 @@ const IdFrame& InverseDynamicsSolver::step(const IdStepInput& input) {
   return *out;
 }
 
+double peak_vertical_grf_over_weight(const IdResult& id) {
+  if (id.steps() == 0 || !(id.weight_n > 0.0)) return 0.0;
+  Eigen::VectorXd fz = Eigen::VectorXd::Zero(id.steps());
+  for (const Eigen::MatrixXd& g : id.grf_W) fz += g.col(2);
+  return fz.maxCoeff() / id.weight_n;
+}
+
 IdResult inverse_dynamics(const BodyModel& model, const Params& params, const PoseTrack& track, const IdOptions& options,
                           const std::function<void(int, int)>& progress) {
   check_track(model, track, "inverse dynamics", 3);
@@ -398,13 +527,20 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
   r.time_s.resize(static_cast<std::size_t>(steps));
   r.tau_nm.setZero(steps, D);
   r.qdot_rad_s.setZero(steps, D);
+  r.stop_torque_nm.setZero(steps, D);
   r.joint_torque_W.setZero(steps, 3 * J);
   r.joint_force_W.setZero(steps, 3 * J);
   r.actuated_torque_W.setZero(steps, 3 * J);
+  r.actuated_torque_P.setZero(steps, 3 * J);
   r.omega_rel_W.setZero(steps, 3 * J);
   r.grf_W.assign(static_cast<std::size_t>(F), Eigen::MatrixXd::Zero(steps, 3));
   r.cop_W.assign(static_cast<std::size_t>(F), Eigen::MatrixXd::Constant(steps, 3, kNaN));
   r.free_moment_nm.assign(static_cast<std::size_t>(F), Eigen::VectorXd::Zero(steps));
+  r.ground_segments = ground_segments(model);
+  const int S = static_cast<int>(r.ground_segments.size());
+  r.ground_force_W.setZero(steps, 3 * S);
+  r.ground_torque_W.setZero(steps, 3 * S);
+  r.ground_point_W.setZero(steps, 3 * S);
   r.residual.setZero(steps, 6);
   r.residual_force_W.setZero(steps, 3);
   r.residual_torque_W.setZero(steps, 3);
@@ -438,11 +574,13 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
     const IdFrame& f = solver.step(in);
     r.tau_nm.row(k) = f.tau_nm.transpose();
     r.qdot_rad_s.row(k) = f.qdot_rad_s.transpose();
+    r.stop_torque_nm.row(k) = f.stop_torque_nm.transpose();
     for (int j = 0; j < J; ++j) {
       const auto js = static_cast<std::size_t>(j);
       r.joint_torque_W.block<1, 3>(k, 3 * j) = f.joint_torque_W[js].transpose();
       r.joint_force_W.block<1, 3>(k, 3 * j) = f.joint_force_W[js].transpose();
       r.actuated_torque_W.block<1, 3>(k, 3 * j) = f.actuated_torque_W[js].transpose();
+      r.actuated_torque_P.block<1, 3>(k, 3 * j) = f.actuated_torque_P[js].transpose();
       r.omega_rel_W.block<1, 3>(k, 3 * j) = f.omega_rel_W[js].transpose();
     }
     double fz = 0.0;
@@ -457,6 +595,11 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
       }
     }
     grf_z_sum += fz;
+    for (int i = 0; i < S; ++i) {
+      r.ground_force_W.block<1, 3>(k, 3 * i) = f.segment_force_W[static_cast<std::size_t>(i)].transpose();
+      r.ground_torque_W.block<1, 3>(k, 3 * i) = f.segment_torque_W[static_cast<std::size_t>(i)].transpose();
+      r.ground_point_W.block<1, 3>(k, 3 * i) = f.segment_point_W[static_cast<std::size_t>(i)].transpose();
+    }
     bool sat = false;
     for (int i = 0; i < 6; ++i) {
       r.residual(k, i) = f.residual[static_cast<std::size_t>(i)];
@@ -518,6 +661,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
 
   const double dt = track.dt();
   const double fmax = params.dynamics.motor_fmax_nm;
+  check_ranges_and_bounds(model, params, track, r);
   if (support == Support::Contact) {
     for (int k = 0; k < frames && r.lost_track_frame < 0; ++k)
       if (r.pelvis_tilt_error_rad[k] > 0.1 || std::abs(r.pelvis_height_error_m[k]) > 0.05) r.lost_track_frame = k;

@@ -50,6 +50,9 @@ enum class Support {
   MeasuredForces,
 };
 
+// The contact segments (every contact group's, in order): where ground loads act.
+std::vector<int> ground_segments(const BodyModel& model);
+
 // "contact", "distributed", "residual", "measured-forces".
 std::string_view support_name(Support support);
 // The inverse of support_name; throws hdm::Error naming the accepted words.
@@ -58,7 +61,7 @@ Support parse_support(std::string_view name);
 bool stands_on_floor(Support support);
 
 struct IdOptions {
-  Support support = Support::Contact;
+  Support support = Support::Distributed;  // the most accurate against force plates (docs/dynamics.md)
   GroundForceOptions ground;  // Support::Distributed
   // Shipped: the motors have no force limit (equality rows, the dense solver is faster) and a torque
   // over dynamics.motor_fmax_nm is reported as a diagnostic; false: the paper's force-limited motors.
@@ -81,11 +84,19 @@ struct IdFrame {
   int step = 0;                         // k: from frame k to k + 1
   Eigen::VectorXd tau_nm;               // D, generalized torques (N m)
   Eigen::VectorXd qdot_rad_s;           // D, the DOF rates of the step
+  Eigen::VectorXd stop_torque_nm;       // D, what range-of-motion stops held (not in tau_nm; zero with unlimited motors)
   std::vector<Vec3> joint_torque_W;     // J, net joint torque on the child about the joint centre (N m)
   std::vector<Vec3> joint_force_W;      // J, reaction force the parent exerts on the child (N)
   std::vector<Vec3> actuated_torque_W;  // J, the part along the DOF (motors and stops)
+  std::vector<Vec3> actuated_torque_P;  // J, the same in the parent segment's frame at the start of the step
   std::vector<Vec3> omega_rel_W;        // J, child minus parent angular velocity (rad/s)
   std::vector<PlateSample> feet;        // per foot: ground force, centre of pressure (NaN unloaded), free moment
+  // Per contact segment (ground_segments order): the ground's force on it (N) and torque about its centre
+  // of mass at the start of the step (N m), world axes, and where that centre was (m); what
+  // replay_consistency applies again.
+  std::vector<Vec3> segment_force_W;
+  std::vector<Vec3> segment_torque_W;
+  std::vector<Vec3> segment_point_W;
   std::array<double, 6> residual{};     // along tx ty tz (N) and pitch roll yaw (N m)
   std::array<bool, 6> saturated{};
   Vec3 residual_force_W = Vec3::Zero();
@@ -148,15 +159,24 @@ struct IdResult {
   std::vector<std::vector<int>> joint_dofs;
   Eigen::MatrixXd tau_nm;                                     // steps x D, generalized torques (N m)
   Eigen::MatrixXd qdot_rad_s;                                 // steps x D, the DOF rates of the step
+  // steps x D: what the range-of-motion stops held, reported apart and never part of tau_nm. With the
+  // shipped unlimited motors the stops are off (the joints follow the angles exactly, and a stop would
+  // only fight the motor where noisy angles leave the range); with --plain they act.
+  Eigen::MatrixXd stop_torque_nm;
   Eigen::MatrixXd joint_torque_W;                             // steps x 3J, net joint torque on the child about the joint centre
   Eigen::MatrixXd joint_force_W;                              // steps x 3J, reaction force the parent exerts on the child (N)
   Eigen::MatrixXd actuated_torque_W;                          // steps x 3J, the part along the DOF (motors and stops)
+  Eigen::MatrixXd actuated_torque_P;                          // steps x 3J, the same in the parent's frame at the step's start
   Eigen::MatrixXd omega_rel_W;                                // steps x 3J, child minus parent angular velocity (rad/s)
   std::vector<std::string> foot_names;                        // contact groups
   std::vector<int> foot_segments_first;                       // per foot: its first segment (where measured loads go)
   std::vector<Eigen::MatrixXd> grf_W;                         // per foot: steps x 3 (N), contact or applied plates
   std::vector<Eigen::MatrixXd> cop_W;                         // per foot: steps x 3 (m), NaN when the foot carries nothing
   std::vector<Eigen::VectorXd> free_moment_nm;                // per foot: steps, about the vertical through the COP
+  std::vector<int> ground_segments;                           // the contact segments, in contact-group order
+  Eigen::MatrixXd ground_force_W;                             // steps x 3 per ground segment: the ground's force on it (N)
+  Eigen::MatrixXd ground_torque_W;                            // steps x 3 per ground segment: about its centre of mass (N m)
+  Eigen::MatrixXd ground_point_W;                             // steps x 3 per ground segment: that centre at the step's start (m)
   Eigen::MatrixXd residual;                                   // steps x 6, along tx ty tz (N) and pitch roll yaw (N m)
   Eigen::MatrixXd residual_force_W;                           // steps x 3
   Eigen::MatrixXd residual_torque_W;                          // steps x 3
@@ -190,6 +210,13 @@ struct IdResult {
   double step_check_contact_median_rad = 0.0;
   double step_check_max_grf_n = 0.0;  // worst ground force difference in that check
   int motor_over_limit_steps = 0;     // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
+  // Per DOF: frames whose angle lies outside the model's range of motion, and steps whose |torque| per
+  // kg of body mass exceeds its physiological bound (dynamics.torque_bound_*_nm_per_kg; the largest
+  // in N m/kg). Each non-zero one is also a warning naming the DOF and frames.
+  std::vector<int> beyond_range_frames;
+  std::vector<int> over_bound_steps;
+  std::vector<double> max_torque_nm_per_kg;
+  std::vector<double> torque_bound_nm_per_kg;
   // The distributed contact model: each foot's load as a virtual force plate (sample k = step k),
   // what the feet could not carry (steps x 6, N and N m about the pelvis), and the ground's velocity.
   std::vector<ForcePlate> distributed_ground;  // applied down to kVirtualPlateMinForceN
@@ -201,6 +228,9 @@ struct IdResult {
 
   [[nodiscard]] int steps() const { return static_cast<int>(time_s.size()); }
 };
+
+// The largest total vertical ground force over the steps, per body weight.
+double peak_vertical_grf_over_weight(const IdResult& id);
 
 // Runs inverse dynamics over `track` (at least 3 frames; the root pose of each is the pelvis target of
 // the residual). `progress` gets (steps done, steps total).

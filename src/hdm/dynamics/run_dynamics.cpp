@@ -20,6 +20,27 @@ double since(Clock::time_point t0) {
 
 }  // namespace
 
+std::string consistency_replay_text(const ReplayResult& a) {
+  return fmt::format("drift at most {:.2e} rad RMS over {} frames{}; its servo carried at most {:.2g} N m (limit {:.2g}); "
+                     "open loop it held {:.2f} s",
+                     a.max_drift_rad, a.frames_replayed, a.fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", a.fell_at_s) : std::string(),
+                     a.servo_max_nm, a.servo_limit_nm, a.open_loop_followed_s);
+}
+
+std::string contact_replay_text(const ReplayResult& b, double duration_s) {
+  return fmt::format("within {:.1f} rad for {:.2f} s of {:.2f} s{}", kReplayFollowRad, b.followed_s, duration_s,
+                     b.fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", b.fell_at_s) : std::string());
+}
+
+std::string replay_text(const DynamicsResult& r) {
+  std::string out;
+  if (r.consistency) out += "consistency replay (every recovered load applied again): " + consistency_replay_text(*r.consistency) + "\n";
+  if (r.replay)
+    out += "replay through the contacts (torques feed-forward, weak residual): " +
+           contact_replay_text(*r.replay, (r.track.frames() - 1) * r.track.dt()) + "\n";
+  return out;
+}
+
 DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const PoseTrack& fitted, const DynamicsOptions& options,
                             const std::function<void(int, int)>& progress) {
   DynamicsResult r;
@@ -62,7 +83,9 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   r.id_seconds = since(t0);
   if (options.replay) {
     const auto t1 = Clock::now();
-    r.replay = replay_forward(model, params, r.track, r.id_options, r.id);
+    r.consistency = replay_consistency(model, params, r.track, r.id);
+    r.diagnostics.append(r.consistency->diagnostics);
+    r.replay = replay_through_contacts(model, params, r.track, r.id);
     r.diagnostics.append(r.replay->diagnostics);
     r.replay_seconds = since(t1);
   }

@@ -5,6 +5,7 @@
 // (the floor supports). One call, so that a stage run alone gives the numbers `hdm analyze` gives.
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hdm/core/diagnostics.h"
@@ -24,7 +25,7 @@ struct DynamicsOptions {
   double filter_hz = 6.0;     // zero-lag low-pass of the fitted angles before inverse dynamics (Hz; 0: off)
   bool align_floor = true;    // floor supports: find the floor under the stance feet and move it to z = 0
   bool flatten_feet = false;  // floor supports: first turn each foot so that its sole lies flat in stance
-  bool replay = true;         // the forward replay of the recovered torques
+  bool replay = true;         // the two forward replays of the recovered torques (replay.h)
   // Recorded plates: applied to the feet with Support::MeasuredForces; compared with the estimate (not
   // used) with the floor supports.
   RecordedPlates plates;
@@ -35,7 +36,8 @@ struct DynamicsResult {
   std::optional<ContactPreparation> floor;  // the floor supports with align_floor
   IdOptions id_options;                     // as run: the plates at the frames, the ground velocity found
   IdResult id;
-  std::optional<ReplayResult> replay;
+  std::optional<ReplayResult> replay;       // through the contacts, with the weak live residual (replay.h)
+  std::optional<ReplayResult> consistency;  // every recovered load applied again, no contacts
   std::vector<ForcePlate> plates_at_frames;  // the recorded plates at the track's frames (applied or compared)
   std::optional<PlateComparison> plate_comparison;
   double id_seconds = 0.0;      // wall time of filtering, floor and inverse dynamics
@@ -46,6 +48,12 @@ struct DynamicsResult {
 // Throws hdm::Error for unusable input (fewer than 3 frames, non-finite angles, a floor tilted more than
 // 5 degrees, MeasuredForces without plates); `progress` gets (steps done, steps total) of the inverse
 // dynamics.
+// The two replays in two lines of console text ("" without them).
+std::string replay_text(const DynamicsResult& result);
+// One replay's figures as a phrase (the CLI's lines and the report's table).
+std::string consistency_replay_text(const ReplayResult& consistency);
+std::string contact_replay_text(const ReplayResult& through_contacts, double duration_s);
+
 DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const PoseTrack& fitted, const DynamicsOptions& options,
                             const std::function<void(int, int)>& progress = {});
 

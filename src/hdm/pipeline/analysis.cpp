@@ -161,7 +161,8 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"residual_force_rms_n", r.dynamics.id.residual_force_rms_n},
       {"residual_torque_rms_nm", r.dynamics.id.residual_torque_rms_nm},
       {"residual_saturated_fraction", r.dynamics.id.residual_saturated_fraction},
-      {"replay_drift_rad", r.dynamics.replay ? nlohmann::json(r.dynamics.replay->replay_drift_rad) : nlohmann::json(nullptr)},
+      {"support", support_name(r.dynamics.id.support)},
+      {"peak_vertical_grf_over_weight", peak_vertical_grf_over_weight(r.dynamics.id)},
       {"total_positive_work_j", r.energetics.total_work.positive_j},
       {"total_negative_work_j", r.energetics.total_work.negative_j},
       {"total_net_work_j", r.energetics.total_work.net_j},
@@ -174,6 +175,7 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"total_seconds", total_s},
       {"energetics", energetics_to_json(r.energetics, r.power)},
       {"diagnostics", to_json(r.diagnostics)}};
+  j.update(replay_summary_json(r.dynamics));
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
   j["lost_track_frame"] = r.dynamics.id.lost_track_frame >= 0 ? nlohmann::json(r.dynamics.id.lost_track_frame) : nlohmann::json(nullptr);
   if (r.dynamics.plate_comparison)

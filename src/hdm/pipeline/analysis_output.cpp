@@ -37,10 +37,9 @@ void write_analysis(const std::string& dir, const AnalysisResult& r, const Param
   write_fit_outputs(d + "ik", *r.model, r.fit, c.trial_path, ik);
   write_params_file(d + "ik", r.provenance);
   const DynamicsResult& dyn = r.dynamics;
-  const ReplayResult* replay = dyn.replay ? &*dyn.replay : nullptr;
-  nlohmann::json id = id_summary_json(dyn.id, replay, c.trial_path, dyn.plate_comparison ? &*dyn.plate_comparison : nullptr);
+  nlohmann::json id = id_summary_json(dyn, c.trial_path);
   add_provenance(id, r.provenance);
-  write_id_outputs(d + "id", *r.model, dyn.id, replay, id);
+  write_id_outputs(d + "id", *r.model, dyn, id);
   write_params_file(d + "id", r.provenance);
   write_sto(d + "power.sto", power_table(r.energetics, r.power));
   write_text_file(d + "summary.json", analysis_summary(r, c).dump(2) + "\n");
@@ -63,6 +62,7 @@ std::string analysis_text(const AnalysisResult& r, const AnalysisContext& c, con
       "limit {:.1f}% of steps\n",
       support_name(id.support), id.mean_vertical_grf_over_weight, id.residual_force_rms_n, id.residual_torque_rms_nm,
       100.0 * id.residual_saturated_fraction);
+  out += replay_text(r.dynamics);
   out += fmt::format("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j,
                      r.energetics.total_work.negative_j, r.energetics.strides.size());
   for (const StageTiming& s : r.stages)

@@ -68,10 +68,10 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
        mass > 0 ? fmt::format("{:.2f} / {:.2f} J/kg", r.energetics.total_work.positive_j / mass, r.energetics.total_work.negative_j / mass)
                 : std::string("n/a")},
       {"strides found", fmt::format("{}", r.energetics.strides.size())},
-      {"forward replay",
-       r.dynamics.replay ? fmt::format("drift {:.3f} rad RMS at the end{}", r.dynamics.replay->replay_drift_rad,
-                                       r.dynamics.replay->fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", r.dynamics.replay->fell_at_s)
-                                                                         : std::string())
+      {"consistency replay (every recovered load applied again)",
+       r.dynamics.consistency ? consistency_replay_text(*r.dynamics.consistency) : std::string("not run")},
+      {"replay through the contacts (torques feed-forward, weak residual)",
+       r.dynamics.replay ? contact_replay_text(*r.dynamics.replay, (r.dynamics.track.frames() - 1) * r.dynamics.track.dt())
                          : std::string("not run")},
       {"total time", fmt::format("{:.2f} s", total_s)}};
   if (r.calibration)
@@ -252,17 +252,26 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
     h.raw_svg(report::svg_line_plot(p, 1000, 240));
   }
 
-  if (r.dynamics.replay) {
-    h.heading("Forward replay");
-    h.paragraph("The recovered torques and residuals replayed open loop from the first frame, with no motors (paper steps 3 and 5).");
-    LinePlot p{"replay drift", "time (s)", "rad / m", {}, {}};
-    const int n = r.dynamics.replay->frames_replayed;
-    std::vector<double> t(r.dynamics.replay->time_s.begin(), r.dynamics.replay->time_s.begin() + n);
-    std::vector<double> d(r.dynamics.replay->drift_rms_rad.data(), r.dynamics.replay->drift_rms_rad.data() + n);
-    std::vector<double> pd(r.dynamics.replay->pelvis_drift_m.data(), r.dynamics.replay->pelvis_drift_m.data() + n);
-    p.series.push_back({"angle drift RMS over DOF (rad)", t, d, ""});
-    p.series.push_back({"pelvis drift (m)", t, pd, ""});
-    h.raw_svg(report::svg_line_plot(p, 1000, 240));
+  if (r.dynamics.replay && r.dynamics.consistency) {
+    h.heading("Forward replays");
+    h.paragraph(
+        "The recovered torques replayed from the first frame with no motors (paper steps 3 and 5). Consistency: with the recovered "
+        "ground loads and residual applied again where they acted, no contacts, and a servo of at most dynamics.replay_servo_limit_nm per "
+        "DOF toward the recovered motion (open loop a loaded toe buckles under a prescribed push); it must follow the whole trial. "
+        "Through the contacts: the torques "
+        "feed-forward on the real feet with the same weak pelvis residual as contact-mode inverse dynamics.");
+    auto drift = [](const ReplayResult& rp, const char* label) {
+      const int n = rp.frames_replayed;
+      std::vector<double> t(rp.time_s.begin(), rp.time_s.begin() + n);
+      std::vector<double> d(rp.drift_rms_rad.data(), rp.drift_rms_rad.data() + n);
+      std::vector<double> pd(rp.pelvis_drift_m.data(), rp.pelvis_drift_m.data() + n);
+      LinePlot p{label, "time (s)", "rad / m", {}, {}};
+      p.series.push_back({"angle drift RMS over DOF (rad)", t, d, ""});
+      p.series.push_back({"pelvis drift (m)", t, pd, ""});
+      return p;
+    };
+    h.raw_svg(report::svg_grid({drift(*r.dynamics.consistency, "consistency replay"), drift(*r.dynamics.replay, "through the contacts")}, 2,
+                               560, 240));
   }
 
   h.heading("Model and parameters");

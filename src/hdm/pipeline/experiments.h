@@ -84,7 +84,7 @@ struct StiffArmResult {
 // paper's method), Distributed (the feet carry the whole-body wrench shared over their sole points:
 // ground_forces.h) or Residual (no floor, the full pelvis residual carries the ground's share).
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
-                             double filter_hz = 6.0, Support support = Support::Contact);
+                             double filter_hz = 6.0, Support support = Support::Distributed);
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
 std::string stiff_arm_svg(const StiffArmResult& r);
 

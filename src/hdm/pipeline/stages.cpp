@@ -175,7 +175,7 @@ IdStageResult run_id_stage(const BodyModel& model, const Params& params, const I
 
 nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
   const DynamicsResult& d = r.dynamics;
-  nlohmann::json j = id_summary_json(d.id, d.replay ? &*d.replay : nullptr, o.input, d.plate_comparison ? &*d.plate_comparison : nullptr);
+  nlohmann::json j = id_summary_json(d, o.input);
   j["diagnostics"] = to_json(r.diagnostics);
   add_provenance(j, r.provenance);
   return j;
@@ -183,7 +183,7 @@ nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
 
 void write_id_stage(const std::string& dir, const BodyModel& model, const IdStageResult& r, const IdStageOptions& o) {
   const DynamicsResult& d = r.dynamics;
-  write_id_outputs(dir, model, d.id, d.replay ? &*d.replay : nullptr, id_stage_json(r, o));
+  write_id_outputs(dir, model, d, id_stage_json(r, o));
   write_params_file(dir, r.provenance);
 }
 
@@ -213,13 +213,11 @@ std::string id_stage_text(const IdStageResult& r, const IdStageOptions& o, const
         "against the trial's force plates (not used): per-foot vertical force RMSE {:.0f} N = {:.1f}% of body weight over {} "
         "samples\n",
         cmp->vertical_rmse_n, 100.0 * cmp->vertical_rmse_over_weight, cmp->samples);
-  if (const auto& rp = r.dynamics.replay)
-    out += fmt::format("forward replay: drift {:.3f} rad RMS at the end of {} frames{}\n", rp->replay_drift_rad, rp->frames_replayed,
-                       rp->fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", rp->fell_at_s) : std::string());
+  out += replay_text(r.dynamics);
   out += fmt::format("{:.0f} steps/s\n", id.fps);
   out += diagnostics_text(r.diagnostics);
   out += fmt::format("wrote {}/joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto{}, id_summary.json, params.toml\n", dir,
-                     r.dynamics.replay ? ", replay.sto" : "");
+                     r.dynamics.replay ? ", replay.sto, replay_consistency.sto" : "");
   return out;
 }
 

@@ -66,6 +66,14 @@ const std::vector<Entry>& entries() {
         HDM_PARAM("dynamics.motor_cfm", "", "dynamics: joint motor softness", Kind::kNumber, p.dynamics.motor_cfm),
         HDM_PARAM("dynamics.motor_fmax_nm", "N m", "dynamics: joint motor torque limit", Kind::kNumber, p.dynamics.motor_fmax_nm),
         HDM_PARAM("dynamics.stop_cfm", "", "dynamics: range-of-motion stop softness", Kind::kNumber, p.dynamics.stop_cfm),
+        HDM_PARAM("dynamics.torque_bound_leg_nm_per_kg", "N m/kg",
+                  "dynamics: a leg or trunk DOF torque above this per kg of body mass is a warning (not physiological)", Kind::kNumber,
+                  p.dynamics.torque_bound_leg_nm_per_kg),
+        HDM_PARAM("dynamics.torque_bound_arm_nm_per_kg", "N m/kg", "dynamics: the same for an arm DOF (clavicle, shoulder, elbow, wrist)",
+                  Kind::kNumber, p.dynamics.torque_bound_arm_nm_per_kg),
+        HDM_PARAM("dynamics.replay_servo_limit_nm", "N m",
+                  "dynamics: the consistency replay's servo toward the recovered motion, at most this per DOF (0: open loop)",
+                  Kind::kNumber, p.dynamics.replay_servo_limit_nm),
     };
     for (std::size_t i = 0; i < 6; ++i) {
       static const char* names[6] = {"tx", "ty", "tz", "pitch", "roll", "yaw"};
@@ -308,6 +316,9 @@ void validate(const Params& p) {
   cfm(p.dynamics.motor_cfm, "dynamics.motor_cfm");
   nonneg(p.dynamics.motor_fmax_nm, "dynamics.motor_fmax_nm");
   cfm(p.dynamics.stop_cfm, "dynamics.stop_cfm");
+  nonneg(p.dynamics.torque_bound_leg_nm_per_kg, "dynamics.torque_bound_leg_nm_per_kg");
+  nonneg(p.dynamics.torque_bound_arm_nm_per_kg, "dynamics.torque_bound_arm_nm_per_kg");
+  nonneg(p.dynamics.replay_servo_limit_nm, "dynamics.replay_servo_limit_nm");
   for (std::size_t i = 0; i < 6; ++i) {
     if (!(p.residual.limit[i] >= 0.0))
       fail("parameter residual.{}_limit = {}: must be >= 0", kResidualDofNames[i], p.residual.limit[i]);

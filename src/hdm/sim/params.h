@@ -71,6 +71,16 @@ struct Params {
     double motor_cfm = 1e-8;
     double motor_fmax_nm = 1000.0;
     double stop_cfm = 1e-8;
+    // Net joint torques a person can make, per kg of body mass: above them a recovered torque is a
+    // warning naming the DOF and frames (the kinematics, the model or a constraint is wrong there).
+    // Peak walking and running moments are about 1.5-3 N m/kg at hip, knee and ankle, 0.5 at the arms.
+    double torque_bound_leg_nm_per_kg = 4.0;  // legs and trunk
+    double torque_bound_arm_nm_per_kg = 1.5;  // clavicles, shoulders, elbows, wrists
+    // The consistency replay (replay.h) holds each DOF on what inverse dynamics reached with a servo
+    // of at most this torque: open loop, the loaded toes and feet buckle under prescribed ground
+    // forces and round-off grows a hundredfold in a few frames. A servo this weak cannot hide a torque
+    // that is wrong by more; what it carried is reported.
+    double replay_servo_limit_nm = 1.0;
   } dynamics;
 
   // The 6-DOF residual joint between pelvis and world: forces along world x, y, z (N) and torques about

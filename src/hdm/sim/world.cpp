@@ -489,6 +489,7 @@ JointWrench World::joint_wrench(int joint) const {
     t += vec_of(f.t2);
   }
   w.actuated_torque_W = vec_of(fb[1].t2) + vec_of(fb[2].t2);
+  w.stop_torque_W = vec_of(fb[2].t2);
   const Vec3 com = m.pre_step.p_W[static_cast<std::size_t>(jt.child)];
   const Vec3 anchor = joint_anchor_from_child_W(jt, m.pre_step);
   w.torque_W = t + (com - anchor).cross(w.force_W);

@@ -39,6 +39,7 @@ struct JointWrench {
   Vec3 force_W = Vec3::Zero();            // joint reaction force (N)
   Vec3 torque_W = Vec3::Zero();           // net joint torque about the joint centre (N m)
   Vec3 actuated_torque_W = Vec3::Zero();  // the part from motors and stops alone (along the DOF)
+  Vec3 stop_torque_W = Vec3::Zero();      // the range-of-motion stops' part of it
 };
 
 // The complete dynamic state of a World: enough to rewind and replay a step exactly.
