@@ -14,6 +14,7 @@ void register_synth_command(CLI::App& app) {
     SynthesisOptions synth;
     std::string out;
     ModelOptions model;
+    std::string strike = "rearfoot";
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -23,7 +24,8 @@ void register_synth_command(CLI::App& app) {
   synth
       ->add_option(
           "--motion", o->synth.motion,
-          "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'rom' (a range-of-motion calibration trial: "
+          "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'run' (the built-in plan of running with flight "
+          "phases, its ground forces known: <out>_true_grf.mot and, for .c3d, the trial's force plates), 'rom' (a range-of-motion calibration trial: "
           "each joint group in turn), 'static' (standing still in the neutral pose) or an angle table (.mot/.sto with hdm DOF names, "
           "as hdm ik writes; without pelvis columns it is placed on the floor)")
       ->capture_default_str();
@@ -31,9 +33,19 @@ void register_synth_command(CLI::App& app) {
   synth->add_option("--noise-mm", o->synth.noise_mm, "Gaussian marker noise, standard deviation per coordinate (mm)")
       ->check(CLI::Range(0.0, 100.0));
   synth->add_option("--seed", o->synth.seed, "noise seed (the same seed gives the same noise)")->capture_default_str();
-  synth->add_option("--strides", o->synth.walk.strides, "walk: gait cycles")->check(CLI::Range(1, 100))->capture_default_str();
+  synth->add_option("--strides", o->synth.walk.strides, "walk, run: gait cycles")->check(CLI::Range(1, 100))->capture_default_str();
   synth->add_option("--stride-time", o->synth.walk.stride_time_s, "walk: duration of one gait cycle (s)")
       ->check(CLI::Range(0.4, 4.0))
+      ->capture_default_str();
+  synth->add_option("--speed", o->synth.run.speed_m_s, "run: mean forward speed (m/s)")->check(CLI::Range(1.0, 8.0))->capture_default_str();
+  synth->add_option("--step-frequency", o->synth.run.step_frequency_hz, "run: steps per second (two per stride, 1/s)")
+      ->check(CLI::Range(1.5, 4.5))
+      ->capture_default_str();
+  synth->add_option("--duty-factor", o->synth.run.duty_factor, "run: one foot's stance time over the stride time (below 0.5: flight)")
+      ->check(CLI::Range(0.22, 0.42))
+      ->capture_default_str();
+  synth->add_option("--strike", o->strike, "run: foot strike, 'rearfoot' (heel first) or 'forefoot'")
+      ->check(CLI::IsMember({"rearfoot", "forefoot"}))
       ->capture_default_str();
   synth->add_option("--rate", o->synth.walk.rate_hz, "frame rate (Hz)")->check(CLI::Range(10.0, 2000.0))->capture_default_str();
   synth->add_option("--seconds", o->synth.static_seconds, "static: duration (s)")->check(CLI::Range(0.05, 600.0))->capture_default_str();
@@ -46,6 +58,7 @@ void register_synth_command(CLI::App& app) {
       ->check(CLI::IsMember({"residual", "contact"}));
   synth->add_flag("--json", o->json, "print a JSON summary");
   synth->callback([o] {
+    o->synth.run.strike = parse_foot_strike(o->strike);
     const BodyModel model = load_model(o->model);
     const SynthesisResult r = synthesize(model, o->synth);
     write_synthesis(o->out, model, r, o->synth);

@@ -10,9 +10,11 @@
 #include "hdm/core/error.h"
 #include "hdm/dynamics/id_output.h"
 #include "hdm/fit/fit_output.h"
+#include "hdm/io/force_plates.h"
 #include "hdm/io/sto.h"
 #include "hdm/io/table_csv.h"
 #include "hdm/io/trial_io.h"
+#include "hdm/sim/params.h"
 
 namespace hdm {
 
@@ -61,13 +63,55 @@ PoseTrack planned_motion(const BodyModel& model, const SynthesisOptions& o, Plac
   return track;
 }
 
+// The run's known forces as one floor-level plate per foot (type 2, C3D corners), each covering the
+// whole runway so that a C3D keeps them: corner 1 at (+x, +y), plate x along world y and plate y along
+// world x, so plate z points down into the floor as C3D plates do.
+std::vector<ForcePlate> known_force_plates(const RunPlan& plan) {
+  double y_lo = 0.0, y_hi = 0.0;
+  for (const ForcePlate& f : plan.ground)
+    for (const Vec3& p : f.cop_W)
+      if (p.allFinite()) y_lo = std::min(y_lo, p.y()), y_hi = std::max(y_hi, p.y());
+  for (const Vec3& c : plan.com_W) y_lo = std::min(y_lo, c.y()), y_hi = std::max(y_hi, c.y());
+  y_lo -= 0.5;
+  y_hi += 0.5;
+  const double x = 0.6;
+  std::vector<ForcePlate> plates;
+  for (const ForcePlate& foot : plan.ground) {
+    ForcePlate p = foot;
+    p.type = 2;
+    p.corners_W = {Vec3(x, y_hi, 0.0), Vec3(x, y_lo, 0.0), Vec3(-x, y_lo, 0.0), Vec3(-x, y_hi, 0.0)};
+    set_plate_geometry(p);
+    for (std::size_t k = 0; k < p.force_W.size(); ++k)
+      p.moment_W[k] = p.cop_W[k].allFinite() ? Vec3((p.cop_W[k] - p.centre_W).cross(p.force_W[k]) + Vec3(0.0, 0.0, p.free_moment_nm[k]))
+                                             : Vec3::Zero();
+    plates.push_back(std::move(p));
+  }
+  return plates;
+}
+
 }  // namespace
 
 SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& o) {
   if (!o.physics.empty() && o.physics != "residual" && o.physics != "contact")
     fail("synth: --physics must be 'residual' or 'contact', got '{}'", o.physics);
+  if (o.motion == "run" && !o.physics.empty())
+    fail("synth: --motion run is dynamically consistent already and writes its known ground forces (<out>_true_grf.mot); leave out "
+         "--physics '{}'",
+         o.physics);
   SynthesisResult r;
-  r.truth = planned_motion(model, o, r.placement, r.diagnostics);
+  if (o.motion == "run") {
+    RunOptions ro = o.run;
+    ro.strides = o.walk.strides;
+    ro.rate_hz = o.walk.rate_hz;
+    ro.gravity_m_s2 = Params{}.world.gravity_m_s2.norm();
+    r.run = run_plan(model, ro);
+    r.truth = r.run->track;
+    r.placement.max_penetration_m = r.run->report.max_stance_height_m;
+    r.placement.max_float_m = r.run->report.max_stance_height_m;
+    r.placement.max_stance_slip_m = r.run->report.max_stance_slip_m;
+  } else {
+    r.truth = planned_motion(model, o, r.placement, r.diagnostics);
+  }
   if (!o.physics.empty()) {
     IdOptions io;
     io.support = o.physics == "residual" ? Support::Residual : Support::Contact;
@@ -78,8 +122,30 @@ SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& o) {
   }
   r.trial.markers = markers_from_poses(model, r.truth, o.noise_mm * 1e-3, o.seed);
   r.trial.metadata["generator"] = "hdm synth --motion " + o.motion;
+  if (r.run) r.trial.force_plates = known_force_plates(*r.run);
   r.distance_m = (r.truth.poses.back().root_position_W - r.truth.poses.front().root_position_W).norm();
   return r;
+}
+
+TimeSeriesTable known_grf_table(const BodyModel& model, const RunPlan& plan) {
+  if (plan.ground.size() != model.contact_groups().size())
+    fail("known ground forces: the plan has {} feet, model '{}' {} contact groups", plan.ground.size(), model.name(),
+         model.contact_groups().size());
+  TimeSeriesTable t = grf_table(plan.ground, UpAxis::kY, 1e-3);
+  t.time_s = plan.track.times_s();
+  // OpenSim's per-foot names: r_ground_force_vx .. r_ground_torque_z, then l_...
+  for (std::string& c : t.columns) {
+    for (std::size_t g = 0; g < plan.ground.size(); ++g) {
+      const std::string& foot = model.contact_groups()[g].name;
+      const std::string prefix = foot.ends_with("_r") ? "r" : foot.ends_with("_l") ? "l" : foot;
+      for (const char* kind : {"ground_force", "ground_torque"}) {
+        const std::string from = fmt::format("{}_{}_", kind, g + 1);
+        if (c.starts_with(from)) c = prefix + "_" + kind + "_" + c.substr(from.size());
+      }
+    }
+  }
+  t.metadata["source"] = "hdm synth --motion run: known ground reaction forces";
+  return t;
 }
 
 void write_synthesis(const std::string& out_path, const BodyModel& model, const SynthesisResult& r, const SynthesisOptions& /*options*/) {
@@ -94,10 +160,11 @@ void write_synthesis(const std::string& out_path, const BodyModel& model, const 
     write_sto(stem + "_true_grf.mot", grf_foot_table(*r.physics));
     write_sto(stem + "_true_residuals.sto", residual_table(*r.physics));
   }
+  if (r.run) write_sto(stem + "_true_grf.mot", known_grf_table(model, *r.run));
 }
 
 nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& o, const std::string& out_path) {
-  return {{"trial", out_path},
+  nlohmann::json j = {{"trial", out_path},
           {"truth_mot", stem_of(out_path) + "_true.mot"},
           {"frames", r.trial.markers.frames()},
           {"rate_hz", r.truth.rate_hz},
@@ -109,6 +176,32 @@ nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& 
           {"max_float_m", r.placement.max_float_m},
           {"physics", o.physics.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.physics)},
           {"diagnostics", to_json(r.diagnostics)}};
+  if (r.run) {
+    const RunPlan& p = *r.run;
+    nlohmann::json stances = nlohmann::json::array(), flights = nlohmann::json::array();
+    for (const FootStance& s : p.stances)
+      stances.push_back({{"foot", p.foot_names[static_cast<std::size_t>(s.foot)]}, {"touchdown_s", s.touchdown_s}, {"toe_off_s", s.toe_off_s}});
+    for (const auto& [a, b] : p.flights) flights.push_back({{"start_s", a}, {"end_s", b}});
+    j["run"] = {{"truth_grf", stem_of(out_path) + "_true_grf.mot"},
+                {"speed_m_s", p.options.speed_m_s},
+                {"step_frequency_hz", p.options.step_frequency_hz},
+                {"duty_factor", p.options.duty_factor},
+                {"strike", foot_strike_name(p.options.strike)},
+                {"stride_s", p.timing.stride_s},
+                {"stance_s", p.timing.stance_s},
+                {"flight_s", p.timing.flight_s},
+                {"weight_n", p.weight_n},
+                {"peak_vertical_force_n", p.peak_vertical_force_n},
+                {"stances", stances},
+                {"flights", flights},
+                {"max_stance_slip_m", p.report.max_stance_slip_m},
+                {"max_stance_height_m", p.report.max_stance_height_m},
+                {"min_clearance_m", p.report.min_clearance_m},
+                {"max_cop_offset_m", p.report.max_cop_offset_m},
+                {"max_cop_outside_foot_m", p.report.max_cop_outside_foot_m},
+                {"max_flight_moment_nm", p.report.max_flight_moment_nm}};
+  }
+  return j;
 }
 
 std::string synthesis_text(const SynthesisResult& r, const SynthesisOptions& o, const std::string& out_path) {
@@ -119,8 +212,21 @@ std::string synthesis_text(const SynthesisResult& r, const SynthesisOptions& o, 
     out +=
         fmt::format("physics ({}): truth torques, ground forces and residuals in {}_true_torques.sto, _true_grf.mot, _true_residuals.sto\n",
                     o.physics, stem);
-  out += fmt::format("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", r.distance_m,
-                     r.placement.max_penetration_m, r.placement.max_float_m);
+  if (r.run) {
+    const RunPlan& p = *r.run;
+    out += fmt::format(
+        "run at {:g} m/s, {:g} steps/s, duty factor {:g} ({}): stance {:.3f} s, flight {:.3f} s, {} stances; known ground forces (peak "
+        "{:.2f} x weight) in {}_true_grf.mot\n",
+        p.options.speed_m_s, p.options.step_frequency_hz, p.options.duty_factor, foot_strike_name(p.options.strike), p.timing.stance_s,
+        p.timing.flight_s, p.stances.size(), p.peak_vertical_force_n / p.weight_n, stem);
+    out += fmt::format(
+        "pelvis travels {:.2f} m; stance foot {:.1e} m from the floor and slides {:.1e} m a frame at worst; feet out of stance {:.1e} m "
+        "above it at least\n",
+        r.distance_m, p.report.max_stance_height_m, p.report.max_stance_slip_m, p.report.min_clearance_m);
+  } else {
+    out += fmt::format("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", r.distance_m,
+                       r.placement.max_penetration_m, r.placement.max_float_m);
+  }
   for (const auto& d : r.diagnostics.items()) out += fmt::format("  warning: {}\n", d.message);
   return out;
 }
