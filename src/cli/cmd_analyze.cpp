@@ -19,6 +19,7 @@ void register_analyze_command(CLI::App& app) {
     std::string static_trial;
     std::string out = "analysis";
     std::string grf;
+    std::string compare_grf;
     bool force_plates = false;
     std::string support = "distributed";
     AnalysisOptions analysis;
@@ -37,8 +38,14 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_option("--static", o->static_trial, "static trial for calibration")->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   auto* grf = cmd->add_option("--grf", o->grf, "measured ground forces: an OpenSim GRF .mot applied to the feet")->check(CLI::ExistingFile);
-  cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);
+  auto* plates = cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);
+  cmd->add_option("--compare-grf", o->compare_grf,
+                  "measured ground forces (OpenSim GRF .mot) compared with the estimate, not applied (contact_vs_plates)")
+      ->check(CLI::ExistingFile)
+      ->excludes(grf)
+      ->excludes(plates);
   add_support_option(cmd, o->support);
+  add_window_option(cmd, o->analysis.dynamics.window_plates);
   cmd->add_option("--filter-hz", o->analysis.dynamics.filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")
       ->capture_default_str();
   cmd->add_flag("!--no-replay", o->analysis.dynamics.replay, "skip the forward-dynamics replay");
@@ -60,6 +67,7 @@ void register_analyze_command(CLI::App& app) {
     ao.calibration.height_m = o->model.height_m;
     ao.dynamics.id.support = choose_support(o->support, !o->grf.empty() || o->force_plates);
     if (!o->grf.empty()) ao.dynamics.plates = read_grf_plates(o->grf, ro);
+    if (!o->compare_grf.empty()) ao.dynamics.plates = read_grf_plates(o->compare_grf, ro);
     ModelOptions start = o->model;
     if (ao.calibrate) start.mass_kg.reset();  // calibration rescales to the mass at the end
     StageBars bars(!o->json);

@@ -35,8 +35,14 @@ void register_id_command(CLI::App& app) {
   auto* grf =
       cmd->add_option("--grf", o->stage.grf, "measured-force mode: an OpenSim GRF .mot (per-foot or per-plate columns) applied to the feet")
           ->check(CLI::ExistingFile);
-  cmd->add_flag("--force-plates", o->stage.force_plates, "measured-force mode with the trial's own C3D force plates")->excludes(grf);
+  auto* plates = cmd->add_flag("--force-plates", o->stage.force_plates, "measured-force mode with the trial's own C3D force plates")->excludes(grf);
+  cmd->add_option("--compare-grf", o->stage.compare_grf,
+                  "measured ground forces (OpenSim GRF .mot) compared with the estimate, not applied (contact_vs_plates)")
+      ->check(CLI::ExistingFile)
+      ->excludes(grf)
+      ->excludes(plates);
   add_support_option(cmd, o->support);
+  add_window_option(cmd, dyn.window_plates);
   cmd->add_option("--filter-hz", dyn.filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")
       ->capture_default_str();
   cmd->add_option("--check-every", dyn.id.step_check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();

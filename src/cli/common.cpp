@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 #include "hdm/core/error.h"
 #include "hdm/io/ground_loads.h"
@@ -105,6 +106,15 @@ void add_support_option(CLI::App* app, std::string& support) {
                   "docs/dynamics.md compares them")
       ->check(CLI::IsMember({"contact", "distributed", "residual"}))
       ->capture_default_str();
+}
+
+void add_window_option(CLI::App* app, bool& window_plates) {
+  static const std::map<std::string, std::string> words{{"plates", "1"}, {"all", "0"}};
+  app->add_option("--window", window_plates,
+                  "with force plates: 'plates' compares them with the estimate, and computes energetics when they are applied, only "
+                  "where every foot in stance stands on a plate (plates_cover_s in summary.json); 'all' uses the whole trial")
+      ->transform(CLI::CheckedTransformer(words))
+      ->default_str("plates");
 }
 
 void print_json(const nlohmann::json& j) {

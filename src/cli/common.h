@@ -49,6 +49,7 @@ void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict)
 
 // --support contact|distributed|residual (hdm id, hdm analyze, hdm experiment stiff-arm).
 void add_support_option(CLI::App* app, std::string& support);
+void add_window_option(CLI::App* app, bool& window_plates);
 
 void print_json(const nlohmann::json& j);
 

@@ -129,15 +129,28 @@ TimeSeriesTable residual_table(const IdResult& id) {
   return t;
 }
 
-nlohmann::json replay_summary_json(const DynamicsResult& dynamics) {
+nlohmann::json dynamics_summary_json(const DynamicsResult& dynamics) {
   const auto or_null = [](bool have, double v) { return have ? nlohmann::json(v) : nlohmann::json(nullptr); };
   const ReplayResult* b = dynamics.replay ? &*dynamics.replay : nullptr;
   const ReplayResult* a = dynamics.consistency ? &*dynamics.consistency : nullptr;
-  return {{"replay_drift_rad", or_null(b, b ? b->replay_drift_rad : 0.0)},
+  nlohmann::json out = {{"replay_drift_rad", or_null(b, b ? b->replay_drift_rad : 0.0)},
           {"replay_contact_followed_s", or_null(b, b ? b->followed_s : 0.0)},
           {"replay_consistency_drift_rad", or_null(a, a ? a->max_drift_rad : 0.0)},
           {"replay_consistency_servo_max_nm", or_null(a, a ? a->servo_max_nm : 0.0)},
-          {"replay_consistency_open_loop_followed_s", or_null(a, a ? a->open_loop_followed_s : 0.0)}};
+          {"replay_consistency_open_loop_followed_s", or_null(a, a ? a->open_loop_followed_s : 0.0)},
+          {"events_source", dynamics.events_source},
+          {"strides", dynamics.strides.size()},
+          {"both_feet_loaded_fraction", or_null(dynamics.double_support_frames > 0, dynamics.both_feet_loaded_fraction)},
+          {"plates_cover_s", dynamics.plate_coverage && dynamics.plate_coverage->window_s
+                                 ? nlohmann::json{(*dynamics.plate_coverage->window_s)[0], (*dynamics.plate_coverage->window_s)[1]}
+                                 : nlohmann::json(nullptr)}};
+  if (const auto& c = dynamics.plate_comparison)
+    out["contact_vs_plates"] = {{"vertical_rmse_n", c->vertical_rmse_n},
+                                {"vertical_rmse_over_weight", c->vertical_rmse_over_weight},
+                                {"vertical_r", c->vertical_r},
+                                {"floor_rmse_over_weight", c->floor_rmse_over_weight},
+                                {"samples", c->samples}};
+  return out;
 }
 
 TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay) {
@@ -157,7 +170,6 @@ TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay)
 nlohmann::json id_summary_json(const DynamicsResult& dynamics, const std::string& source) {
   const IdResult& id = dynamics.id;
   const ReplayResult* replay = dynamics.replay ? &*dynamics.replay : nullptr;
-  const PlateComparison* plates = dynamics.plate_comparison ? &*dynamics.plate_comparison : nullptr;
   nlohmann::json feet = nlohmann::json::object();
   for (std::size_t g = 0; g < id.foot_names.size(); ++g)
     feet[id.foot_names[g]] = {{"mean_vertical_n", id.grf_W[g].col(2).mean()}, {"max_vertical_n", id.grf_W[g].col(2).maxCoeff()}};
@@ -214,13 +226,9 @@ nlohmann::json id_summary_json(const DynamicsResult& dynamics, const std::string
         {"drift_rms_rad_after_0_1_s",
          replay->drift_rms_rad[std::min<Eigen::Index>(replay->frames_replayed - 1, static_cast<Eigen::Index>(0.1 * id.rate_hz + 0.5))]}};
   }
-  j.update(replay_summary_json(dynamics));
+  j.update(dynamics_summary_json(dynamics));
   if (!id.distributed_ground.empty())
     j["distributed_contacts"] = {{"ground_velocity_m_s", {id.ground_velocity_W.x(), id.ground_velocity_W.y()}}};
-  if (plates)
-    j["contact_vs_plates"] = {{"vertical_rmse_n", plates->vertical_rmse_n},
-                              {"vertical_rmse_over_weight", plates->vertical_rmse_over_weight},
-                              {"samples", plates->samples}};
   return j;
 }
 

@@ -39,10 +39,13 @@ TimeSeriesTable replay_table(const BodyModel& model, const ReplayResult& replay)
 // replay_consistency_drift_rad (the largest RMS drift of the consistency replay), replay_contact_followed_s
 // (how long the replay through the contacts stayed within 0.1 rad), the stops' and the bounds' figures.
 nlohmann::json id_summary_json(const DynamicsResult& dynamics, const std::string& source);
-// The replays' keys of id_summary.json and summary.json (null where a replay was not run):
-// replay_drift_rad, replay_contact_followed_s, replay_consistency_drift_rad,
-// replay_consistency_servo_max_nm, replay_consistency_open_loop_followed_s.
-nlohmann::json replay_summary_json(const DynamicsResult& dynamics);
+// The keys id_summary.json and summary.json share (null where not known): the replays'
+// (replay_drift_rad, replay_contact_followed_s, replay_consistency_drift_rad,
+// replay_consistency_servo_max_nm, replay_consistency_open_loop_followed_s), the gait events'
+// (events_source, strides: complete strides, 0 for a motion that is not gait;
+// both_feet_loaded_fraction: of the double-support frames, the share where both feet carry >= 5% of
+// body weight) and the plates' (plates_cover_s: [start, end] s or null).
+nlohmann::json dynamics_summary_json(const DynamicsResult& dynamics);
 
 // Writes every file listed above into `dir` (created if needed), with `summary` (id_summary_json and
 // whatever the caller adds: its provenance) as id_summary.json.

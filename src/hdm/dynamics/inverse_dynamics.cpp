@@ -513,6 +513,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
   r.support = support;
   r.rate_hz = track.rate_hz;
   r.weight_n = model.total_mass_kg() * params.world.gravity_m_s2.norm();
+  r.body_mass_kg = model.total_mass_kg();
   for (const Dof& d : model.dofs()) r.dof_names.push_back(d.name);
   for (const Joint& jt : model.joints()) {
     r.joint_names.push_back(jt.name);

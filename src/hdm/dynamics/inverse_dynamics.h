@@ -153,6 +153,7 @@ struct IdResult {
   Support support = Support::Contact;
   double rate_hz = 0.0;
   double weight_n = 0.0;
+  double body_mass_kg = 0.0;
   std::vector<double> time_s;            // per step: frame k's time on the track's clock
   std::vector<std::string> dof_names;    // D
   std::vector<std::string> joint_names;  // J

@@ -2,11 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 
 #include "hdm/core/error.h"
 #include "hdm/dynamics/pose_lowpass.h"
+#include "hdm/energetics/gait_events.h"
 
 namespace hdm {
 
@@ -16,6 +20,40 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The trial's foot events, or those found from the motion; the complete strides; how often both feet
+// carry the body where the events say both are down.
+void gait_events(const BodyModel& model, DynamicsResult& r, const std::vector<Event>& trial_events) {
+  const bool from_trial = std::any_of(trial_events.begin(), trial_events.end(), [](const Event& e) {
+    std::string l = e.label;
+    std::transform(l.begin(), l.end(), l.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return l == "foot strike";
+  });
+  const std::vector<double> times(r.id.time_s.begin(), r.id.time_s.end());
+  if (from_trial) {
+    r.events = trial_events;
+    r.events_source = "trial";
+    r.strides = strides_from_events(times, trial_events, &r.diagnostics);
+  } else {
+    KinematicEvents k = kinematic_gait_events(model, r.track);
+    r.diagnostics.append(k.diagnostics);
+    r.events = std::move(k.events);
+    r.events_source = "motion";
+    r.strides = std::move(k.strides);
+  }
+  const std::vector<std::uint8_t> both = double_support_mask(times, r.events, &r.diagnostics);
+  const double min_n = 0.05 * r.id.weight_n;
+  int loaded = 0;
+  r.double_support_frames = 0;
+  for (int k = 0; k < r.id.steps() && k < static_cast<int>(both.size()); ++k) {
+    if (!both[static_cast<std::size_t>(k)]) continue;
+    ++r.double_support_frames;
+    bool all = !r.id.grf_W.empty();
+    for (const Eigen::MatrixXd& g : r.id.grf_W) all = all && g(k, 2) >= min_n;
+    loaded += all ? 1 : 0;
+  }
+  r.both_feet_loaded_fraction = r.double_support_frames > 0 ? static_cast<double>(loaded) / r.double_support_frames : 0.0;
 }
 
 }  // namespace
@@ -30,6 +68,37 @@ std::string consistency_replay_text(const ReplayResult& a) {
 std::string contact_replay_text(const ReplayResult& b, double duration_s) {
   return fmt::format("within {:.1f} rad for {:.2f} s of {:.2f} s{}", kReplayFollowRad, b.followed_s, duration_s,
                      b.fell_at_s >= 0 ? fmt::format(", fell at {:.2f} s", b.fell_at_s) : std::string());
+}
+
+std::string ground_text(const DynamicsResult& r) {
+  const IdResult& id = r.id;
+  const double body_mass_kg = id.body_mass_kg;
+  std::string out = fmt::format("ground: peak vertical force {:.2f} body weights", peak_vertical_grf_over_weight(id));
+  if (r.double_support_frames > 0)
+    out += fmt::format("; both feet loaded in {:.0f}% of the {} double-support frames", 100.0 * r.both_feet_loaded_fraction,
+                       r.double_support_frames);
+  out += fmt::format("; {} complete strides (events from the {})\n", r.strides.size(), r.events_source);
+  // The sagittal leg moments a gait lab reads first, as peaks per kg of body mass.
+  std::string moments;
+  for (const char* dof : {"hip_flexion", "knee_flexion", "ankle_dorsiflexion"}) {
+    std::string pair;
+    for (const char* side : {"_l", "_r"}) {
+      const auto it = std::find(id.dof_names.begin(), id.dof_names.end(), std::string(dof) + side);
+      if (it == id.dof_names.end() || !(body_mass_kg > 0.0)) continue;
+      const auto c = static_cast<Eigen::Index>(it - id.dof_names.begin());
+      pair += fmt::format("{}{:.2f}", pair.empty() ? "" : " / ", id.tau_nm.col(c).cwiseAbs().maxCoeff() / body_mass_kg);
+    }
+    if (!pair.empty()) moments += fmt::format("{}{} {}", moments.empty() ? "" : ", ", dof, pair);
+  }
+  if (!moments.empty()) out += "peak joint moments (left / right, N·m/kg): " + moments + "\n";
+  if (const auto& c = r.plate_comparison)
+    out += fmt::format("against the force plates (not used): per-foot vertical RMSE {:.1f}% of body weight, r {:.3f} (the recording's "
+                       "floor: {:.1f}%) over {} samples\n",
+                       100.0 * c->vertical_rmse_over_weight, c->vertical_r, 100.0 * c->floor_rmse_over_weight, c->samples);
+  if (r.plate_coverage && r.plate_coverage->window_s)
+    out += fmt::format("force plates: every foot in stance on a plate from {:.2f} to {:.2f} s (plates_cover_s)\n",
+                       (*r.plate_coverage->window_s)[0], (*r.plate_coverage->window_s)[1]);
+  return out;
 }
 
 std::string replay_text(const DynamicsResult& r) {
@@ -71,13 +140,28 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   }
   if (support == Support::Distributed && !r.id_options.ground.ground_velocity_W)
     r.id_options.ground.ground_velocity_W = estimate_ground_velocity(model, r.track, r.id_options.ground);
+  if (const char* e = std::getenv("HDM_DBG_LC")) r.id_options.ground.load_change_n_per_s = std::atof(e);
+  if (const char* e = std::getenv("HDM_DBG_ZH")) r.id_options.ground.zero_height_m = std::atof(e);
+  if (const char* e = std::getenv("HDM_DBG_ZS")) r.id_options.ground.zero_speed_m_s = std::atof(e);
   r.id = inverse_dynamics(model, params, r.track, r.id_options, progress);
+  gait_events(model, r, options.events);
+  if (!r.plates_at_frames.empty())
+    r.plate_coverage = plate_coverage(
+        model, r.track, r.plates_at_frames,
+        stance_from_events(model, r.track, r.id.steps(), r.events, std::max(2, static_cast<int>(std::lround(0.02 * r.track.rate_hz)))),
+        r.id.weight_n, support == Support::MeasuredForces, r.diagnostics);
   if (stands_on_floor(support) && !r.plates_at_frames.empty()) {
-    r.plate_comparison = compare_with_plates(model, r.track, r.id, r.plates_at_frames);
+    const bool windowed = options.window_plates && r.plate_coverage && r.plate_coverage->window_s;
+    const std::vector<std::uint8_t> window = windowed ? r.plate_coverage->window_mask() : std::vector<std::uint8_t>{};
+    r.plate_comparison = compare_with_plates(model, r.track, r.id, r.plates_at_frames, 20.0, windowed ? &window : nullptr);
     r.diagnostics.info("plates", fmt::format("{} forces against the trial's force plates (not used): per-foot vertical force RMSE "
-                                             "{:.0f} N = {:.1f}% of body weight over {} samples",
+                                             "{:.0f} N = {:.1f}% of body weight (r {:.3f}; the recording's floor {:.1f}%) over {} samples{}",
                                              support_name(support), r.plate_comparison->vertical_rmse_n,
-                                             100.0 * r.plate_comparison->vertical_rmse_over_weight, r.plate_comparison->samples));
+                                             100.0 * r.plate_comparison->vertical_rmse_over_weight, r.plate_comparison->vertical_r,
+                                             100.0 * r.plate_comparison->floor_rmse_over_weight, r.plate_comparison->samples,
+                                             windowed ? fmt::format(" ({:.2f}-{:.2f} s, every foot in stance on a plate)",
+                                                                    (*r.plate_coverage->window_s)[0], (*r.plate_coverage->window_s)[1])
+                                                      : std::string()));
   }
   r.diagnostics.append(r.id.diagnostics);
   r.id_seconds = since(t0);

@@ -12,7 +12,9 @@
 #include "hdm/dynamics/floor_alignment.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/plate_comparison.h"
+#include "hdm/dynamics/plate_coverage.h"
 #include "hdm/dynamics/replay.h"
+#include "hdm/energetics/gait_events.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/pose_track.h"
@@ -29,6 +31,13 @@ struct DynamicsOptions {
   // Recorded plates: applied to the feet with Support::MeasuredForces; compared with the estimate (not
   // used) with the floor supports.
   RecordedPlates plates;
+  // The trial's foot events (C3D EVENT), for the feet in stance under the plates; empty: the events
+  // found from the motion (gait_events.h).
+  std::vector<Event> events;
+  // With plates: true (--window plates) compares them, and computes energetics when they are applied,
+  // only over plates_cover_s, the longest window where every foot in stance stands on a plate; false
+  // (--window all) over the whole trial.
+  bool window_plates = true;
 };
 
 struct DynamicsResult {
@@ -40,6 +49,15 @@ struct DynamicsResult {
   std::optional<ReplayResult> consistency;  // every recovered load applied again, no contacts
   std::vector<ForcePlate> plates_at_frames;  // the recorded plates at the track's frames (applied or compared)
   std::optional<PlateComparison> plate_comparison;
+  std::optional<PlateCoverage> plate_coverage;  // with plates: the feet in stance they carry (plates_cover_s)
+  // Foot events: the trial's (options.events) or found from the motion (events_source "trial" or
+  // "motion"; none for a motion that is not gait), the complete strides they make, and how many
+  // double-support frames they mark and in what share of those both feet carry >= 5% of body weight.
+  std::vector<Event> events;
+  std::string events_source;
+  std::vector<Stride> strides;
+  int double_support_frames = 0;
+  double both_feet_loaded_fraction = 0.0;
   double id_seconds = 0.0;      // wall time of filtering, floor and inverse dynamics
   double replay_seconds = 0.0;  // of the replay
   Diagnostics diagnostics;      // the floor, the plates, inverse dynamics and the replay
@@ -50,6 +68,8 @@ struct DynamicsResult {
 // dynamics.
 // The two replays in two lines of console text ("" without them).
 std::string replay_text(const DynamicsResult& result);
+// The ground forces, gait events and sagittal leg moments in console lines.
+std::string ground_text(const DynamicsResult& result);
 // One replay's figures as a phrase (the CLI's lines and the report's table).
 std::string consistency_replay_text(const ReplayResult& consistency);
 std::string contact_replay_text(const ReplayResult& through_contacts, double duration_s);

@@ -15,6 +15,21 @@ namespace hdm {
 
 namespace {
 
+// The samples first..last of a power input.
+PowerInput power_window(const PowerInput& p, int first, int last) {
+  PowerInput w = p;
+  const int n = last - first + 1;
+  w.time_s.assign(p.time_s.begin() + first, p.time_s.begin() + last + 1);
+  auto rows = [&](const Eigen::MatrixXd& m) { return m.rows() ? Eigen::MatrixXd(m.middleRows(first, n)) : m; };
+  w.tau_nm = rows(p.tau_nm);
+  w.qdot_rad_s = rows(p.qdot_rad_s);
+  w.joint_torque_W = rows(p.joint_torque_W);
+  w.omega_rel_W = rows(p.omega_rel_W);
+  w.residual_wrench = rows(p.residual_wrench);
+  w.pelvis_twist = rows(p.pelvis_twist);
+  return w;
+}
+
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) {
@@ -78,6 +93,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   {
     DynamicsOptions dyn = options.dynamics;
     if (dyn.plates.empty()) dyn.plates = trial_plates(trial);
+    if (dyn.events.empty()) dyn.events = trial.events;
     if (dyn.id.support == Support::MeasuredForces && dyn.plates.empty())
       fail("{}: the trial has no force plates (--force-plates); give the plates with --grf FILE.mot", trial.source_path);
     r.dynamics = run_dynamics(model, params, r.fit.track, dyn, report("inverse dynamics"));
@@ -90,42 +106,23 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   {
     const auto t0 = Clock::now();
     r.power = power_input(r.dynamics.id, model.total_mass_kg());
-    const PowerInput& p = r.power;
-    std::vector<Stride> strides;
-    const bool has_events = std::any_of(trial.events.begin(), trial.events.end(), [](const Event& e) {
-      std::string l = e.label;
-      std::transform(l.begin(), l.end(), l.begin(), ::tolower);
-      return l == "foot strike";
-    });
-    if (has_events) {
-      strides = strides_from_events(p.time_s, trial.events, &r.diagnostics);
-    } else {
-      // Without foot forces (the residual carried the body) the feet's heights tell the contacts: a
-      // foot whose lowest point is within 2 cm of the floor counts as loaded.
-      const bool no_foot_forces = std::all_of(r.dynamics.id.grf_W.begin(), r.dynamics.id.grf_W.end(),
-                                              [](const Eigen::MatrixXd& g) { return g.col(2).cwiseAbs().maxCoeff() < 1e-6; });
-      std::vector<Eigen::VectorXd> loaded(r.dynamics.id.foot_names.size(), Eigen::VectorXd::Zero(r.dynamics.id.steps()));
-      if (no_foot_forces) {
-        SegmentPoses sp;
-        for (int k = 0; k < r.dynamics.id.steps(); ++k) {
-          forward_kinematics(model, r.dynamics.track.poses[static_cast<std::size_t>(k)], sp);
-          for (std::size_t g = 0; g < loaded.size(); ++g)
-            loaded[g][k] = lowest_contact_point(model, sp, static_cast<int>(g)).point_W.z() < 0.02 ? r.dynamics.id.weight_n : 0.0;
-        }
-        r.diagnostics.info("strides",
-                           "no foot forces (residual support): foot strikes found from the feet's heights (within 2 cm of the floor)");
-      }
-      for (std::size_t g = 0; g < r.dynamics.id.foot_names.size(); ++g) {
-        const Eigen::VectorXd fz = no_foot_forces ? loaded[g] : Eigen::VectorXd(r.dynamics.id.grf_W[g].col(2));
-        const auto strikes = foot_strikes_from_force(p.time_s, fz, options.strike_threshold_fraction * r.dynamics.id.weight_n);
-        const auto s = strides_from_strikes(p.time_s, side_of(r.dynamics.id.foot_names[g]), strikes);
-        strides.insert(strides.end(), s.begin(), s.end());
-      }
-      std::sort(strides.begin(), strides.end(), [](const Stride& a, const Stride& b) { return a.start_s < b.start_s; });
+    // Strides: the trial's foot events, else those found from the motion (none when it is not gait);
+    // the same in hdm id (run_dynamics).
+    std::vector<Stride> strides = r.dynamics.strides;
+    // Plates applied where they miss a foot in stance: the energetics of the window they cover.
+    const auto& cover = r.dynamics.plate_coverage;
+    if (r.dynamics.id.support == Support::MeasuredForces && options.dynamics.window_plates && cover && cover->window_s &&
+        (cover->window_first > 0 || cover->window_last + 1 < r.dynamics.id.steps())) {
+      r.power = power_window(r.power, cover->window_first, cover->window_last);
+      std::erase_if(strides, [&](const Stride& s) { return s.start_index < cover->window_first || s.end_index > cover->window_last; });
+      for (Stride& s : strides) s.start_index -= cover->window_first, s.end_index -= cover->window_first;
+      r.diagnostics.info("energetics_window", fmt::format("energetics over {:.2f}-{:.2f} s, where every foot in stance is on a plate "
+                                                          "(--window all: the whole trial)",
+                                                          (*cover->window_s)[0], (*cover->window_s)[1]));
     }
     // The joints' own check: the power identity holds for ball joints; a universal or hinge joint's
     // constraint drift shows as a small mismatch the energetics stage reports.
-    r.energetics = compute_energetics(p, strides, &r.diagnostics);
+    r.energetics = compute_energetics(r.power, strides, &r.diagnostics);
     r.stages.push_back({"energetics", since(t0), r.dynamics.id.steps()});
   }
   r.provenance = make_provenance(
@@ -175,13 +172,9 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"total_seconds", total_s},
       {"energetics", energetics_to_json(r.energetics, r.power)},
       {"diagnostics", to_json(r.diagnostics)}};
-  j.update(replay_summary_json(r.dynamics));
+  j.update(dynamics_summary_json(r.dynamics));
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
   j["lost_track_frame"] = r.dynamics.id.lost_track_frame >= 0 ? nlohmann::json(r.dynamics.id.lost_track_frame) : nlohmann::json(nullptr);
-  if (r.dynamics.plate_comparison)
-    j["contact_vs_plates"] = {{"vertical_rmse_n", r.dynamics.plate_comparison->vertical_rmse_n},
-                              {"vertical_rmse_over_weight", r.dynamics.plate_comparison->vertical_rmse_over_weight},
-                              {"samples", r.dynamics.plate_comparison->samples}};
   return j;
 }
 

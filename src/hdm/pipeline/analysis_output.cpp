@@ -62,6 +62,7 @@ std::string analysis_text(const AnalysisResult& r, const AnalysisContext& c, con
       "limit {:.1f}% of steps\n",
       support_name(id.support), id.mean_vertical_grf_over_weight, id.residual_force_rms_n, id.residual_torque_rms_nm,
       100.0 * id.residual_saturated_fraction);
+  out += ground_text(r.dynamics);
   out += replay_text(r.dynamics);
   out += fmt::format("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j,
                      r.energetics.total_work.negative_j, r.energetics.strides.size());

@@ -161,10 +161,12 @@ IdStageResult run_id_stage(const BodyModel& model, const Params& params, const I
     track = r.fit->track;
     if (o.force_plates && trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o.input);
     if (o.grf.empty()) dyn.plates = trial_plates(trial);  // applied with --force-plates, else compared
+    if (dyn.events.empty()) dyn.events = trial.events;
   }
-  if (!o.grf.empty()) {
-    dyn.plates = read_grf_plates(o.grf, o.read);
-    inputs.push_back(o.grf);
+  for (const std::string& file : {o.grf, o.compare_grf}) {
+    if (file.empty()) continue;
+    dyn.plates = read_grf_plates(file, o.read);
+    inputs.push_back(file);
   }
   if (dyn.id.support != Support::MeasuredForces && !stands_on_floor(dyn.id.support)) dyn.plates = {};
   r.dynamics = run_dynamics(model, params, track, dyn, for_stage(progress, "inverse dynamics"));
@@ -208,11 +210,7 @@ std::string id_stage_text(const IdStageResult& r, const IdStageOptions& o, const
     out += fmt::format("; contacts solved again: median {:.1e} rad, worst {:.1e} rad", id.step_check_contact_median_rad,
                        id.step_check_contact_max_rad);
   out += "\n";
-  if (const auto& cmp = r.dynamics.plate_comparison)
-    out += fmt::format(
-        "against the trial's force plates (not used): per-foot vertical force RMSE {:.0f} N = {:.1f}% of body weight over {} "
-        "samples\n",
-        cmp->vertical_rmse_n, 100.0 * cmp->vertical_rmse_over_weight, cmp->samples);
+  out += ground_text(r.dynamics);
   out += replay_text(r.dynamics);
   out += fmt::format("{:.0f} steps/s\n", id.fps);
   out += diagnostics_text(r.diagnostics);

@@ -75,6 +75,7 @@ struct IdStageOptions {
   FitOptions fit;             // for a marker trial
   DynamicsOptions dynamics;   // support, filter, floor, replay (plates are filled from the two below)
   std::string grf;            // measured forces from an OpenSim GRF .mot
+  std::string compare_grf;    // the same, compared with the estimate and not applied
   bool force_plates = false;  // measured forces from the trial's own C3D plates
 };
 struct IdStageResult {
