@@ -99,6 +99,11 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     });
     if (has_events) {
       strides = strides_from_events(p.time_s, trial.events, &r.diagnostics);
+    } else if (r.dynamics.plates_at_frames.empty()) {
+      // No plates, no events: the markers' kinematics (Zeni et al.); a motion that is not gait has none.
+      const KinematicEvents kinematic = kinematic_gait_events(model, r.fit.track);
+      r.diagnostics.append(kinematic.diagnostics);
+      strides = strides_from_events(p.time_s, kinematic.events, &r.diagnostics);
     } else {
       // Without foot forces (the residual carried the body) the feet's heights tell the contacts: a
       // foot whose lowest point is within 2 cm of the floor counts as loaded.
