@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 
 #include "hdm/core/error.h"
@@ -140,9 +139,6 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   }
   if (support == Support::Distributed && !r.id_options.ground.ground_velocity_W)
     r.id_options.ground.ground_velocity_W = estimate_ground_velocity(model, r.track, r.id_options.ground);
-  if (const char* e = std::getenv("HDM_DBG_LC")) r.id_options.ground.load_change_n_per_s = std::atof(e);
-  if (const char* e = std::getenv("HDM_DBG_ZH")) r.id_options.ground.zero_height_m = std::atof(e);
-  if (const char* e = std::getenv("HDM_DBG_ZS")) r.id_options.ground.zero_speed_m_s = std::atof(e);
   r.id = inverse_dynamics(model, params, r.track, r.id_options, progress);
   gait_events(model, r, options.events);
   if (!r.plates_at_frames.empty())

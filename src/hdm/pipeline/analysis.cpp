@@ -36,12 +36,6 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string side_of(const std::string& foot) {
-  if (foot.ends_with("_r")) return "right";
-  if (foot.ends_with("_l")) return "left";
-  return foot;
-}
-
 }  // namespace
 
 AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const Trial* static_trial, const Params& params,

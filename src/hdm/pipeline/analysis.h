@@ -28,7 +28,6 @@ struct AnalysisOptions {
   // The dynamics recipe (run_dynamics.h): support, filter, floor, replay. Its plates, when empty, are
   // the trial's own (applied with Support::MeasuredForces, else compared).
   DynamicsOptions dynamics;
-  double strike_threshold_fraction = 0.05;  // of body weight, for foot strikes from the ground force
 };
 
 struct StageTiming {
