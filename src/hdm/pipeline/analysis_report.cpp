@@ -187,18 +187,18 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
   {
     LinePlot p{"total joint power", "time (s)", "W", {}, {}};
     std::vector<double> tp(r.energetics.total_power_w.data(), r.energetics.total_power_w.data() + r.energetics.total_power_w.size());
-    p.series.push_back({"sum over joints", r.dynamics.id.time_s, tp, ""});
+    p.series.push_back({"sum over joints", r.power.time_s, tp, ""});
     if (r.energetics.residual_power_w.size() > 0) {
       std::vector<double> rp(r.energetics.residual_power_w.data(),
                              r.energetics.residual_power_w.data() + r.energetics.residual_power_w.size());
-      p.series.push_back({"residual", r.dynamics.id.time_s, rp, "dashed"});
+      p.series.push_back({"residual", r.power.time_s, rp, "dashed"});
     }
     h.raw_svg(report::svg_line_plot(p, 1000, 260));
     LinePlot lower{"lower-limb joint power", "time (s)", "W", {}, {}};
     for (std::size_t j = 0; j < r.power.joint_names.size(); ++j) {
       const std::string& n = r.power.joint_names[j];
       if (n.starts_with("hip") || n.starts_with("knee") || n.starts_with("ankle"))
-        lower.series.push_back({n, r.dynamics.id.time_s, column(r.energetics.joint_power_w, static_cast<Eigen::Index>(j)), ""});
+        lower.series.push_back({n, r.power.time_s, column(r.energetics.joint_power_w, static_cast<Eigen::Index>(j)), ""});
     }
     h.raw_svg(report::svg_line_plot(lower, 1000, 300));
   }
