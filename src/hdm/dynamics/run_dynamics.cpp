@@ -91,8 +91,8 @@ std::string ground_text(const DynamicsResult& r) {
   }
   if (!moments.empty()) out += "peak joint moments (left / right, N·m/kg): " + moments + "\n";
   if (const auto& c = r.plate_comparison)
-    out += fmt::format("against the force plates (not used): per-foot vertical RMSE {:.1f}% of body weight, r {:.3f} (the recording's "
-                       "floor: {:.1f}%) over {} samples\n",
+    out += fmt::format("against the force plates (not used): per-foot vertical RMSE {:.1f}% of body weight, r {:.3f} (the best split of the "
+                       "same total: {:.1f}%) over {} samples\n",
                        100.0 * c->vertical_rmse_over_weight, c->vertical_r, 100.0 * c->floor_rmse_over_weight, c->samples);
   if (r.plate_coverage && r.plate_coverage->window_s)
     out += fmt::format("force plates: every foot in stance on a plate from {:.2f} to {:.2f} s (plates_cover_s)\n",
@@ -151,7 +151,7 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
     const std::vector<std::uint8_t> window = windowed ? r.plate_coverage->window_mask() : std::vector<std::uint8_t>{};
     r.plate_comparison = compare_with_plates(model, r.track, r.id, r.plates_at_frames, 20.0, windowed ? &window : nullptr);
     r.diagnostics.info("plates", fmt::format("{} forces against the trial's force plates (not used): per-foot vertical force RMSE "
-                                             "{:.0f} N = {:.1f}% of body weight (r {:.3f}; the recording's floor {:.1f}%) over {} samples{}",
+                                             "{:.0f} N = {:.1f}% of body weight (r {:.3f}; the best split of that total {:.1f}%) over {} samples{}",
                                              support_name(support), r.plate_comparison->vertical_rmse_n,
                                              100.0 * r.plate_comparison->vertical_rmse_over_weight, r.plate_comparison->vertical_r,
                                              100.0 * r.plate_comparison->floor_rmse_over_weight, r.plate_comparison->samples,
