@@ -21,15 +21,15 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The trial's foot events, or those found from the motion; the complete strides; how often both feet
-// carry the body where the events say both are down.
-void gait_events(const BodyModel& model, DynamicsResult& r, const std::vector<Event>& trial_events) {
+// The trial's foot events, or those found from the motion, and the complete strides they make.
+void find_gait_events(const BodyModel& model, DynamicsResult& r, const std::vector<Event>& trial_events) {
   const bool from_trial = std::any_of(trial_events.begin(), trial_events.end(), [](const Event& e) {
     std::string l = e.label;
     std::transform(l.begin(), l.end(), l.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return l == "foot strike";
   });
-  const std::vector<double> times(r.id.time_s.begin(), r.id.time_s.end());
+  std::vector<double> times = r.track.times_s();
+  times.pop_back();  // the steps' times, as IdResult::time_s
   if (from_trial) {
     r.events = trial_events;
     r.events_source = "trial";
@@ -41,6 +41,11 @@ void gait_events(const BodyModel& model, DynamicsResult& r, const std::vector<Ev
     r.events_source = "motion";
     r.strides = std::move(k.strides);
   }
+}
+
+// How often both feet carry the body where the events say both are down.
+void both_feet_loaded(DynamicsResult& r) {
+  const std::vector<double> times(r.id.time_s.begin(), r.id.time_s.end());
   const std::vector<std::uint8_t> both = double_support_mask(times, r.events, &r.diagnostics);
   const double min_n = 0.05 * r.id.weight_n;
   int loaded = 0;
@@ -139,8 +144,9 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   }
   if (support == Support::Distributed && !r.id_options.ground.ground_velocity_W)
     r.id_options.ground.ground_velocity_W = estimate_ground_velocity(model, r.track, r.id_options.ground);
+  find_gait_events(model, r, options.events);
   r.id = inverse_dynamics(model, params, r.track, r.id_options, progress);
-  gait_events(model, r, options.events);
+  both_feet_loaded(r);
   if (!r.plates_at_frames.empty())
     r.plate_coverage = plate_coverage(
         model, r.track, r.plates_at_frames,
