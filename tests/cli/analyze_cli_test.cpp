@@ -97,6 +97,9 @@ TEST(AnalyzeCli, PlugInGaitComparesItsForcesWithItsPlates) {
   std::ifstream html(dir + "/report.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_THAT(page, ::testing::HasSubstr("plates, vertical (measured)"));
+  EXPECT_THAT(page, ::testing::HasSubstr("both feet loaded in double support"));
+  EXPECT_THAT(page, ::testing::HasSubstr("force plates cover (every foot in stance on a plate)"));
+  EXPECT_THAT(page, ::testing::HasSubstr("consistency replay (every recovered load applied again)"));
 
   // hdm id with the paper's contact solver on the calibrated subject, against the same plates: the
   // default measures better. hdm id alone defaults to the distributed model too.

@@ -59,7 +59,18 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
       {"frames", fmt::format("{} at {:g} Hz ({:.2f} s)", r.fit.frames(), r.fit.track.rate_hz, r.fit.frames() / r.fit.track.rate_hz)},
       {"body mass", fmt::format("{:.1f} kg", mass)},
       {"marker RMS", fmt::format("{:.2f} mm (max {:.1f} mm)", r.fit.marker_rms_m * 1e3, r.fit.marker_max_m * 1e3)},
+      {"support (what holds the body up)", std::string(support_name(r.dynamics.id.support))},
       {"mean vertical ground force / body weight", fmt::format("{:.3f}", r.dynamics.id.mean_vertical_grf_over_weight)},
+      {"peak vertical ground force / body weight", fmt::format("{:.2f}", peak_vertical_grf_over_weight(r.dynamics.id))},
+      {"both feet loaded in double support",
+       r.dynamics.double_support_frames > 0
+           ? fmt::format("{:.0f}% of {} frames", 100.0 * r.dynamics.both_feet_loaded_fraction, r.dynamics.double_support_frames)
+           : std::string("no double support found")},
+      {"foot events", fmt::format("from the {}; {} complete strides", r.dynamics.events_source, r.dynamics.strides.size())},
+      {"force plates cover (every foot in stance on a plate)",
+       r.dynamics.plate_coverage && r.dynamics.plate_coverage->window_s
+           ? fmt::format("{:.2f}-{:.2f} s", (*r.dynamics.plate_coverage->window_s)[0], (*r.dynamics.plate_coverage->window_s)[1])
+           : std::string("no plates or no such window")},
       {"residual force / torque RMS",
        fmt::format("{:.1f} N / {:.1f} N·m", r.dynamics.id.residual_force_rms_n, r.dynamics.id.residual_torque_rms_nm)},
       {"residual at its limit", fmt::format("{:.1f}% of steps", 100.0 * r.dynamics.id.residual_saturated_fraction)},
