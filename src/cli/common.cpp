@@ -114,6 +114,7 @@ void add_window_option(CLI::App* app, bool& window_plates) {
                   "with force plates: 'plates' compares them with the estimate, and computes energetics when they are applied, only "
                   "where every foot in stance stands on a plate (plates_cover_s in summary.json); 'all' uses the whole trial")
       ->transform(CLI::CheckedTransformer(words))
+      ->type_name("plates|all")
       ->default_str("plates");
 }
 
