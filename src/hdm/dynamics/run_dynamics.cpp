@@ -43,10 +43,14 @@ void find_gait_events(const BodyModel& model, DynamicsResult& r, const std::vect
   }
 }
 
-// How often both feet carry the body where the events say both are down.
-void both_feet_loaded(DynamicsResult& r) {
+// How often both feet carry the body where the markers say both are down: double support from the
+// motion's own events (the key's definition), the trial's when the motion's are not gait.
+void both_feet_loaded(const BodyModel& model, DynamicsResult& r) {
   const std::vector<double> times(r.id.time_s.begin(), r.id.time_s.end());
-  const std::vector<std::uint8_t> both = double_support_mask(times, r.events, &r.diagnostics);
+  std::vector<Event> from_motion;
+  if (r.events_source == "trial") from_motion = kinematic_gait_events(model, r.track).events;
+  const std::vector<Event>& events = from_motion.empty() ? r.events : from_motion;
+  const std::vector<std::uint8_t> both = double_support_mask(times, events, &r.diagnostics);
   const double min_n = 0.05 * r.id.weight_n;
   int loaded = 0;
   r.double_support_frames = 0;
@@ -146,7 +150,7 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
     r.id_options.ground.ground_velocity_W = estimate_ground_velocity(model, r.track, r.id_options.ground);
   find_gait_events(model, r, options.events);
   r.id = inverse_dynamics(model, params, r.track, r.id_options, progress);
-  both_feet_loaded(r);
+  both_feet_loaded(model, r);
   if (!r.plates_at_frames.empty())
     r.plate_coverage = plate_coverage(
         model, r.track, r.plates_at_frames,

@@ -52,7 +52,8 @@ struct DynamicsResult {
   std::optional<PlateCoverage> plate_coverage;  // with plates: the feet in stance they carry (plates_cover_s)
   // Foot events: the trial's (options.events) or found from the motion (events_source "trial" or
   // "motion"; none for a motion that is not gait), the complete strides they make, and how many
-  // double-support frames they mark and in what share of those both feet carry >= 5% of body weight.
+  // double-support frames the motion's own events mark (the trial's when the motion is not gait) and
+  // in what share of those both feet carry >= 5% of body weight.
   std::vector<Event> events;
   std::string events_source;
   std::vector<Stride> strides;
