@@ -1,9 +1,9 @@
 #include "hdm/dynamics/plate_comparison.h"
 
 #include <cmath>
-#include <limits>
 
 #include "hdm/core/error.h"
+#include "hdm/dynamics/plate_loads.h"
 
 namespace hdm {
 
@@ -29,15 +29,8 @@ PlateComparison compare_with_plates(const BodyModel& model, const PoseTrack& tra
         forward_kinematics(model, poses[static_cast<std::size_t>(k)], sp);
         posed = true;
       }
-      double best = std::numeric_limits<double>::infinity();
-      int foot = -1;
-      for (std::size_t g = 0; g < feet && g < model.contact_groups().size(); ++g)
-        for (int s : model.contact_groups()[g].segments) {
-          const Vec3& o = sp.p_W[static_cast<std::size_t>(s)];
-          const double d = std::hypot(o.x() - p.x(), o.y() - p.y());
-          if (d < best) best = d, foot = static_cast<int>(g);
-        }
-      if (foot < 0) continue;
+      const int foot = nearest_foot(model, sp, p).foot;
+      if (foot < 0 || foot >= static_cast<int>(feet)) continue;
       c.measured_vertical_n[static_cast<std::size_t>(foot)][k] += f.z();
       counted[static_cast<std::size_t>(foot)][k] = 1.0;
     }

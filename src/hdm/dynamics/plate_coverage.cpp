@@ -3,22 +3,17 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "hdm/core/error.h"
+#include "hdm/dynamics/plate_loads.h"
+#include "hdm/io/text_fields.h"
 #include "hdm/model/kinematics.h"
 
 namespace hdm {
 
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 // "left"/"right" for a contact group named "..._l"/"..._r", "" otherwise.
 std::string side_of_group(const std::string& name) {
@@ -64,10 +59,9 @@ std::vector<std::vector<std::uint8_t>> stance_from_events(const BodyModel& model
     };
     std::vector<Mark> marks;
     for (const Event& e : events) {
-      if (lower(e.context) != side) continue;
-      const std::string l = lower(e.label);
-      if (l == "foot strike") marks.push_back({e.time_s, true});
-      if (l == "foot off") marks.push_back({e.time_s, false});
+      if (!iequals(e.context, side)) continue;
+      if (iequals(e.label, "foot strike")) marks.push_back({e.time_s, true});
+      if (iequals(e.label, "foot off")) marks.push_back({e.time_s, false});
     }
     std::sort(marks.begin(), marks.end(), [](const Mark& a, const Mark& b) { return a.t < b.t; });
     if (marks.empty() || steps <= 0) continue;
@@ -128,14 +122,7 @@ PlateCoverage plate_coverage(const BodyModel& model, const PoseTrack& track, con
         forward_kinematics(model, track.poses[static_cast<std::size_t>(k)], sp);
         posed = true;
       }
-      double best = std::numeric_limits<double>::infinity();
-      int foot = -1;
-      for (std::size_t g = 0; g < feet; ++g)
-        for (int s : model.contact_groups()[g].segments) {
-          const Vec3& o = sp.p_W[static_cast<std::size_t>(s)];
-          const double d = std::hypot(o.x() - p.x(), o.y() - p.y());
-          if (d < best) best = d, foot = static_cast<int>(g);
-        }
+      const int foot = nearest_foot(model, sp, p).foot;
       if (foot >= 0) carried[static_cast<std::size_t>(foot)] += f.z();
     }
     bool any = false, all = true;

@@ -7,6 +7,22 @@
 
 namespace hdm {
 
+NearestFoot nearest_foot(const BodyModel& model, const SegmentPoses& segments, const Vec3& point_W) {
+  NearestFoot out;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < model.contact_groups().size(); ++g)
+    for (int s : model.contact_groups()[g].segments) {
+      const Vec3 d = segments.p_W[static_cast<std::size_t>(s)] - point_W;
+      const double dist = std::hypot(d.x(), d.y());
+      if (dist < best) {
+        best = dist;
+        out.foot = static_cast<int>(g);
+        out.segment = s;
+      }
+    }
+  return out;
+}
+
 void plate_loads(const BodyModel& model, std::span<const PlateSample> samples, const SegmentPoses& segments, double min_force_n,
                  std::vector<AppliedLoad>& out) {
   out.clear();
@@ -15,19 +31,10 @@ void plate_loads(const BodyModel& model, std::span<const PlateSample> samples, c
     const Vec3& c = sample.cop_W;
     if (!f.allFinite() || !c.allFinite() || f.norm() < min_force_n) continue;
     AppliedLoad load;
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t g = 0; g < model.contact_groups().size(); ++g) {
-      for (int s : model.contact_groups()[g].segments) {
-        const Vec3 d = segments.p_W[static_cast<std::size_t>(s)] - c;
-        const double dist = std::hypot(d.x(), d.y());
-        if (dist < best) {
-          best = dist;
-          load.foot = static_cast<int>(g);
-          load.segment = s;
-        }
-      }
-    }
-    if (load.foot < 0) continue;
+    const NearestFoot near = nearest_foot(model, segments, c);
+    if (near.foot < 0) continue;
+    load.foot = near.foot;
+    load.segment = near.segment;
     load.force_W = f;
     load.cop_W = c;
     load.free_moment_nm = std::isfinite(sample.free_moment_nm) ? sample.free_moment_nm : 0.0;

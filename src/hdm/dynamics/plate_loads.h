@@ -20,6 +20,14 @@ struct AppliedLoad {
   double free_moment_nm = 0.0;
 };
 
+// The contact segment nearest `point_W` horizontally, among the feet of `segments` (the placed body),
+// and its foot (contact group); -1 for both when the model has no feet.
+struct NearestFoot {
+  int foot = -1;
+  int segment = -1;
+};
+NearestFoot nearest_foot(const BodyModel& model, const SegmentPoses& segments, const Vec3& point_W);
+
 // The samples carrying at least min_force_n with a finite centre of pressure, each given to the foot
 // segment (of `segments`, the placed body) nearest it; written into `out` (its memory reused).
 void plate_loads(const BodyModel& model, std::span<const PlateSample> samples, const SegmentPoses& segments, double min_force_n,

@@ -3,13 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 
 #include "hdm/core/error.h"
 #include "hdm/dynamics/pose_lowpass.h"
 #include "hdm/energetics/gait_events.h"
+#include "hdm/io/text_fields.h"
 
 namespace hdm {
 
@@ -23,11 +23,8 @@ double since(Clock::time_point t0) {
 
 // The trial's foot events, or those found from the motion, and the complete strides they make.
 void find_gait_events(const BodyModel& model, DynamicsResult& r, const std::vector<Event>& trial_events) {
-  const bool from_trial = std::any_of(trial_events.begin(), trial_events.end(), [](const Event& e) {
-    std::string l = e.label;
-    std::transform(l.begin(), l.end(), l.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return l == "foot strike";
-  });
+  const bool from_trial =
+      std::any_of(trial_events.begin(), trial_events.end(), [](const Event& e) { return iequals(e.label, "foot strike"); });
   std::vector<double> times = r.track.times_s();
   times.pop_back();  // the steps' times, as IdResult::time_s
   if (from_trial) {
