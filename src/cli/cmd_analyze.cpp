@@ -28,6 +28,7 @@ void register_analyze_command(CLI::App& app) {
     TrialOptions trial_options;
     std::string solver = "dense";
     bool json = false;
+    bool accept_poor = false;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
@@ -47,6 +48,7 @@ void register_analyze_command(CLI::App& app) {
   add_support_option(cmd, o->support);
   add_window_option(cmd, o->analysis.dynamics.window_plates);
   cmd->add_option("--filter-hz", o->analysis.dynamics.filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_flag("!--no-replay", o->analysis.dynamics.replay, "skip the forward-dynamics replay");
   add_model_options(cmd, o->model);
@@ -54,6 +56,7 @@ void register_analyze_command(CLI::App& app) {
   add_trial_options(cmd, o->trial_options);
   add_fit_options(cmd, o->analysis.fit, o->solver);
   cmd->add_flag("--json", o->json, "print summary.json to stdout");
+  add_accept_poor_option(cmd, o->accept_poor);
   cmd->callback([o] {
     AnalysisOptions& ao = o->analysis;
     finish_fit_options(ao.fit, o->solver, o->trial_options.strict);
@@ -70,10 +73,13 @@ void register_analyze_command(CLI::App& app) {
     if (!o->compare_grf.empty()) ao.dynamics.plates = read_grf_plates(o->compare_grf, ro);
     ModelOptions start = o->model;
     if (ao.calibrate) start.mass_kg.reset();  // calibration rescales to the mass at the end
+    std::string markerset;
+    const ModelSpec spec = load_model_spec(start, trial, params, markerset);
     StageBars bars(!o->json);
-    const AnalysisResult r =
-        analyze_trial(load_model_spec(start), trial, o->static_trial.empty() ? nullptr : &still, params, ao, std::ref(bars));
+    AnalysisResult r = analyze_trial(spec, trial, o->static_trial.empty() ? nullptr : &still, params, ao, std::ref(bars));
     bars.done();
+    r.markerset = markerset;
+    enforce_quality(r.quality, o->accept_poor, o->trial);
     const AnalysisContext context{o->trial, o->static_trial, {}};
     write_analysis(o->out, r, params, context);
     if (o->json)

@@ -51,8 +51,14 @@ void register_calibrate_command(CLI::App& app) {
     ModelOptions start = o->model;
     start.mass_kg.reset();  // calibration rescales to the mass at the end
     CalibrateStageOptions stage{o->trial, o->static_trial, read_options(o->trial_options), o->calibration};
+    const Params params = load_params(o->params);
+    Trial motion = read_trial(o->trial, stage.read);
+    motion.source_path = o->trial;
+    stage.motion = &motion;
+    std::string markerset;
+    const ModelSpec spec = load_model_spec(start, motion, params, markerset);
     StageBars bars(!o->json);
-    const CalibrateStageResult r = run_calibrate_stage(load_model_spec(start), load_params(o->params), stage, std::ref(bars));
+    const CalibrateStageResult r = run_calibrate_stage(spec, params, stage, std::ref(bars));
     bars.done();
     const std::string report_path = write_calibrate_stage(o->out, r, stage);
     if (o->json) {

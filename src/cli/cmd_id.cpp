@@ -20,6 +20,7 @@ void register_id_command(CLI::App& app) {
     TrialOptions trial_options;
     std::string solver = "dense";
     bool json = false;
+    bool accept_poor = false;
   };
   auto o = std::make_shared<Opts>();
   DynamicsOptions& dyn = o->stage.dynamics;
@@ -44,6 +45,7 @@ void register_id_command(CLI::App& app) {
   add_support_option(cmd, o->support);
   add_window_option(cmd, dyn.window_plates);
   cmd->add_option("--filter-hz", dyn.filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--check-every", dyn.id.step_check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();
   cmd->add_flag("!--no-replay", dyn.replay, "skip the forward-dynamics replay");
@@ -56,15 +58,31 @@ void register_id_command(CLI::App& app) {
   add_trial_options(cmd, o->trial_options);
   add_fit_options(cmd, o->stage.fit, o->solver);
   cmd->add_flag("--json", o->json, "print id_summary.json to stdout");
+  add_accept_poor_option(cmd, o->accept_poor);
   cmd->callback([o] {
     finish_fit_options(o->stage.fit, o->solver, o->trial_options.strict);
     o->stage.read = read_options(o->trial_options);
     o->stage.dynamics.id.unlimited_motors = !o->plain;
     o->stage.dynamics.id.support = choose_support(o->support, !o->stage.grf.empty() || o->stage.force_plates);
-    const BodyModel model = load_model(o->model);
+    const Params params = load_params(o->params);
+    Trial trial;
+    std::string markerset;
+    ModelSpec spec;
+    if (is_angle_file(o->stage.input)) {
+      spec = load_model_spec(o->model);
+    } else {
+      trial = read_trial(o->stage.input, o->stage.read);
+      trial.source_path = o->stage.input;
+      o->stage.trial = &trial;
+      spec = load_model_spec(o->model, trial, params, markerset);
+    }
+    const BodyModel model = BodyModel::compile(spec);
     StageBars bars(!o->json);
-    const IdStageResult r = run_id_stage(model, load_params(o->params), o->stage, std::ref(bars));
+    IdStageResult r = run_id_stage(model, params, o->stage, std::ref(bars));
     bars.done();
+    o->stage.trial = nullptr;
+    r.markerset = markerset;
+    enforce_quality(r.quality, o->accept_poor, o->stage.input);
     write_id_stage(o->out, model, r, o->stage);
     if (o->json)
       print_json(id_stage_json(r, o->stage));

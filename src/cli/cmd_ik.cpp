@@ -19,6 +19,7 @@ void register_ik_command(CLI::App& app) {
     FitOptions fit;
     std::string solver = "quick";
     bool json = false;
+    bool accept_poor = false;
   };
   auto o = std::make_shared<Opts>();
   auto* ik =
@@ -32,12 +33,19 @@ void register_ik_command(CLI::App& app) {
   add_trial_options(ik, o->trial_options);
   add_fit_options(ik, o->fit, o->solver);
   ik->add_flag("--json", o->json, "print ik_summary.json to stdout");
+  add_accept_poor_option(ik, o->accept_poor);
   ik->callback([o] {
     finish_fit_options(o->fit, o->solver, o->trial_options.strict);
-    const BodyModel model = load_model(o->model);
+    const Params params = load_params(o->params);
+    Trial trial = read_trial(o->trial, read_options(o->trial_options));
+    trial.source_path = o->trial;
+    std::string markerset;
+    const BodyModel model = BodyModel::compile(load_model_spec(o->model, trial, params, markerset));
     StageBars bars(!o->json);
-    const IkStageResult r = run_ik_stage(model, load_params(o->params), o->trial, read_options(o->trial_options), o->fit, std::ref(bars));
+    IkStageResult r = run_ik_stage(model, params, trial, o->fit, std::ref(bars));
     bars.done();
+    r.markerset = markerset;
+    enforce_quality(r.quality, o->accept_poor, o->trial);
     write_ik_stage(o->out, model, r, o->trial);
     if (o->json)
       print_json(ik_stage_json(model, r, o->trial));

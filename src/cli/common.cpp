@@ -12,6 +12,7 @@
 #include "hdm/core/error.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/default_model.h"
+#include "hdm/model/markerset_match.h"
 #include "hdm/model/model_file.h"
 
 namespace hdm::cli {
@@ -34,6 +35,25 @@ ModelSpec load_model_spec(const ModelOptions& o) {
   if (!o.markerset.empty()) spec.markers = load_markerset(o.markerset).markers;
   if (o.mass_model == "shapes") spec.mass_model = MassModel::kShapes;
   if (o.mass_model == "deleva") spec.mass_model = MassModel::kDeLeva;
+  return spec;
+}
+
+ModelSpec load_model_spec(const ModelOptions& o, const Trial& trial, const Params& params, std::string& chosen) {
+  ModelSpec spec = load_model_spec(o);
+  chosen.clear();
+  if (!o.markerset.empty()) return spec;
+  const std::string own = o.model_path.empty() ? std::string("cmu41") : "the markers of " + o.model_path;
+  // The default model's markers are the built-in cmu41 set: scored once, as that set.
+  const MarkersetChoice c = choose_markerset(trial.markers.labels, o.model_path.empty() ? std::vector<MarkerSpec>{} : spec.markers, own,
+                                             params.quality.min_markers_matched, params.quality.min_markers_matched_fraction,
+                                             trial.source_path);
+  spec.markers = c.markers;
+  chosen = c.describe();
+  std::string others;
+  for (const MarkersetScore& s : c.candidates)
+    if (s.name != c.name) others += fmt::format("{}{} {}/{}", others.empty() ? "" : ", ", s.name, s.matched, s.size);
+  fmt::print(stderr, "marker set {} (chosen from the trial's labels{}; --markerset NAME|FILE to choose)\n", chosen,
+             others.empty() ? "" : "; others: " + others);
   return spec;
 }
 
@@ -138,6 +158,23 @@ std::string find_shared_file(const std::string& relative) {
     if (fs::exists(f, ec)) return fs::weakly_canonical(f, ec).string();
   }
   return {};
+}
+
+void add_accept_poor_option(CLI::App* app, bool& accept_poor) {
+  app->footer(kExitCodesHelp);
+  app->add_flag("--accept-poor", accept_poor,
+                "write a result that fails the quality gate (exit code 3 without it), marked as poor in the summary and the report");
+}
+
+void enforce_quality(QualityReport& report, bool accept_poor, const std::string& what) {
+  if (report.passed()) return;
+  if (!accept_poor)
+    throw PoorQuality(fmt::format("{}: the result fails the quality gate, so nothing was written:\n{}"
+                                  "(the limits are the [quality] parameters, `hdm params show`; --accept-poor writes the result "
+                                  "anyway, marked as poor)",
+                                  what, quality_text(report)));
+  report.accepted_poor = true;
+  fmt::print(stderr, "hdm: warning: {}: POOR RESULT written because of --accept-poor:\n{}", what, quality_text(report));
 }
 
 }  // namespace hdm::cli

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "hdm/io/trial_io.h"
 #include "hdm/model/body_model.h"
 #include "hdm/pipeline/body_mass.h"
+#include "hdm/pipeline/quality.h"
 #include "hdm/sim/params.h"
 
 namespace hdm::cli {
@@ -26,6 +28,10 @@ struct ModelOptions {
 };
 void add_model_options(CLI::App* app, ModelOptions& options);
 ModelSpec load_model_spec(const ModelOptions& options);
+// The same for a trial: without --markerset, the marker set whose names match the trial's labels best
+// (markerset_match.h), said on stderr; `chosen` gets its description ("" when --markerset was given).
+// Throws when no set matches well, naming the closest and the labels nothing names.
+ModelSpec load_model_spec(const ModelOptions& options, const Trial& trial, const Params& params, std::string& chosen);
 BodyModel load_model(const ModelOptions& options);
 
 struct ParamOptions {
@@ -52,6 +58,22 @@ void add_support_option(CLI::App* app, std::string& support);
 void add_window_option(CLI::App* app, bool& window_plates);
 
 void print_json(const nlohmann::json& j);
+
+// The exit codes, for the footer of --help.
+inline constexpr const char* kExitCodesHelp =
+    "Exit codes: 0 done; 1 bad input or settings (the message names the file, frame or marker); 2 internal error; 3 the result "
+    "failed the quality gate (markers matched, marker RMS, sparse frames, lost recording, residual at its limit, ground force / "
+    "weight, energy identity) and nothing was written: --accept-poor writes it anyway, marked as poor.";
+
+// --accept-poor: write a result that failed the quality gate, marked as poor.
+void add_accept_poor_option(CLI::App* app, bool& accept_poor);
+// A result that failed the quality gate: main prints it and exits with kExitPoorQuality (3).
+struct PoorQuality : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// Throws PoorQuality listing the failed checks unless the report passed or `accept_poor` (then it is
+// marked accepted_poor, and the failures go to stderr).
+void enforce_quality(QualityReport& report, bool accept_poor, const std::string& what);
 
 // The CMU 02_01 walk in the shared data folder ($HDM_SHARED_DATA, or ../shared/data beside the
 // checkout the executable was built in), or "" when it is absent.

@@ -6,12 +6,14 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "hdm/core/error.h"
 #include "hdm/core/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"hdm: human movement analysis with a 48-DOF body in the Open Dynamics Engine.\n"
                "Units are SI (m, kg, s, N, N m) and angles radians unless an option says otherwise."};
+  app.footer(hdm::cli::kExitCodesHelp);
   app.set_version_flag("--version", std::string("hdm ") + hdm::kVersion);
   app.require_subcommand(1);
   app.fallthrough(false);
@@ -33,6 +35,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const hdm::cli::PoorQuality& e) {
+    std::cerr << "hdm: poor result: " << e.what() << "\n";
+    return hdm::kExitPoorQuality;
   } catch (const hdm::Error& e) {
     std::cerr << "hdm: error: " << e.what() << "\n";
     return 1;

@@ -618,6 +618,20 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   ModelSpec out = subject_spec(best_s, best_offsets);
   if (!out.subject.mass_kg)
     r.diagnostics.warn("mass_from_volume", "no body mass given (--mass KG): segment masses follow the fitted shapes at their densities");
+  else {
+    // A given mass against the fitted body's volume at tissue density: a factor outside 0.6-1.6 is a
+    // typing error (grams, pounds, another subject) more often than a body.
+    ModelSpec by_volume = out;
+    by_volume.subject.mass_kg.reset();
+    by_volume.mass_model = MassModel::kShapes;
+    const double volume_kg = BodyModel::compile(by_volume).total_mass_kg();
+    const double ratio = *out.subject.mass_kg / volume_kg;
+    if (!(ratio >= kMassPlausibleMin && ratio <= kMassPlausibleMax))
+      r.diagnostics.warn("mass_plausibility",
+                         fmt::format("the body mass {:.1f} kg is {:.2f} times the {:.1f} kg the fitted body's volume holds (plausible: "
+                                     "{:.1f}-{:.1f}); check --mass (kg) or the file's recorded mass",
+                                     *out.subject.mass_kg, ratio, volume_kg, kMassPlausibleMin, kMassPlausibleMax));
+  }
   const BodyModel final_model = BodyModel::compile(out);
   r.final_fit = std::move(best_fit);
   r.marker_rms_m = r.final_fit.marker_rms_m;

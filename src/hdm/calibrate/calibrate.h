@@ -28,6 +28,11 @@
 
 namespace hdm {
 
+// A given body mass outside this factor of the fitted body's volume mass (at tissue density) is a
+// warning (mass_plausibility).
+inline constexpr double kMassPlausibleMin = 0.6;
+inline constexpr double kMassPlausibleMax = 1.6;
+
 struct CalibrationOptions {
   bool symmetric = true;
   std::optional<double> mass_kg;    // subject mass; without it the mass follows the fitted volumes

@@ -4,6 +4,7 @@
 // on, adding a warning throws hdm::Error instead, so a pipeline can refuse questionable data.
 #include <nlohmann/json_fwd.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -39,6 +40,12 @@ class Diagnostics {
   bool strict_ = false;
   std::vector<Diagnostic> items_;
 };
+
+// The warnings that matter most, for a console: at most `max_lines` lines, one per code (its first
+// message, shortened, with how many more share the code), the codes that put a result most in doubt
+// first (torques no person makes, a body leaving its range, a mass the plates contradict, ...), then a
+// line "N more warnings: <where>" when some were left out. "" when there are no warnings.
+std::string warnings_digest(const Diagnostics& diagnostics, std::size_t max_lines, const std::string& where);
 
 // [{"severity": "warning", "code": ..., "message": ..., "frame": ..., "subject": ...}, ...]
 nlohmann::json to_json(const Diagnostics& diagnostics);

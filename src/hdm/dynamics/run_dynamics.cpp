@@ -121,6 +121,12 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   const auto t0 = Clock::now();
   const Support support = options.id.support;
   check_track(model, fitted, "inverse dynamics", 3);
+  if (!(options.filter_hz >= 0.0) || !std::isfinite(options.filter_hz))
+    fail("--filter-hz {}: the low-pass cutoff of the angles must be 0 (off) or a positive frequency in Hz", options.filter_hz);
+  if (fitted.rate_hz < kMinDynamicsRateHz)
+    fail("inverse dynamics: the trial is sampled at {:g} Hz; joint torques need the accelerations of at least {:g} Hz capture "
+         "(gait labs record at 100-200 Hz)",
+         fitted.rate_hz, kMinDynamicsRateHz);
   r.track = lowpass_poses(fitted, options.filter_hz);
   r.id_options = options.id;
   if (!options.plates.empty()) r.plates_at_frames = plates_at_frames(options.plates, r.track.rate_hz, r.track.frames(), r.track.start_s);

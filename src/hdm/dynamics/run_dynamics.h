@@ -64,6 +64,10 @@ struct DynamicsResult {
   Diagnostics diagnostics;      // the floor, the plates, inverse dynamics and the replay
 };
 
+// Slowest capture inverse dynamics accepts: below it a step spans a large part of a heel strike and
+// the accelerations are guesses.
+inline constexpr double kMinDynamicsRateHz = 30.0;
+
 // Throws hdm::Error for unusable input (fewer than 3 frames, non-finite angles, a floor tilted more than
 // 5 degrees, MeasuredForces without plates); `progress` gets (steps done, steps total) of the inverse
 // dynamics.

@@ -166,6 +166,7 @@ EnergeticsResult compute_energetics(const PowerInput& in, const std::vector<Stri
       }
     }
   }
+  r.peak_joint_power_w = peak_vector_power;
   r.total_power_w = nj > 0 ? Eigen::VectorXd(r.joint_power_w.rowwise().sum()) : Eigen::VectorXd::Zero(n);
   if (have_residual) {
     r.residual_power_w = (in.residual_wrench.leftCols<3>().cwiseProduct(in.pelvis_twist.leftCols<3>()) +

@@ -55,6 +55,7 @@ struct EnergeticsResult {
   double max_power_mismatch_w = 0;
   int power_mismatch_joint = -1;
   int power_mismatch_sample = -1;
+  double peak_joint_power_w = 0;  // max |T . omega_rel| over the samples checked
   double body_mass_kg = 0;  // as given; J/kg are reported only when > 0
 };
 

@@ -48,6 +48,11 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     };
   };
 
+  check_marker_trial(start.markers, trial.markers, trial.source_path);
+  if (trial.markers.rate_hz < kMinDynamicsRateHz)
+    fail("{}: the trial is sampled at {:g} Hz; joint torques need the accelerations of at least {:g} Hz capture (gait labs record at "
+         "100-200 Hz)",
+         trial.source_path, trial.markers.rate_hz, kMinDynamicsRateHz);
   // 1. Calibration, to the given mass or the one the file records.
   r.body_mass = choose_body_mass(options.calibration.mass_kg, trial, static_trial, params.world.gravity_m_s2.norm());
   if (!options.calibrate && !options.calibration.mass_kg) {  // a subject model keeps its own mass; the file's is not applied
@@ -119,6 +124,9 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     r.energetics = compute_energetics(r.power, strides, &r.diagnostics);
     r.stages.push_back({"energetics", since(t0), r.dynamics.id.steps()});
   }
+  r.quality = check_fit_quality(r.fit, markers_expected(model, options.fit), params.quality);
+  r.quality.append(check_dynamics_quality(r.dynamics, params.quality));
+  r.quality.append(check_energetics_quality(r.energetics, params.quality));
   r.provenance = make_provenance(
       format_params(params), {trial.source_path, static_trial ? static_trial->source_path : std::string(), options.dynamics.plates.source});
   r.total_seconds = since(t_start);
@@ -165,7 +173,9 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"stages", stages},
       {"total_seconds", total_s},
       {"energetics", energetics_to_json(r.energetics, r.power)},
-      {"diagnostics", to_json(r.diagnostics)}};
+      {"diagnostics", to_json(r.diagnostics)},
+      {"quality", quality_json(r.quality)}};
+  if (!r.markerset.empty()) j["markerset"] = r.markerset;
   j.update(dynamics_summary_json(r.dynamics));
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
   j["lost_track_frame"] = r.dynamics.id.lost_track_frame >= 0 ? nlohmann::json(r.dynamics.id.lost_track_frame) : nlohmann::json(nullptr);

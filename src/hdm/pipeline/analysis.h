@@ -17,6 +17,7 @@
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
 #include "hdm/pipeline/body_mass.h"
+#include "hdm/pipeline/quality.h"
 #include "hdm/sim/params.h"
 
 namespace hdm {
@@ -51,6 +52,8 @@ struct AnalysisResult {
   std::vector<StageTiming> stages;
   double total_seconds = 0.0;  // wall time of the whole analysis
   Diagnostics diagnostics;
+  QualityReport quality;  // the gate's checks of the fit, the dynamics and the energetics (quality.h)
+  std::string markerset;  // the marker set used, when hdm chose it from the trial's labels ("" = as given)
 };
 
 // `progress` gets (stage name, done, total).

@@ -70,9 +70,7 @@ std::string analysis_text(const AnalysisResult& r, const AnalysisContext& c, con
     out += fmt::format("  {:<17} {:7.3f} s  {:8.0f} frames/s{}\n", s.name, s.seconds, s.fps(),
                        s.within_previous ? "  (within the previous stage)" : "");
   out += fmt::format("  {:<17} {:7.3f} s (wall)\n", "total", r.total_seconds);
-  int warnings = 0;
-  for (const auto& di : r.diagnostics.items()) warnings += di.severity == Severity::kWarning;
-  if (warnings > 0) out += fmt::format("{} warnings (listed in the report)\n", warnings);
+  out += warnings_digest(r.diagnostics, 6, "report.html, summary.json");
   out += fmt::format("report: {}\n", std::filesystem::absolute(dir + "/report.html").string());
   return out;
 }

@@ -52,6 +52,13 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
   report::Html h(fmt::format("hdm analysis: {}", trial_path));
   const double deg = 180.0 / std::numbers::pi;
 
+  if (!r.quality.passed()) {
+    std::vector<std::string> lines;
+    for (const QualityCheck* c : r.quality.failures()) lines.push_back(fmt::format("{}: {}", c->code, c->message));
+    h.alert(r.quality.accepted_poor ? "POOR RESULT, written because of --accept-poor: these numbers fail the quality gate"
+                                    : "POOR RESULT: these numbers fail the quality gate",
+            lines);
+  }
   h.heading("Summary");
   const double total_s = r.total_seconds;
   std::vector<std::pair<std::string, std::string>> kv{
@@ -93,6 +100,14 @@ void write_analysis_report(const std::string& path, const AnalysisResult& r, con
     stages.rows.push_back({s.within_previous ? s.name + " (within the previous stage)" : s.name, fmt::format("{:.3f}", s.seconds),
                            fmt::format("{}", s.frames), fmt::format("{:.0f}", s.fps())});
   h.table(stages);
+
+  h.heading("Quality gate");
+  h.paragraph("Plausibility checks of the result ([quality] parameters). A failed check means the numbers describe the analysis's "
+              "trouble, not the movement: hdm then exits with code 3 and writes nothing unless --accept-poor.");
+  report::Table quality{{"check", "result", "value", "limit", "what was found"}, {}};
+  for (const QualityCheck& c : r.quality.checks)
+    quality.rows.push_back({c.code, c.passed ? "passed" : "FAILED", fmt::format("{:.4g}", c.value), c.limit, c.message});
+  h.table(quality);
 
   h.heading("Diagnostics");
   std::vector<std::string> msgs;

@@ -19,21 +19,8 @@ namespace hdm {
 
 namespace {
 
-std::string severity_word(Severity s) {
-  return s == Severity::kWarning ? "warning" : "note";
-}
 
-std::string diagnostics_text(const Diagnostics& d, bool warnings_only = false) {
-  std::string out;
-  for (const auto& item : d.items())
-    if (!warnings_only || item.severity == Severity::kWarning) out += fmt::format("  {}: {}\n", severity_word(item.severity), item.message);
-  return out;
-}
 
-bool is_angle_file(const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  return ext == ".mot" || ext == ".sto";
-}
 
 // Calls `progress` for one stage.
 std::function<void(int, int)> for_stage(const StageProgress& progress, const std::string& stage) {
@@ -42,6 +29,11 @@ std::function<void(int, int)> for_stage(const StageProgress& progress, const std
 }
 
 }  // namespace
+
+bool is_angle_file(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".mot" || ext == ".sto";
+}
 
 Provenance provenance_of(const Params& params, const std::vector<std::string>& inputs) {
   return make_provenance(format_params(params), inputs);
@@ -58,7 +50,10 @@ Support choose_support(const std::string& support, bool measured_forces) {
 
 CalibrateStageResult run_calibrate_stage(const ModelSpec& start, const Params& params, const CalibrateStageOptions& options,
                                          const StageProgress& progress) {
-  const Trial motion = read_trial(options.trial, options.read);
+  Trial read;
+  if (!options.motion) read = read_trial(options.trial, options.read);
+  const Trial& motion = options.motion ? *options.motion : read;
+  check_marker_trial(start.markers, motion.markers, options.trial);
   Trial still;
   const bool has_static = !options.static_trial.empty();
   if (has_static) still = read_trial(options.static_trial, options.read);
@@ -106,7 +101,7 @@ std::string calibrate_stage_text(const CalibrateStageResult& r, const CalibrateS
     const auto it = c.segment_lengths_m_start.find(name);
     out += fmt::format("  {:<14} {:.3f}  (start {:.3f})\n", name, len, it == c.segment_lengths_m_start.end() ? 0.0 : it->second);
   }
-  out += diagnostics_text(c.diagnostics, true);
+  out += warnings_digest(c.diagnostics, 6, "the calibration report (JSON)");
   return out;
 }
 
@@ -114,15 +109,25 @@ std::string calibrate_stage_text(const CalibrateStageResult& r, const CalibrateS
 
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const std::string& trial_path, const ReadOptions& read,
                            const FitOptions& fit, const StageProgress& progress) {
-  const Trial trial = read_trial(trial_path, read);
+  Trial trial = read_trial(trial_path, read);
+  trial.source_path = trial_path;
+  return run_ik_stage(model, params, trial, fit, progress);
+}
+
+IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const Trial& trial, const FitOptions& fit,
+                           const StageProgress& progress) {
   IkStageResult r;
+  check_marker_trial(model.spec().markers, trial.markers, trial.source_path);
   r.fit = fit_poses(model, trial.markers, params, fit, for_stage(progress, "pose fitting"));
-  r.provenance = provenance_of(params, {trial_path});
+  r.quality = check_fit_quality(r.fit, markers_expected(model, fit), params.quality);
+  r.provenance = provenance_of(params, {trial.source_path});
   return r;
 }
 
 nlohmann::json ik_stage_json(const BodyModel& model, const IkStageResult& r, const std::string& trial_path) {
   nlohmann::json j = fit_summary_json(model, r.fit, trial_path);
+  j["quality"] = quality_json(r.quality);
+  if (!r.markerset.empty()) j["markerset"] = r.markerset;
   add_provenance(j, r.provenance);
   return j;
 }
@@ -138,7 +143,7 @@ std::string ik_stage_text(const IkStageResult& r, const std::string& trial_path,
                                 fit.markers(), fit.settle_steps);
   out += fmt::format("marker RMS {:.2f} mm, max {:.2f} mm; {} frames flagged; {:.0f} frames/s\n", fit.marker_rms_m * 1e3,
                      fit.marker_max_m * 1e3, fit.frames_flagged, fit.fps);
-  out += diagnostics_text(fit.diagnostics);
+  out += warnings_digest(fit.diagnostics, 6, dir + "/ik_summary.json");
   out += fmt::format(
       "wrote {}/angles.mot, angles.csv, root_pose.csv, model_markers.trc, marker_distances.csv, ik_summary.json, params.toml\n", dir);
   return out;
@@ -155,8 +160,12 @@ IdStageResult run_id_stage(const BodyModel& model, const Params& params, const I
     if (o.force_plates) fail("--force-plates needs a C3D trial, not an angle file; give the plates with --grf FILE.mot");
     track = track_from_angle_table(model, read_sto(o.input), o.input, r.diagnostics);
   } else {
-    const Trial trial = read_trial(o.input, o.read);
+    Trial read;
+    if (!o.trial) read = read_trial(o.input, o.read);
+    const Trial& trial = o.trial ? *o.trial : read;
+    check_marker_trial(model.spec().markers, trial.markers, o.input);
     r.fit = fit_poses(model, trial.markers, params, o.fit, for_stage(progress, "pose fitting"));
+    r.quality = check_fit_quality(*r.fit, markers_expected(model, o.fit), params.quality);
     r.diagnostics.append(r.fit->diagnostics);
     track = r.fit->track;
     if (o.force_plates && trial.force_plates.empty()) fail("{}: the trial has no force plates (--force-plates)", o.input);
@@ -171,6 +180,7 @@ IdStageResult run_id_stage(const BodyModel& model, const Params& params, const I
   if (dyn.id.support != Support::MeasuredForces && !stands_on_floor(dyn.id.support)) dyn.plates = {};
   r.dynamics = run_dynamics(model, params, track, dyn, for_stage(progress, "inverse dynamics"));
   r.diagnostics.append(r.dynamics.diagnostics);
+  r.quality.append(check_dynamics_quality(r.dynamics, params.quality));
   r.provenance = provenance_of(params, inputs);
   return r;
 }
@@ -179,6 +189,8 @@ nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
   const DynamicsResult& d = r.dynamics;
   nlohmann::json j = id_summary_json(d, o.input);
   j["diagnostics"] = to_json(r.diagnostics);
+  j["quality"] = quality_json(r.quality);
+  if (!r.markerset.empty()) j["markerset"] = r.markerset;
   add_provenance(j, r.provenance);
   return j;
 }
@@ -213,7 +225,7 @@ std::string id_stage_text(const IdStageResult& r, const IdStageOptions& o, const
   out += ground_text(r.dynamics);
   out += replay_text(r.dynamics);
   out += fmt::format("{:.0f} steps/s\n", id.fps);
-  out += diagnostics_text(r.diagnostics);
+  out += warnings_digest(r.diagnostics, 6, dir + "/id_summary.json");
   out += fmt::format("wrote {}/joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto{}, id_summary.json, params.toml\n", dir,
                      r.dynamics.replay ? ", replay.sto, replay_consistency.sto" : "");
   return out;

@@ -19,6 +19,7 @@
 #include "hdm/model/body_model.h"
 #include "hdm/model/model_spec.h"
 #include "hdm/pipeline/body_mass.h"
+#include "hdm/pipeline/quality.h"
 #include "hdm/sim/params.h"
 
 namespace hdm {
@@ -34,12 +35,16 @@ Provenance provenance_of(const Params& params, const std::vector<std::string>& i
 // distributed, residual).
 Support choose_support(const std::string& support, bool measured_forces);
 
+// True for the joint-angle tables `hdm id` takes instead of a marker trial (.mot, .sto).
+bool is_angle_file(const std::string& path);
+
 // --- hdm calibrate ----------------------------------------------------------------------------------
 struct CalibrateStageOptions {
   std::string trial;         // movement trial
   std::string static_trial;  // "" for none
   ReadOptions read;
   CalibrationOptions calibration;  // mass_kg: the given mass (unset: the file's record, else the volumes)
+  const Trial* motion = nullptr;   // the movement trial already read (its path is `trial`); nullptr: read it
 };
 struct CalibrateStageResult {
   CalibrationResult calibration;
@@ -60,9 +65,14 @@ std::string calibrate_stage_text(const CalibrateStageResult& result, const Calib
 struct IkStageResult {
   FitResult fit;
   Provenance provenance;
+  QualityReport quality;  // the fit's checks (quality.h)
+  std::string markerset;  // chosen from the trial's labels ("" = as given)
 };
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const std::string& trial_path, const ReadOptions& read,
                            const FitOptions& fit, const StageProgress& progress = {});
+// The same on a trial already read (its source_path is the input).
+IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const Trial& trial, const FitOptions& fit,
+                           const StageProgress& progress = {});
 // angles.mot/.csv, root_pose.csv, model_markers.trc, marker_distances.csv, ik_summary.json, params.toml.
 void write_ik_stage(const std::string& dir, const BodyModel& model, const IkStageResult& result, const std::string& trial_path);
 nlohmann::json ik_stage_json(const BodyModel& model, const IkStageResult& result, const std::string& trial_path);
@@ -77,12 +87,15 @@ struct IdStageOptions {
   std::string grf;            // measured forces from an OpenSim GRF .mot
   std::string compare_grf;    // the same, compared with the estimate and not applied
   bool force_plates = false;  // measured forces from the trial's own C3D plates
+  const Trial* trial = nullptr;  // the marker trial already read (its path is `input`); nullptr: read it
 };
 struct IdStageResult {
   std::optional<FitResult> fit;  // when the input was a marker trial
   DynamicsResult dynamics;
   Diagnostics diagnostics;  // the fit's, the angle table's and the dynamics'
   Provenance provenance;
+  QualityReport quality;  // the fit's (for a marker trial) and the dynamics' checks (quality.h)
+  std::string markerset;  // chosen from the trial's labels ("" = as given)
 };
 // Throws hdm::Error for unusable input (an angle file with --force-plates, a trial without plates, ...).
 IdStageResult run_id_stage(const BodyModel& model, const Params& params, const IdStageOptions& options, const StageProgress& progress = {});

@@ -43,6 +43,8 @@ thead th{background:#f3f5f7;border-bottom:1px solid #cfd4da;font-weight:600}
 td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 table.kv th{background:none;border-bottom:1px solid #e6e8eb;color:#4a5059;font-weight:600;white-space:nowrap}
 pre{margin:10px 0 16px;padding:10px 14px;background:#f7f8fa;border:1px solid #e2e5e9;border-radius:6px;overflow:auto;font:12.5px/1.45 ui-monospace,SFMono-Regular,Menlo,Consolas,'DejaVu Sans Mono',monospace}
+div.alert{margin:10px 0;padding:8px 14px;background:#fde8e8;border-left:6px solid #C00000;border-radius:2px;font-size:15px}
+div.alert ul{margin:6px 0 0 0;padding-left:20px}
 ul.diagnostics{list-style:none;margin:10px 0;padding:0}
 ul.diagnostics li{margin:4px 0;padding:6px 12px;background:#fff7e6;border-left:4px solid #E69F00;border-radius:2px;font-size:14px}
 p.diagnostics-none{padding:6px 12px;background:#eef8f3;border-left:4px solid #009E73;border-radius:2px;font-size:14px}
@@ -144,6 +146,12 @@ void Html::diagnostics(const std::vector<std::string>& messages) {
   std::string html = R"(<ul class="diagnostics">)";
   for (const auto& m : messages) html += fmt::format("<li>{}</li>", escape(m));
   blocks_.push_back({0, html + "</ul>"});
+}
+
+void Html::alert(const std::string& title, const std::vector<std::string>& lines) {
+  std::string html = fmt::format(R"(<div class="alert"><strong>{}</strong><ul>)", escape(title));
+  for (const auto& l : lines) html += fmt::format("<li>{}</li>", escape(l));
+  blocks_.push_back({0, html + "</ul></div>"});
 }
 
 void Html::footer(const std::string& text) {

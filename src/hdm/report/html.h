@@ -31,6 +31,9 @@ class Html {
   void preformatted(const std::string& text);  // e.g. the parameter TOML
   // Non-fatal problems, highlighted; "none" when the list is empty.
   void diagnostics(const std::vector<std::string>& messages);
+  // A red box that cannot be missed: a title and one line per item (e.g. a result that failed the
+  // quality gate and was written anyway).
+  void alert(const std::string& title, const std::vector<std::string>& lines);
   // A line added to the footer (e.g. the command line); the footer always names the hdm version.
   void footer(const std::string& text);
 

@@ -101,6 +101,28 @@ const std::vector<Entry>& entries() {
     t.push_back(HDM_PARAM("residual.torque_damping_nm_s_per_rad", "N m s/rad",
                           "damping of the residual torque springs against the fitted pelvis angular velocity (with a stiffness > 0)",
                           Kind::kNumber, p.residual.torque_damping_nm_s_per_rad));
+    t.push_back(HDM_PARAM("quality.min_markers_matched", "", "quality gate: fewest model markers found among the trial's labels",
+                          Kind::kInteger, p.quality.min_markers_matched));
+    t.push_back(HDM_PARAM("quality.min_markers_matched_fraction", "", "quality gate: the same as a share of the marker set (0..1)",
+                          Kind::kNumber, p.quality.min_markers_matched_fraction));
+    t.push_back(HDM_PARAM("quality.max_marker_rms_mm", "mm", "quality gate: largest pose-fitting marker RMS", Kind::kNumber,
+                          p.quality.max_marker_rms_mm));
+    t.push_back(HDM_PARAM("quality.min_markers_present_fraction", "",
+                          "quality gate: a frame with fewer of the matched markers present than this share is sparse (0..1)", Kind::kNumber,
+                          p.quality.min_markers_present_fraction));
+    t.push_back(HDM_PARAM("quality.max_sparse_frames_fraction", "", "quality gate: largest share of sparse frames (0..1)", Kind::kNumber,
+                          p.quality.max_sparse_frames_fraction));
+    t.push_back(HDM_PARAM("quality.max_residual_at_limit_fraction", "",
+                          "quality gate: largest share of inverse-dynamics steps with a residual DOF at its limit (0..1)", Kind::kNumber,
+                          p.quality.max_residual_at_limit_fraction));
+    t.push_back(HDM_PARAM("quality.min_grf_over_weight", "",
+                          "quality gate: smallest mean vertical ground force / weight (supports standing on the floor)", Kind::kNumber,
+                          p.quality.min_grf_over_weight));
+    t.push_back(HDM_PARAM("quality.max_grf_over_weight", "", "quality gate: largest mean vertical ground force / weight", Kind::kNumber,
+                          p.quality.max_grf_over_weight));
+    t.push_back(HDM_PARAM("quality.max_power_mismatch_fraction", "",
+                          "quality gate: largest break of the joints' power identity, as a share of the peak joint power", Kind::kNumber,
+                          p.quality.max_power_mismatch_fraction));
     return t;
   }();
   return table;
@@ -328,6 +350,20 @@ void validate(const Params& p) {
     fail("parameters residual.force_stiffness_n_per_m and residual.torque_stiffness_nm_per_rad must be >= 0");
   if (!(p.residual.force_damping_n_s_per_m >= 0.0) || !(p.residual.torque_damping_nm_s_per_rad >= 0.0))
     fail("parameters residual.force_damping_n_s_per_m and residual.torque_damping_nm_s_per_rad must be >= 0");
+  const Params::Quality& q = p.quality;
+  if (q.min_markers_matched < 1) fail("parameter quality.min_markers_matched = {}: must be >= 1", q.min_markers_matched);
+  auto share = [](double v, const char* key) {
+    if (!(v >= 0.0 && v <= 1.0)) fail("parameter {} = {}: must be in [0, 1]", key, v);
+  };
+  share(q.min_markers_matched_fraction, "quality.min_markers_matched_fraction");
+  share(q.min_markers_present_fraction, "quality.min_markers_present_fraction");
+  share(q.max_sparse_frames_fraction, "quality.max_sparse_frames_fraction");
+  share(q.max_residual_at_limit_fraction, "quality.max_residual_at_limit_fraction");
+  if (!(q.max_marker_rms_mm > 0.0)) fail("parameter quality.max_marker_rms_mm = {}: must be > 0", q.max_marker_rms_mm);
+  if (!(q.min_grf_over_weight >= 0.0 && q.max_grf_over_weight > q.min_grf_over_weight))
+    fail("parameters quality.min_grf_over_weight = {} and quality.max_grf_over_weight = {}: need 0 <= min < max", q.min_grf_over_weight,
+         q.max_grf_over_weight);
+  nonneg(q.max_power_mismatch_fraction, "quality.max_power_mismatch_fraction");
 }
 
 }  // namespace hdm

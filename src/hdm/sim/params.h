@@ -1,6 +1,6 @@
 #pragma once
 // Every softness and strength of the simulation in one parameter set, with the paper's values as
-// defaults. Loaded from a TOML file ([world], [contact], [fit], [dynamics], [residual] sections, keys as
+// defaults, and the quality gate's limits. Loaded from a TOML file ([world], [contact], [fit], [dynamics], [residual], [quality] sections, keys as
 // listed by `hdm params show`) and overridden from the command line with --set section.key=value.
 // Precedence: command line > parameter file > defaults.
 //
@@ -103,6 +103,22 @@ struct Params {
     double force_damping_n_s_per_m = 0.0;
     double torque_damping_nm_s_per_rad = 300.0;
   } residual;
+
+  // The quality gate's plausibility limits (pipeline/quality.h): a result outside them is not
+  // presented as one (exit code 3) unless --accept-poor. Good recordings sit far inside them (CMU,
+  // Plug-in Gait, OpenSim gait: marker RMS 3-12 mm, GRF / weight 0.99-1.01, no sparse frames).
+  struct Quality {
+    int min_markers_matched = 8;                // model markers found among the trial's labels
+    double min_markers_matched_fraction = 0.5;  // ... of those the marker set expects
+    double max_marker_rms_mm = 50.0;            // pose fitting's marker RMS (the uncalibrated default model on
+                                                // CMU 02_01: 35 mm; calibrated 3-12 mm; a camera outage: 90)
+    double min_markers_present_fraction = 0.5;  // a frame with fewer of the matched markers present is sparse
+    double max_sparse_frames_fraction = 0.1;    // share of sparse frames allowed
+    double max_residual_at_limit_fraction = 0.25;  // share of steps with a residual DOF at its limit
+    double min_grf_over_weight = 0.9;           // mean vertical ground force / weight, standing supports
+    double max_grf_over_weight = 1.1;
+    double max_power_mismatch_fraction = 0.05;  // joints' power identity, of the peak joint power
+  } quality;
 };
 
 // Names of the residual DOF, in Params::Residual order.

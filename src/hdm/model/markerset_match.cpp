@@ -1,0 +1,101 @@
+#include "hdm/model/markerset_match.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "hdm/core/error.h"
+#include "hdm/model/model_file.h"
+
+namespace hdm {
+
+MarkersetScore score_markerset(const std::vector<std::string>& labels, const std::vector<MarkerSpec>& markers, const std::string& name) {
+  const std::set<std::string> have(labels.begin(), labels.end());
+  MarkersetScore s;
+  s.name = name;
+  s.size = static_cast<int>(markers.size());
+  for (const MarkerSpec& m : markers) {
+    if (have.count(m.name))
+      ++s.matched;
+    else
+      s.absent.push_back(m.name);
+  }
+  return s;
+}
+
+std::string MarkersetChoice::describe() const {
+  return fmt::format("{}{}: {} of its {} markers are in the trial", name, builtin ? " (built-in marker set)" : "", score.matched, score.size);
+}
+
+namespace {
+
+bool passes(const MarkersetScore& s, int min_matched, double min_fraction) {
+  return s.matched >= min_matched && s.matched >= std::ceil(min_fraction * s.size - 1e-9);
+}
+
+std::string joined(const std::vector<std::string>& names, std::size_t most) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < most; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > most) out += fmt::format(" and {} more", names.size() - most);
+  return out;
+}
+
+}  // namespace
+
+MarkersetChoice choose_markerset(const std::vector<std::string>& labels, const std::vector<MarkerSpec>& own, const std::string& own_name,
+                                 int min_matched, double min_fraction, const std::string& trial) {
+  MarkersetChoice choice;
+  std::vector<std::pair<MarkersetScore, std::vector<MarkerSpec>>> scored;
+  if (!own.empty()) scored.emplace_back(score_markerset(labels, own, own_name), own);
+  for (const std::string& name : builtin_markersets()) {
+    MarkerSet set = load_markerset(name);
+    scored.emplace_back(score_markerset(labels, set.markers, name), std::move(set.markers));
+  }
+  for (const auto& [s, m] : scored) choice.candidates.push_back(s);
+  std::stable_sort(choice.candidates.begin(), choice.candidates.end(), [](const MarkersetScore& a, const MarkersetScore& b) {
+    return a.fraction() != b.fraction() ? a.fraction() > b.fraction() : a.matched > b.matched;
+  });
+
+  const auto take = [&](std::size_t i, bool builtin) {
+    choice.builtin = builtin;
+    choice.name = scored[i].first.name;
+    choice.score = scored[i].first;
+    choice.markers = scored[i].second;
+    std::set<std::string> named;
+    for (const MarkerSpec& m : choice.markers) named.insert(m.name);
+    for (const std::string& l : labels)
+      if (!named.count(l)) choice.unused_labels.push_back(l);
+    return choice;
+  };
+  if (!own.empty() && passes(scored[0].first, min_matched, min_fraction)) return take(0, false);
+  // The best built-in set (the model's own markers lost already, or there are none).
+  std::size_t best = scored.size();
+  for (std::size_t i = own.empty() ? 0 : 1; i < scored.size(); ++i) {
+    const MarkersetScore& s = scored[i].first;
+    if (!passes(s, min_matched, min_fraction)) continue;
+    if (best == scored.size() || s.fraction() > scored[best].first.fraction() ||
+        (s.fraction() == scored[best].first.fraction() && s.matched > scored[best].first.matched))
+      best = i;
+  }
+  if (best < scored.size()) return take(best, true);
+
+  std::string closest;
+  for (std::size_t i = 0; i < choice.candidates.size() && i < 3; ++i) {
+    const MarkersetScore& s = choice.candidates[i];
+    closest += fmt::format("{}{} ({} of {})", i ? ", " : "", s.name, s.matched, s.size);
+  }
+  std::set<std::string> any;
+  for (const auto& [s, markers] : scored)
+    for (const MarkerSpec& m : markers) any.insert(m.name);
+  std::vector<std::string> unnamed;
+  for (const std::string& l : labels)
+    if (!any.count(l)) unnamed.push_back(l);
+  fail("{}: no marker set names this trial's markers well enough (need {} markers and {:.0f}% of the set): the closest are {}; "
+       "labels no set names: {}. Write a marker set for these labels (the hdm-markerset TOML of docs/model-format.md) "
+       "and pass it with --markerset FILE",
+       trial, min_matched, 100.0 * min_fraction, closest, unnamed.empty() ? std::string("none") : joined(unnamed, 12));
+}
+
+}  // namespace hdm
