@@ -11,12 +11,16 @@ endfunction()
 
 # hdm_add_test(<name> <source>...): a GoogleTest executable linked to hdm::hdm, registered with CTest.
 # Tests find the shared data folder through the HDM_SHARED_DATA environment variable, which defaults
-# to ../shared/data beside the checkout (tests/support/test_support.h).
+# to ../shared/data beside the checkout (tests/support/test_support.h). Tests of a suite whose name
+# ends in "Slow" (TEST(OutputsSlow, ...)) get the CTest label `slow` (`ctest -LE slow` leaves them out).
 function(hdm_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE hdm::hdm hdm_test_support GTest::gmock GTest::gtest GTest::gtest_main)
   hdm_set_warnings(${name})
-  gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60
+                       TEST_FILTER "-*Slow.*" TEST_LIST ${name}_TESTS)
+  gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60
+                       TEST_FILTER "*Slow.*" TEST_LIST ${name}_SLOW_TESTS PROPERTIES LABELS slow)
 endfunction()
 
 # hdm_embed_files(<out_cpp> <symbol_namespace> <file>...): writes a C++ source holding each file's bytes

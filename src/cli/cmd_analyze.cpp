@@ -55,6 +55,7 @@ void register_analyze_command(CLI::App& app) {
   add_fit_options(cmd, o->analysis.fit, o->solver);
   cmd->add_flag("--json", o->json, "print summary.json to stdout");
   cmd->callback([o] {
+    OutputFolder out(o->out, input_files(o->model, o->params, {o->trial, o->static_trial, o->grf, o->compare_grf}), command_line());
     AnalysisOptions& ao = o->analysis;
     finish_fit_options(ao.fit, o->solver, o->trial_options.strict);
     const Params params = load_params(o->params);
@@ -75,7 +76,8 @@ void register_analyze_command(CLI::App& app) {
         analyze_trial(load_model_spec(start), trial, o->static_trial.empty() ? nullptr : &still, params, ao, std::ref(bars));
     bars.done();
     const AnalysisContext context{o->trial, o->static_trial, {}};
-    write_analysis(o->out, r, params, context);
+    write_analysis(out, r, params, context);
+    out.commit();
     if (o->json)
       print_json(analysis_summary(r, context));
     else

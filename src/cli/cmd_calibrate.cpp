@@ -44,6 +44,7 @@ void register_calibrate_command(CLI::App& app) {
   cal->add_option("--rounds", o->calibration.max_rounds, "most pose-fit / update rounds")->check(CLI::Range(1, 50))->capture_default_str();
   cal->add_flag("--json", o->json, "print the calibration report as JSON");
   cal->callback([o] {
+    check_output_files(calibrate_stage_files(o->out), input_files(o->model, o->params, {o->trial, o->static_trial}));
     finish_fit_options(o->calibration.fit, o->solver, o->trial_options.strict);
     o->calibration.symmetric = !o->no_symmetry;
     o->calibration.height_m = o->model.height_m;

@@ -7,6 +7,7 @@
 #include "cli/common.h"
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/io/trial_io.h"
 
 namespace hdm::cli {
@@ -25,6 +26,7 @@ struct ConvertOptions {
 void run_convert(const ConvertOptions& o) {
   const std::string out_ext = file_extension(o.out);
   if (!is_trial_extension(out_ext)) fail("{}: unknown output extension '.{}'; use .c3d, .trc, .csv or .mot", o.out, out_ext);
+  check_output_files({o.out}, {o.in});
   ReadOptions ro;
   ro.up = parse_up_axis(o.up);
   ro.strict = o.strict;

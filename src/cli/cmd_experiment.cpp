@@ -46,6 +46,11 @@ BodyModel subject_model(Common& c, const Trial& trial, const Params& params) {
   return calibrated_body(load_model_spec(start), trial, params, c.model.mass_kg, c.model.height_m, c.fit);
 }
 
+// The experiment's output folder, checked before computing: no input in it, writable.
+OutputFolder output_folder(const Common& c) {
+  return OutputFolder(c.out, input_files(c.model, c.params, {c.trial}), command_line());
+}
+
 }  // namespace
 
 void register_experiment_command(CLI::App& app) {
@@ -64,6 +69,7 @@ void register_experiment_command(CLI::App& app) {
   n->add_option("--sigmas", *sigmas, "noise levels (mm)")->delimiter(',')->capture_default_str();
   n->add_option("--seeds", *seeds, "noise seeds per level")->check(CLI::Range(1, 100))->capture_default_str();
   n->callback([noise, sigmas, seeds] {
+    OutputFolder out = output_folder(*noise);
     const Params params = load_params(noise->params);
     const Trial trial = read_trial(noise->trial, read_options(noise->trial_options));
     const BodyModel model = subject_model(*noise, trial, params);
@@ -73,7 +79,8 @@ void register_experiment_command(CLI::App& app) {
     o.fit = noise->fit;
     const NoiseResult r = run_noise_experiment(model, trial.markers, params, o);
     const nlohmann::json j = noise_to_json(r);
-    write_experiment(noise->out, "noise", j, noise_svg(r));
+    write_experiment(out, "noise", j, noise_svg(r));
+    out.commit();
     if (noise->json) {
       print_json(j);
       return;
@@ -91,12 +98,14 @@ void register_experiment_command(CLI::App& app) {
   auto stiff_support = std::make_shared<std::string>("contact");
   add_support_option(s, *stiff_support);
   s->callback([stiff, stiff_support] {
+    OutputFolder out = output_folder(*stiff);
     const Params params = load_params(stiff->params);
     const Trial trial = read_trial(stiff->trial, read_options(stiff->trial_options));
     const BodyModel model = subject_model(*stiff, trial, params);
     const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, parse_support(*stiff_support));
     const nlohmann::json j = stiff_arm_to_json(r);
-    write_experiment(stiff->out, "stiff_arm", j, stiff_arm_svg(r));
+    write_experiment(out, "stiff_arm", j, stiff_arm_svg(r));
+    out.commit();
     if (stiff->json) {
       print_json(j);
       return;
@@ -113,12 +122,14 @@ void register_experiment_command(CLI::App& app) {
   rm->remove_option(rm->get_option("--markers"));
   rm->add_option("--markers", *markers, "the reduced set: marker names or groups, comma separated")->capture_default_str();
   rm->callback([reduced, markers] {
+    OutputFolder out = output_folder(*reduced);
     const Params params = load_params(reduced->params);
     const Trial trial = read_trial(reduced->trial, read_options(reduced->trial_options));
     const BodyModel model = subject_model(*reduced, trial, params);
     const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, split_list(*markers));
     const nlohmann::json j = reduced_markers_to_json(r);
-    write_experiment(reduced->out, "reduced_markers", j, reduced_markers_svg(r));
+    write_experiment(out, "reduced_markers", j, reduced_markers_svg(r));
+    out.commit();
     if (reduced->json) {
       print_json(j);
       return;

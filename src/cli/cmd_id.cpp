@@ -57,6 +57,7 @@ void register_id_command(CLI::App& app) {
   add_fit_options(cmd, o->stage.fit, o->solver);
   cmd->add_flag("--json", o->json, "print id_summary.json to stdout");
   cmd->callback([o] {
+    OutputFolder out(o->out, input_files(o->model, o->params, {o->stage.input, o->stage.grf, o->stage.compare_grf}), command_line());
     finish_fit_options(o->stage.fit, o->solver, o->trial_options.strict);
     o->stage.read = read_options(o->trial_options);
     o->stage.dynamics.id.unlimited_motors = !o->plain;
@@ -65,7 +66,8 @@ void register_id_command(CLI::App& app) {
     StageBars bars(!o->json);
     const IdStageResult r = run_id_stage(model, load_params(o->params), o->stage, std::ref(bars));
     bars.done();
-    write_id_stage(o->out, model, r, o->stage);
+    write_id_stage(out, model, r, o->stage);
+    out.commit();
     if (o->json)
       print_json(id_stage_json(r, o->stage));
     else

@@ -33,12 +33,14 @@ void register_ik_command(CLI::App& app) {
   add_fit_options(ik, o->fit, o->solver);
   ik->add_flag("--json", o->json, "print ik_summary.json to stdout");
   ik->callback([o] {
+    OutputFolder out(o->out, input_files(o->model, o->params, {o->trial}), command_line());
     finish_fit_options(o->fit, o->solver, o->trial_options.strict);
     const BodyModel model = load_model(o->model);
     StageBars bars(!o->json);
     const IkStageResult r = run_ik_stage(model, load_params(o->params), o->trial, read_options(o->trial_options), o->fit, std::ref(bars));
     bars.done();
-    write_ik_stage(o->out, model, r, o->trial);
+    write_ik_stage(out, model, r, o->trial);
+    out.commit();
     if (o->json)
       print_json(ik_stage_json(model, r, o->trial));
     else

@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/model/default_model.h"
 #include "hdm/model/model_file.h"
 #include "hdm/model/model_json.h"
@@ -83,6 +84,7 @@ void register_model_command(CLI::App& app) {
   write->add_option("--height", write_opts->model.height_m, "subject height to record in the file (m)")->check(CLI::Range(0.3, 3.0));
   write->add_option("--markerset", write_opts->model.markerset, "marker set to embed: built-in name or marker-set file");
   write->callback([write_opts] {
+    check_output_files({write_opts->path}, input_files(write_opts->model, {}));
     const ModelSpec spec = load_model_spec(write_opts->model);
     (void)BodyModel::compile(spec);  // never write a model that does not compile
     write_model_file(spec, write_opts->path);

@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "hdm/core/file_util.h"
+#include "hdm/core/output_folder.h"
 
 namespace hdm::cli {
 
@@ -39,6 +40,7 @@ void register_params_command(CLI::App& app) {
   write->add_option("FILE", write_opts->path, "output parameter file (.toml)")->required();
   add_param_options(write, write_opts->params);
   write->callback([write_opts] {
+    check_output_files({write_opts->path}, {write_opts->params.file});
     write_text_file(write_opts->path, format_params(load_params(write_opts->params)));
     fmt::print("wrote {}\n", write_opts->path);
   });

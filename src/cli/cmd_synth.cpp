@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/pipeline/synthesis.h"
 
 namespace hdm::cli {
@@ -58,6 +59,7 @@ void register_synth_command(CLI::App& app) {
       ->check(CLI::IsMember({"residual", "contact"}));
   synth->add_flag("--json", o->json, "print a JSON summary");
   synth->callback([o] {
+    check_output_files(synthesis_files(o->out, o->synth), input_files(o->model, {}, {o->synth.motion}));
     o->synth.run.strike = parse_foot_strike(o->strike);
     const BodyModel model = load_model(o->model);
     const SynthesisResult r = synthesize(model, o->synth);

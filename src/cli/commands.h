@@ -17,5 +17,6 @@ void register_analyze_command(CLI::App& app);
 void register_experiment_command(CLI::App& app);
 void register_info_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
+void register_verify_command(CLI::App& app);
 
 }  // namespace hdm::cli

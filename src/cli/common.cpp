@@ -1,6 +1,7 @@
 #include "cli/common.h"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <map>
 
 #include "hdm/core/error.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/default_model.h"
 #include "hdm/model/model_file.h"
@@ -120,6 +122,52 @@ void add_window_option(CLI::App* app, bool& window_plates) {
 
 void print_json(const nlohmann::json& j) {
   std::cout << j.dump(2) << std::endl;
+}
+
+namespace {
+
+std::string& recorded_command_line() {
+  static std::string line;
+  return line;
+}
+
+void remove_staging_and_die(int sig) {
+  hdm::remove_staging_on_signal();
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+}  // namespace
+
+void set_command_line(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    std::string word = argv[i];
+    if (word.empty() || word.find_first_of(" \t\n'\"") != std::string::npos) {
+      std::string quoted = "'";
+      for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      word = quoted + "'";
+    }
+    line += (i ? " " : "") + word;
+  }
+  recorded_command_line() = line;
+}
+
+const std::string& command_line() {
+  return recorded_command_line();
+}
+
+void install_interrupt_cleanup() {
+  struct sigaction sa {};
+  sa.sa_handler = remove_staging_and_die;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
+}
+
+std::vector<std::string> input_files(const ModelOptions& model, const ParamOptions& params, std::vector<std::string> more) {
+  std::vector<std::string> files{model.model_path, model.markerset, params.file};
+  files.insert(files.end(), more.begin(), more.end());
+  return files;
 }
 
 std::string find_shared_file(const std::string& relative) {

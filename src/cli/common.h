@@ -53,6 +53,19 @@ void add_window_option(CLI::App* app, bool& window_plates);
 
 void print_json(const nlohmann::json& j);
 
+// The run's command line (argv joined by spaces, a word with a space or quote quoted), recorded once by
+// main() and written into every output folder's manifest.json.
+void set_command_line(int argc, char** argv);
+const std::string& command_line();
+
+// SIGINT, SIGTERM and SIGHUP remove the output being staged (hdm::remove_staging_on_signal) and then
+// end the process by the same signal, so an interrupted run leaves the previous result whole.
+void install_interrupt_cleanup();
+
+// The files the shared options read (the model, a marker-set file, the parameter file), which no
+// output may overwrite; with `more` (the verb's own inputs) after them.
+std::vector<std::string> input_files(const ModelOptions& model, const ParamOptions& params, std::vector<std::string> more = {});
+
 // The CMU 02_01 walk in the shared data folder ($HDM_SHARED_DATA, or ../shared/data beside the
 // checkout the executable was built in), or "" when it is absent.
 std::string find_shared_file(const std::string& relative);

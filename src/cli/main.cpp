@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/common.h"
 #include "hdm/core/error.h"
 #include "hdm/core/version.h"
 
@@ -28,7 +29,10 @@ int main(int argc, char** argv) {
   hdm::cli::register_experiment_command(app);
   hdm::cli::register_info_command(app);
   hdm::cli::register_convert_command(app);
+  hdm::cli::register_verify_command(app);
 
+  hdm::cli::set_command_line(argc, argv);
+  hdm::cli::install_interrupt_cleanup();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -21,14 +21,12 @@ nlohmann::json analysis_summary(const AnalysisResult& r, const AnalysisContext& 
   return summary;
 }
 
-void write_analysis(const std::string& dir, const AnalysisResult& r, const Params& params, const AnalysisContext& c) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
-  const std::string d = dir + "/";
+void write_analysis(OutputFolder& out, const AnalysisResult& r, const Params& params, const AnalysisContext& c) {
+  const std::string d = out.staging() + "/";
+  const std::string named = out.target() + "/";
   if (r.calibration) {
     write_model_file(r.spec, d + "subject.toml");
-    nlohmann::json cal = calibration_report_json(*r.calibration, c.trial_path, c.static_path, d + "subject.toml");
+    nlohmann::json cal = calibration_report_json(*r.calibration, c.trial_path, c.static_path, named + "subject.toml");
     add_provenance(cal, r.provenance);
     write_text_file(d + "subject_calibration.json", cal.dump(2) + "\n");
   }
@@ -43,9 +41,15 @@ void write_analysis(const std::string& dir, const AnalysisResult& r, const Param
   write_params_file(d + "id", r.provenance);
   write_sto(d + "power.sto", power_table(r.energetics, r.power));
   write_text_file(d + "summary.json", analysis_summary(r, c).dump(2) + "\n");
-  write_params_file(dir, r.provenance);
+  write_params_file(out.staging(), r.provenance);
   write_analysis_report(d + "report.html", r, params, c.trial_path,
                         c.command_line.empty() ? "hdm analyze " + c.trial_path : c.command_line);
+}
+
+void write_analysis(const std::string& dir, const AnalysisResult& r, const Params& params, const AnalysisContext& c) {
+  OutputFolder out(dir, {c.trial_path, c.static_path}, c.command_line);
+  write_analysis(out, r, params, c);
+  out.commit();
 }
 
 std::string analysis_text(const AnalysisResult& r, const AnalysisContext& c, const std::string& dir) {

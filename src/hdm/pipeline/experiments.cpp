@@ -303,12 +303,15 @@ BodyModel calibrated_body(const ModelSpec& start, const Trial& trial, const Para
   return BodyModel::compile(calibrate_subject(start, trial.markers, nullptr, params, co).spec);
 }
 
+void write_experiment(OutputFolder& out, const std::string& name, const nlohmann::json& summary, const std::string& svg) {
+  write_text_file(out.path(name + ".json"), summary.dump(2) + "\n");
+  write_text_file(out.path(name + ".svg"), svg + "\n");
+}
+
 void write_experiment(const std::string& dir, const std::string& name, const nlohmann::json& summary, const std::string& svg) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
-  write_text_file(dir + "/" + name + ".json", summary.dump(2) + "\n");
-  write_text_file(dir + "/" + name + ".svg", svg + "\n");
+  OutputFolder out(dir, {});
+  write_experiment(out, name, summary, svg);
+  out.commit();
 }
 
 std::string noise_text(const NoiseResult& r, const std::string& trial, int seeds) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hdm/core/output_folder.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
@@ -92,7 +93,9 @@ std::string stiff_arm_svg(const StiffArmResult& r);
 // rescaled to `mass_kg` (unset: the file's recorded mass, else the fitted volumes).
 BodyModel calibrated_body(const ModelSpec& start, const Trial& trial, const Params& params, std::optional<double> mass_kg,
                           std::optional<double> height_m, const FitOptions& fit);
-// <dir>/<name>.json and <name>.svg.
+// <name>.json and <name>.svg into out.staging(); the caller commits `out` (made before computing).
+void write_experiment(OutputFolder& out, const std::string& name, const nlohmann::json& summary, const std::string& svg);
+// The same into `dir` through an OutputFolder of its own, committed.
 void write_experiment(const std::string& dir, const std::string& name, const nlohmann::json& summary, const std::string& svg);
 // What each experiment says on the console.
 std::string noise_text(const NoiseResult& r, const std::string& trial, int seeds);

@@ -83,16 +83,19 @@ nlohmann::json calibrate_stage_json(const CalibrateStageResult& r, const Calibra
   return report;
 }
 
-std::string write_calibrate_stage(const std::string& model_path, const CalibrateStageResult& r, const CalibrateStageOptions& options) {
+std::vector<std::string> calibrate_stage_files(const std::string& model_path) {
   const std::filesystem::path out(model_path);
-  std::error_code ec;
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path(), ec);
-  if (ec) fail("{}: cannot create the output folder: {}", out.parent_path().string(), ec.message());
+  return {model_path, (out.parent_path() / out.stem()).string() + "_calibration.json", (out.parent_path() / "params.toml").string()};
+}
+
+std::string write_calibrate_stage(const std::string& model_path, const CalibrateStageResult& r, const CalibrateStageOptions& options) {
+  const std::vector<std::string> files = calibrate_stage_files(model_path);
+  check_output_files(files, {options.trial, options.static_trial});
+  const std::filesystem::path out(model_path);
   write_model_file(r.calibration.spec, model_path);
-  const std::string report_path = (out.parent_path() / out.stem()).string() + "_calibration.json";
-  write_text_file(report_path, calibrate_stage_json(r, options, model_path).dump(2) + "\n");
+  write_text_file(files[1], calibrate_stage_json(r, options, model_path).dump(2) + "\n");
   write_params_file(out.parent_path().empty() ? "." : out.parent_path().string(), r.provenance);
-  return report_path;
+  return files[1];
 }
 
 std::string calibrate_stage_text(const CalibrateStageResult& r, const CalibrateStageOptions& options) {
@@ -127,9 +130,15 @@ nlohmann::json ik_stage_json(const BodyModel& model, const IkStageResult& r, con
   return j;
 }
 
+void write_ik_stage(OutputFolder& out, const BodyModel& model, const IkStageResult& r, const std::string& trial_path) {
+  write_fit_outputs(out.staging(), model, r.fit, trial_path, ik_stage_json(model, r, trial_path));
+  write_params_file(out.staging(), r.provenance);
+}
+
 void write_ik_stage(const std::string& dir, const BodyModel& model, const IkStageResult& r, const std::string& trial_path) {
-  write_fit_outputs(dir, model, r.fit, trial_path, ik_stage_json(model, r, trial_path));
-  write_params_file(dir, r.provenance);
+  OutputFolder out(dir, {trial_path});
+  write_ik_stage(out, model, r, trial_path);
+  out.commit();
 }
 
 std::string ik_stage_text(const IkStageResult& r, const std::string& trial_path, const std::string& dir) {
@@ -183,10 +192,15 @@ nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
   return j;
 }
 
+void write_id_stage(OutputFolder& out, const BodyModel& model, const IdStageResult& r, const IdStageOptions& o) {
+  write_id_outputs(out.staging(), model, r.dynamics, id_stage_json(r, o));
+  write_params_file(out.staging(), r.provenance);
+}
+
 void write_id_stage(const std::string& dir, const BodyModel& model, const IdStageResult& r, const IdStageOptions& o) {
-  const DynamicsResult& d = r.dynamics;
-  write_id_outputs(dir, model, d, id_stage_json(r, o));
-  write_params_file(dir, r.provenance);
+  OutputFolder out(dir, {o.input, o.grf, o.compare_grf});
+  write_id_stage(out, model, r, o);
+  out.commit();
 }
 
 std::string id_stage_text(const IdStageResult& r, const IdStageOptions& o, const std::string& dir) {

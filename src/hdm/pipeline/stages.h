@@ -12,6 +12,7 @@
 
 #include "hdm/calibrate/calibrate.h"
 #include "hdm/core/diagnostics.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/core/provenance.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
@@ -49,8 +50,11 @@ struct CalibrateStageResult {
 };
 CalibrateStageResult run_calibrate_stage(const ModelSpec& start, const Params& params, const CalibrateStageOptions& options,
                                          const StageProgress& progress = {});
-// Writes the subject model to `model_path` and <stem>_calibration.json (with params.toml) beside it;
-// returns the report's path.
+// The files write_calibrate_stage writes for `model_path`: the model, <stem>_calibration.json and
+// params.toml beside it, so a caller can check them (check_output_files) before calibrating.
+std::vector<std::string> calibrate_stage_files(const std::string& model_path);
+// Writes the subject model to `model_path` and <stem>_calibration.json (with params.toml) beside it,
+// each file whole, none over an input (checked first); returns the report's path.
 std::string write_calibrate_stage(const std::string& model_path, const CalibrateStageResult& result, const CalibrateStageOptions& options);
 nlohmann::json calibrate_stage_json(const CalibrateStageResult& result, const CalibrateStageOptions& options,
                                     const std::string& model_path);
@@ -63,7 +67,10 @@ struct IkStageResult {
 };
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const std::string& trial_path, const ReadOptions& read,
                            const FitOptions& fit, const StageProgress& progress = {});
-// angles.mot/.csv, root_pose.csv, model_markers.trc, marker_distances.csv, ik_summary.json, params.toml.
+// angles.mot/.csv, root_pose.csv, model_markers.trc, marker_distances.csv, ik_summary.json, params.toml,
+// into out.staging(); the caller commits `out` (made before fitting, so a bad -o fails at once).
+void write_ik_stage(OutputFolder& out, const BodyModel& model, const IkStageResult& result, const std::string& trial_path);
+// The same into `dir` through an OutputFolder of its own (the trial is its input), committed.
 void write_ik_stage(const std::string& dir, const BodyModel& model, const IkStageResult& result, const std::string& trial_path);
 nlohmann::json ik_stage_json(const BodyModel& model, const IkStageResult& result, const std::string& trial_path);
 std::string ik_stage_text(const IkStageResult& result, const std::string& trial_path, const std::string& dir);
@@ -86,7 +93,10 @@ struct IdStageResult {
 };
 // Throws hdm::Error for unusable input (an angle file with --force-plates, a trial without plates, ...).
 IdStageResult run_id_stage(const BodyModel& model, const Params& params, const IdStageOptions& options, const StageProgress& progress = {});
-// joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto, replay.sto, id_summary.json, params.toml.
+// joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto, replay.sto, id_summary.json, params.toml,
+// into out.staging(); the caller commits `out`.
+void write_id_stage(OutputFolder& out, const BodyModel& model, const IdStageResult& result, const IdStageOptions& options);
+// The same into `dir` through an OutputFolder of its own (the input and GRF files are its inputs), committed.
 void write_id_stage(const std::string& dir, const BodyModel& model, const IdStageResult& result, const IdStageOptions& options);
 nlohmann::json id_stage_json(const IdStageResult& result, const IdStageOptions& options);
 std::string id_stage_text(const IdStageResult& result, const IdStageOptions& options, const std::string& dir);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hdm/core/error.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/dynamics/id_output.h"
 #include "hdm/fit/fit_output.h"
 #include "hdm/io/force_plates.h"
@@ -148,7 +149,19 @@ TimeSeriesTable known_grf_table(const BodyModel& model, const RunPlan& plan) {
   return t;
 }
 
-void write_synthesis(const std::string& out_path, const BodyModel& model, const SynthesisResult& r, const SynthesisOptions& /*options*/) {
+std::vector<std::string> synthesis_files(const std::string& out_path, const SynthesisOptions& o) {
+  const std::string stem = stem_of(out_path);
+  std::vector<std::string> files{out_path, stem + "_true.mot", stem + "_true.csv"};
+  if (!o.physics.empty()) {
+    for (const char* suffix : {"_true_torques.sto", "_true_grf.mot", "_true_residuals.sto"}) files.push_back(stem + suffix);
+  } else if (o.motion == "run") {
+    files.push_back(stem + "_true_grf.mot");
+  }
+  return files;
+}
+
+void write_synthesis(const std::string& out_path, const BodyModel& model, const SynthesisResult& r, const SynthesisOptions& options) {
+  check_output_files(synthesis_files(out_path, options), {options.motion});
   write_trial(out_path, r.trial);
   const std::string stem = stem_of(out_path);
   TimeSeriesTable truth = joint_angle_table(model, r.truth, true);

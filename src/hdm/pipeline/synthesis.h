@@ -7,6 +7,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hdm/core/diagnostics.h"
 #include "hdm/dynamics/inverse_dynamics.h"
@@ -50,7 +51,12 @@ TimeSeriesTable known_grf_table(const BodyModel& model, const RunPlan& plan);
 // (known_grf_table), and a .c3d trial carries the same forces as one type-2 force plate per foot
 // (covering the runway), which hdm analyze compares with its estimates (contact_vs_plates) unless
 // --force-plates makes it use them.
+// Each file is written whole (a temporary file renamed over it); none may be an input (the motion
+// table), checked first (check_output_files, core/output_folder.h).
 void write_synthesis(const std::string& out_path, const BodyModel& model, const SynthesisResult& result, const SynthesisOptions& options);
+// Every file write_synthesis may write for `out_path` and `options`, the trial first, so a caller can
+// check them (check_output_files) before synthesizing.
+std::vector<std::string> synthesis_files(const std::string& out_path, const SynthesisOptions& options);
 nlohmann::json synthesis_json(const SynthesisResult& result, const SynthesisOptions& options, const std::string& out_path);
 std::string synthesis_text(const SynthesisResult& result, const SynthesisOptions& options, const std::string& out_path);
 
