@@ -58,6 +58,7 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "print summary.json to stdout");
   add_accept_poor_option(cmd, o->accept_poor);
   cmd->callback([o] {
+    OutputFolder out(o->out, input_files(o->model, o->params, {o->trial, o->static_trial, o->grf, o->compare_grf}), command_line());
     AnalysisOptions& ao = o->analysis;
     finish_fit_options(ao.fit, o->solver, o->trial_options.strict);
     const Params params = load_params(o->params);
@@ -81,7 +82,8 @@ void register_analyze_command(CLI::App& app) {
     r.markerset = markerset;
     enforce_quality(r.quality, o->accept_poor, o->trial);
     const AnalysisContext context{o->trial, o->static_trial, {}};
-    write_analysis(o->out, r, params, context);
+    write_analysis(out, r, params, context);
+    out.commit();
     if (o->json)
       print_json(analysis_summary(r, context));
     else

@@ -60,6 +60,7 @@ void register_id_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "print id_summary.json to stdout");
   add_accept_poor_option(cmd, o->accept_poor);
   cmd->callback([o] {
+    OutputFolder out(o->out, input_files(o->model, o->params, {o->stage.input, o->stage.grf, o->stage.compare_grf}), command_line());
     finish_fit_options(o->stage.fit, o->solver, o->trial_options.strict);
     o->stage.read = read_options(o->trial_options);
     o->stage.dynamics.id.unlimited_motors = !o->plain;
@@ -83,7 +84,8 @@ void register_id_command(CLI::App& app) {
     o->stage.trial = nullptr;
     r.markerset = markerset;
     enforce_quality(r.quality, o->accept_poor, o->stage.input);
-    write_id_stage(o->out, model, r, o->stage);
+    write_id_stage(out, model, r, o->stage);
+    out.commit();
     if (o->json)
       print_json(id_stage_json(r, o->stage));
     else

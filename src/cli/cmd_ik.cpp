@@ -35,6 +35,7 @@ void register_ik_command(CLI::App& app) {
   ik->add_flag("--json", o->json, "print ik_summary.json to stdout");
   add_accept_poor_option(ik, o->accept_poor);
   ik->callback([o] {
+    OutputFolder out(o->out, input_files(o->model, o->params, {o->trial}), command_line());
     finish_fit_options(o->fit, o->solver, o->trial_options.strict);
     const Params params = load_params(o->params);
     Trial trial = read_trial(o->trial, read_options(o->trial_options));
@@ -46,7 +47,8 @@ void register_ik_command(CLI::App& app) {
     bars.done();
     r.markerset = markerset;
     enforce_quality(r.quality, o->accept_poor, o->trial);
-    write_ik_stage(o->out, model, r, o->trial);
+    write_ik_stage(out, model, r, o->trial);
+    out.commit();
     if (o->json)
       print_json(ik_stage_json(model, r, o->trial));
     else
