@@ -67,7 +67,7 @@ void register_convert_command(CLI::App& app) {
       "convert motion files by extension: .c3d, .trc, .csv (markers; C3D also analog, force plates, events) and force plates to an "
       "OpenSim GRF .mot (one column set per plate: ground_force_<n>_v* in N, ground_force_<n>_p* COP in m, ground_torque_<n>_* free "
       "moment in N.m)");
-  cmd->add_option("IN", o->in, "input file (.c3d, .trc, .csv, or a GRF .mot/.sto)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("IN", o->in, "input file (.c3d, .trc, .csv, or a GRF .mot/.sto)")->required()->check(CLI::ExistingPath);
   cmd->add_option("OUT", o->out, "output file (.c3d, .trc, .csv, or .mot for the force plates)")->required();
   cmd->add_option("--up", o->up,
                   "the input's vertical axis: y, z or auto (file metadata, else a guess from the markers, else the format's "

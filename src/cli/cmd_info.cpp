@@ -40,7 +40,7 @@ void register_info_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("info",
                                  "show what a motion file holds: rate (Hz), frames, duration (s), units, markers with their gaps, analog "
                                  "channels, force plates (type, corners in m), events (s)");
-  cmd->add_option("FILE", o->path, "a .c3d, .trc, .csv, .mot or .sto file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("FILE", o->path, "a .c3d, .trc, .csv, .mot or .sto file")->required()->check(CLI::ExistingPath);
   cmd->add_flag("--json", o->json,
                 "print JSON: rate_hz, frames, duration_s, units, markers [{name, gaps, missing_frames}], analog_channels, force_plates "
                 "[{type, corners_m}], events [{label, context, time_s}]");

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "hdm/core/error.h"
+#include "hdm/core/input_file.h"
 
 namespace hdm {
 
@@ -25,11 +26,7 @@ void write_text_file(const std::string& path, std::string_view content) {
 }
 
 std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("{}: cannot open file for reading: {} (check the path)", path, std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return read_input_file(path);
 }
 
 std::string file_extension(const std::string& path) {
