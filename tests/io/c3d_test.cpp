@@ -8,7 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <numbers>
+#include <map>
 #include <random>
+#include <set>
 
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
@@ -424,6 +426,100 @@ TEST(C3dRoundTrip, FloatFileIsExactAfterWriteAndRead) {
   EXPECT_EQ(c3d_bytes(b), c3d_bytes(c));
 }
 
+// Equal numbers, NaN where the other is NaN.
+bool same_numbers(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])))) return false;
+  return true;
+}
+
+// hdm convert x.c3d y.c3d on every C3D in ../shared/data: every parameter of the groups the writer does
+// not own comes back with its type, dimensions and values (PiG's PROCESSING with the body mass among
+// them), and the data the writer owns comes back as the reader gave it.
+TEST(C3dRoundTrip, EverySharedFileKeepsTheGroupsTheWriterDoesNotOwn) {
+  const std::filesystem::path root = test::shared_data_dir();
+  if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "shared data folder " << root << " is absent; this test needs it";
+  const std::set<std::string> owned{"POINT", "ANALOG", "FORCE_PLATFORM", "TRIAL", "EVENT"};
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file() || file_extension(e.path().string()) != "c3d") continue;
+    ++files;
+    SCOPED_TRACE(e.path().string());
+    const std::string content = read_text_file(e.path().string());
+    const std::vector<std::uint8_t> in(content.begin(), content.end());
+    const C3dParameters raw_in = read_c3d_parameters(in, "in.c3d");
+    const Trial a = read_c3d_bytes(in, "in.c3d");
+    const std::vector<std::uint8_t> out = c3d_bytes(a);
+    const C3dParameters raw_out = read_c3d_parameters(out, "out.c3d");
+    // What the writer sets itself, in SUBJECTS and MANUFACTURER too: the same trial without its groups.
+    Trial bare = a;
+    bare.c3d_groups.clear();
+    const std::vector<std::uint8_t> bare_bytes = c3d_bytes(bare);
+    const C3dParameters written = read_c3d_parameters(bare_bytes, "bare.c3d");
+    // The k-th record named group:name (files repeat some: PiG's PROCESSING has 34 names twice).
+    auto nth = [](const C3dParameters& raw, const C3dParameter& p, int k) -> const C3dParameter* {
+      for (const C3dParameter& q : raw.parameters)
+        if (q.group == p.group && q.name == p.name && k-- == 0) return &q;
+      return nullptr;
+    };
+    std::map<std::string, int> seen;
+    int kept = 0;
+    for (const C3dParameter& p : raw_in.parameters) {
+      if (owned.count(p.group) || written.find(p.group, p.name)) continue;
+      SCOPED_TRACE(p.group + ":" + p.name);
+      const C3dParameter* q = nth(raw_out, p, seen[p.group + ":" + p.name]++);
+      ASSERT_NE(q, nullptr);
+      EXPECT_EQ(q->type, p.type);
+      EXPECT_EQ(q->dims, p.dims);
+      EXPECT_TRUE(same_numbers(q->numbers, p.numbers));
+      EXPECT_EQ(q->strings, p.strings);
+      EXPECT_EQ(q->description, p.description);
+      EXPECT_EQ(q->locked, p.locked);
+      ++kept;
+    }
+    // Not one parameter more than the writer's own and the kept ones.
+    std::size_t foreign = 0;
+    for (const C3dParameter& p : raw_in.parameters) foreign += !owned.count(p.group) && !written.find(p.group, p.name);
+    EXPECT_EQ(raw_out.parameters.size(), written.parameters.size() + foreign);
+    if (e.path().filename().string().starts_with("PiG_")) {
+      EXPECT_GT(kept, 10);
+      ASSERT_NE(raw_out.find("PROCESSING", "BODYMASS"), nullptr);
+    }
+    // The data the writer owns comes back as read.
+    const Trial b = read_c3d_bytes(out, "out.c3d");
+    EXPECT_EQ(b.markers.labels, a.markers.labels);
+    EXPECT_EQ(b.markers.first_frame, a.markers.first_frame);
+    EXPECT_FLOAT_EQ(static_cast<float>(b.markers.rate_hz), static_cast<float>(a.markers.rate_hz));
+    ASSERT_EQ(b.markers.positions_W.size(), a.markers.positions_W.size());
+    int differ = 0;
+    for (std::size_t i = 0; i < a.markers.positions_W.size(); ++i) {
+      const Vec3& p = a.markers.positions_W[i];
+      const Vec3& q = b.markers.positions_W[i];
+      if (p.allFinite() != q.allFinite() || (p.allFinite() && (p - q).norm() > 1e-4 * (1 + p.norm()))) ++differ;
+    }
+    EXPECT_EQ(differ, 0);
+    // The file's channels, then six per plate the writer could not carry on the file's own channels.
+    ASSERT_GE(b.analog.channels(), a.analog.channels());
+    EXPECT_EQ((b.analog.channels() - a.analog.channels()) % 6, 0);
+    for (int c = 0; c < a.analog.channels(); ++c)
+      for (int s = 0; s < a.analog.samples(); s += 97)
+        EXPECT_NEAR(b.analog.values(s, c), a.analog.values(s, c), 1e-6 * std::abs(a.analog.values(s, c)) + 1e-9);
+    ASSERT_EQ(b.force_plates.size(), a.force_plates.size());
+    for (std::size_t p = 0; p < a.force_plates.size(); ++p)
+      for (int s = 0; s < a.force_plates[p].samples(); s += 101)
+        EXPECT_LT((a.force_plates[p].force_W[s] - b.force_plates[p].force_W[s]).norm(), 1e-5 * (1 + a.force_plates[p].force_W[s].norm()));
+    ASSERT_EQ(b.events.size(), a.events.size());
+    for (std::size_t i = 0; i < a.events.size(); ++i) {
+      EXPECT_EQ(b.events[i].label, a.events[i].label);
+      EXPECT_NEAR(b.events[i].time_s, a.events[i].time_s, 1e-5);
+    }
+    EXPECT_EQ(b.metadata.count("subject_mass_kg") ? b.metadata.at("subject_mass_kg") : "",
+              a.metadata.count("subject_mass_kg") ? a.metadata.at("subject_mass_kg") : "");
+  }
+  EXPECT_GE(files, 5) << "expected the shared folder's C3D files under " << root;
+}
+
 TEST(C3dRoundTrip, EveryProcessorAndStorage) {
   const Trial t = test::synthetic_trial();
   for (int proc : {84, 85, 86})
@@ -590,18 +686,61 @@ TEST(C3dBadInput, NotAC3dFile) {
 
 TEST(C3dBadInput, TruncatedAnywhere) {
   const std::vector<std::uint8_t> full = c3d_bytes(test::synthetic_trial(40));
-  for (std::size_t cut :
-       {std::size_t{3}, std::size_t{511}, std::size_t{515}, std::size_t{600}, std::size_t{1100}, full.size() - 700, full.size() - 513}) {
+  // Cut in the header or the parameters: an error naming the byte.
+  for (std::size_t cut : {std::size_t{3}, std::size_t{511}, std::size_t{515}, std::size_t{600}, std::size_t{1100}}) {
     SCOPED_TRACE(cut);
     expect_error_with_byte(std::vector<std::uint8_t>(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut)), "cut.c3d");
   }
+  // Cut in the frames: the whole frames present, with c3d.truncated; strict refuses naming the byte.
+  const int frames = read_c3d_bytes(full, "full.c3d").markers.frames();
+  for (std::size_t cut : {full.size() - 700, full.size() - 513}) {
+    SCOPED_TRACE(cut);
+    const std::vector<std::uint8_t> b(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut));
+    const Trial t = read_c3d_bytes(b, "cut.c3d");
+    EXPECT_LT(t.markers.frames(), frames);
+    EXPECT_GT(t.markers.frames(), 0);
+    ASSERT_FALSE(t.diagnostics.items().empty());
+    EXPECT_EQ(t.diagnostics.items().back().code, "c3d.truncated");
+    ReadOptions strict;
+    strict.strict = true;
+    try {
+      (void)read_c3d_bytes(b, "cut.c3d", strict);
+      ADD_FAILURE() << "strict accepted a truncated file";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("cut.c3d: byte "), std::string::npos) << e.what();
+    }
+  }
 }
 
-TEST(C3dBadInput, TruncatedRealFileNamesTheFrame) {
+TEST(C3dBadInput, TruncatedRealFileKeepsTheWholeFrames) {
   HDM_SHARED_FILE_OR_SKIP(path, std::string(kWalkingDir) + "walking5.c3d");
   std::vector<std::uint8_t> b = bytes_of(path);
+  const Trial whole = read_c3d_bytes(b, "walking5.c3d");
   b.resize(b.size() / 2);
-  expect_error_with_byte(b, "half.c3d", "the file ends inside frame");
+  const Trial half = read_c3d_bytes(b, "half.c3d");
+  EXPECT_GT(half.markers.frames(), 0);
+  EXPECT_LT(half.markers.frames(), whole.markers.frames());
+  std::string message;
+  for (const Diagnostic& d : half.diagnostics.items())
+    if (d.code == "c3d.truncated") message = d.message;
+  EXPECT_NE(message.find(fmt::format("the header says {} frames but only {} are present", whole.markers.frames(), half.markers.frames())),
+            std::string::npos)
+      << message;
+  for (int f = 0; f < half.markers.frames(); f += 50)
+    for (int k = 0; k < half.markers.markers(); ++k) {
+      ASSERT_EQ(half.markers.valid(f, k), whole.markers.valid(f, k));
+      if (whole.markers.valid(f, k)) EXPECT_EQ(half.markers.at(f, k), whole.markers.at(f, k));
+    }
+  ASSERT_EQ(half.force_plates.size(), whole.force_plates.size());
+  EXPECT_EQ(half.analog.samples(), half.markers.frames() * whole.analog.samples() / whole.markers.frames());
+  ReadOptions strict;
+  strict.strict = true;
+  try {
+    (void)read_c3d_bytes(b, "half.c3d", strict);
+    ADD_FAILURE() << "strict accepted a truncated file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the file ends inside frame"), std::string::npos) << e.what();
+  }
 }
 
 TEST(C3dBadInput, HugeCountsInTheHeaderAreNotAllocated) {

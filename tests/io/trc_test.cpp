@@ -22,6 +22,17 @@ ReadOptions z_up() {
   return o;
 }
 
+// Equal positions, NaN (missing) where the other is NaN.
+bool same_positions(const MarkerData& a, const MarkerData& b) {
+  if (a.positions_W.size() != b.positions_W.size()) return false;
+  for (std::size_t i = 0; i < a.positions_W.size(); ++i) {
+    const Vec3 &p = a.positions_W[i], &q = b.positions_W[i];
+    for (int c = 0; c < 3; ++c)
+      if (!(p[c] == q[c] || (std::isnan(p[c]) && std::isnan(q[c])))) return false;
+  }
+  return true;
+}
+
 void expect_vec(const Vec3& got, const Vec3& want, double tol) {
   EXPECT_NEAR(got.x(), want.x(), tol);
   EXPECT_NEAR(got.y(), want.y(), tol);
@@ -171,6 +182,57 @@ TEST(TrcFiles, OpenSimWalkingTableIsZUp) {
   EXPECT_NE(t.metadata.at("up_axis").find("z (guessed"), std::string::npos) << t.metadata.at("up_axis");
 }
 
+TEST(TrcFiles, DownsampledTableKeepsTheCaptureDataRate) {
+  // OpenSim's std_walking2_markers.trc is every 10th frame of a 250 Hz capture (and the last one) but
+  // keeps DataRate 250: the time column's 25 Hz wins, with a warning that --strict turns into an error.
+  HDM_SHARED_FILE_OR_SKIP(path, std::string(kTest) + "std_walking2_markers.trc");
+  const Trial t = read_trc(path);
+  EXPECT_DOUBLE_EQ(t.markers.rate_hz, 25.0);
+  bool told = false;
+  for (const Diagnostic& d : t.diagnostics.items())
+    if (d.code == "trc.rate_mismatch") {
+      told = true;
+      EXPECT_NE(d.message.find("DataRate is 250 Hz but the time column advances at 25 Hz"), std::string::npos) << d.message;
+    }
+  EXPECT_TRUE(told);
+  ReadOptions strict;
+  strict.strict = true;
+  EXPECT_THROW((void)read_trc(path, strict), Error);
+}
+
+TEST(TrcFiles, EverySharedTrcFileReads) {
+  const std::filesystem::path root = test::shared_data_dir();
+  if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "shared data folder " << root << " is absent; this test needs it";
+  int n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file() || file_extension(e.path().string()) != "trc") continue;
+    ++n;
+    SCOPED_TRACE(e.path().string());
+    const std::string text = read_text_file(e.path().string());
+    Trial t;
+    ASSERT_NO_THROW(t = read_trc_text(text, "shared.trc"));
+    EXPECT_GT(t.markers.frames(), 0);
+    EXPECT_GT(t.markers.markers(), 0);
+    // The same file with its header's tabs turned into runs of spaces, as OpenSim and OpenCap write
+    // it, and with CRLF line endings, gives the same trial.
+    std::string spaced, crlf;
+    int line = 1;
+    for (char c : text) {
+      if (c == '\n') ++line;
+      spaced += (c == '\t' && line <= 3) ? std::string("  ") : std::string(1, c);
+      crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    }
+    const Trial s = read_trc_text(spaced, "shared.trc");
+    EXPECT_EQ(s.markers.labels, t.markers.labels);
+    EXPECT_EQ(s.markers.rate_hz, t.markers.rate_hz);
+    EXPECT_TRUE(same_positions(s.markers, t.markers));
+    if (text.find('\r') == std::string::npos) {
+      EXPECT_TRUE(same_positions(read_trc_text(crlf, "shared.trc").markers, t.markers));
+    }
+  }
+  EXPECT_GE(n, 10) << "expected the shared folder's TRC files under " << root;
+}
+
 // ---------------------------------------------------------------------------------------------------
 
 TEST(TrcRoundTrip, WriteThenReadGivesTheSameMarkers) {
@@ -254,12 +316,13 @@ TEST(TrcBadInput, HeaderCountsAreNeverAllocated) {
 }
 
 TEST(TrcBadInput, ManyNamesAndRowsAreBounded) {
-  // 100000 names and 200000 two-byte rows: far more cells than a 0.6 MB file can describe.
+  // 100000 names and 200000 two-byte rows: far more cells than a 1 MB file can describe. Every row
+  // must list every column, so the first row already refuses the file.
   std::string text = "PathFileType\t4\t(X/Y/Z)\tb.trc\nDataRate\tUnits\n100\tmm\nFrame#\tTime";
-  for (int i = 0; i < 100000; ++i) text += "\ta";
+  for (int i = 0; i < 100000; ++i) text += "\ta" + std::to_string(i);
   text += "\n\t\tX1\n";
   for (int i = 0; i < 200000; ++i) text += "1\n";
-  expect_trc_error(text, "would need far more memory");
+  expect_trc_error(text, "bad.trc:6: the row has 1 of the 300002 fields");
 }
 
 TEST(TrcBadInput, FuzzerRegressions) {

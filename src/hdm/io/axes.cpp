@@ -7,8 +7,10 @@
 #include <cassert>
 #include <cctype>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
+#include "hdm/core/diagnostics.h"
 #include "hdm/core/error.h"
 #include "hdm/io/motion_data.h"
 
@@ -126,6 +128,60 @@ UpAxis resolve_up_axis(UpAxis requested, std::optional<UpAxis> from_metadata, co
   }
   reason = fmt::format("{} (the format's convention; use --up to override)", to_string(format_default));
   return format_default;
+}
+
+std::optional<UpAxis> up_axis_from_plates(const std::vector<ForcePlate>& plates, std::string* reason) {
+  auto say = [&](std::string text) {
+    if (reason) *reason = std::move(text);
+  };
+  if (plates.empty()) {
+    say("no force plates");
+    return std::nullopt;
+  }
+  const double cos_tol = std::cos(kPlateNormalTolerance_deg * std::numbers::pi / 180.0);
+  std::optional<UpAxis> found;
+  for (std::size_t i = 0; i < plates.size(); ++i) {
+    const Vec3 n = plates[i].R_WP.col(2);
+    std::optional<UpAxis> axis;
+    if (n.allFinite() && std::abs(n.y()) >= cos_tol) axis = UpAxis::kY;
+    if (n.allFinite() && std::abs(n.z()) >= cos_tol) axis = UpAxis::kZ;
+    if (!axis) {
+      say(fmt::format("force plate {}'s surface normal ({:.3g}, {:.3g}, {:.3g}) is along neither y nor z", i + 1, n.x(), n.y(), n.z()));
+      return std::nullopt;
+    }
+    if (found && *found != *axis) {
+      say(fmt::format("the force plates disagree: plate 1 lies across {}, plate {} across {}", to_string(*found), i + 1, to_string(*axis)));
+      return std::nullopt;
+    }
+    found = axis;
+  }
+  say(fmt::format("the {} force plate{} lie{} in a {} = const plane", plates.size(), plates.size() == 1 ? "" : "s",
+                  plates.size() == 1 ? "s" : "", to_string(*found)));
+  return found;
+}
+
+UpAxis resolve_up_axis(UpAxis requested, std::optional<UpAxis> from_metadata, const MarkerData* markers_F,
+                       const std::vector<ForcePlate>& plates_F, UpAxis format_default, std::string& reason, Diagnostics& diagnostics,
+                       const std::string& file) {
+  std::string plate_why;
+  const std::optional<UpAxis> from_plates = requested == UpAxis::kAuto ? up_axis_from_plates(plates_F, &plate_why) : std::nullopt;
+  if (!from_plates) return resolve_up_axis(requested, from_metadata, nullptr, format_default, reason);
+  reason = fmt::format("{} (from the force plates: {}; use --up to override)", to_string(*from_plates), plate_why);
+  std::optional<UpAxis> from_markers = from_metadata;
+  std::string marker_why = "the file's metadata";
+  if (!from_markers && markers_F) {
+    std::string why;
+    from_markers = guess_up_axis(*markers_F, &why);
+    marker_why = "the markers (" + why + ")";
+  }
+  if (from_markers && *from_markers != *from_plates)
+    diagnostics.warn("plates.vertical_disagrees",
+                     fmt::format("{}: the force plates make {} the vertical ({}) but {} say{} {}; using the plates' {} (check the "
+                                 "file, or pass --up to choose)",
+                                 file, to_string(*from_plates), plate_why, marker_why, from_metadata ? "s" : "", to_string(*from_markers),
+                                 to_string(*from_plates)),
+                     -1, file);
+  return *from_plates;
 }
 
 }  // namespace hdm

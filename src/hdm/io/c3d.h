@@ -12,27 +12,19 @@
 // the byte offset.
 //
 // The writer produces Intel, DEC or SGI/MIPS C3D with float or integer storage (POINT:UNITS "mm").
+// It owns POINT, ANALOG, FORCE_PLATFORM, TRIAL and EVENT, which it writes from the trial; every other
+// group of Trial::c3d_groups (a file's PROCESSING, vendor groups) is copied as read, and in the
+// SUBJECTS and MANUFACTURER groups it writes, the parameters it does not set are kept.
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hdm/io/motion_data.h"
 #include "hdm/io/trial_io.h"
 
 namespace hdm {
-
-// One parameter as stored in the file. Arrays are in C3D (Fortran) order: the first dimension varies
-// fastest. Char arrays hold one string per column (dims[0] characters each, trailing blanks removed).
-struct C3dParameter {
-  std::string group, name, description;
-  int type = 0;                      // -1 char, 1 byte, 2 int16, 4 float
-  std::vector<int> dims;             // empty for a scalar
-  std::vector<double> numbers;       // numeric types: every element
-  std::vector<std::string> strings;  // char type: every string
-  std::int64_t byte_offset = 0;      // where the record starts in the file
-  bool locked = false;
-};
 
 // The header and parameter section of a C3D file, decoded but not interpreted.
 struct C3dParameters {
@@ -41,6 +33,8 @@ struct C3dParameters {
   int header_data_block = 0, header_analog_samples_per_frame = 0;
   double header_scale = 0, header_rate_hz = 0;
   std::vector<C3dParameter> parameters;
+  // (name, description) of every group record, in file order.
+  std::vector<std::pair<std::string, std::string>> groups;
 
   [[nodiscard]] const C3dParameter* find(std::string_view group, std::string_view name) const;
 };

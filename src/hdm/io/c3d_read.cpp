@@ -288,8 +288,10 @@ C3dParameter read_parameter(const SectionBounds& s, const RecordHead& h) {
 }
 
 // Records from byte `pos` until a zero name length, a zero "next" offset or byte `limit`; each
-// parameter takes its group's name (GROUP<id> for a group without a record).
-std::vector<C3dParameter> read_records(const SectionBounds& s, std::uint64_t pos, std::uint64_t limit) {
+// parameter takes its group's name (GROUP<id> for a group without a record). `groups` gets every
+// group record's name and description in file order.
+std::vector<C3dParameter> read_records(const SectionBounds& s, std::uint64_t pos, std::uint64_t limit,
+                                       std::vector<std::pair<std::string, std::string>>& groups) {
   const ByteView& v = s.v;
   std::map<int, std::string> group_names;
   std::vector<std::pair<int, C3dParameter>> pending;
@@ -311,6 +313,9 @@ std::vector<C3dParameter> read_records(const SectionBounds& s, std::uint64_t pos
       const std::uint64_t dlen = v.u8(h.body);
       s.need(h.body + 1, dlen, fmt::format("the description of group '{}'", h.name));
       group_names[-id] = h.name;
+      std::string description;
+      for (std::uint64_t i = 0; i < dlen; ++i) description += static_cast<char>(v.u8(h.body + 1 + i));
+      groups.emplace_back(h.name, trim(description));
     } else {
       pending.emplace_back(id, read_parameter(s, h));
     }
@@ -345,7 +350,7 @@ C3dParameters read_c3d_parameters(std::span<const std::uint8_t> bytes, const std
   std::uint64_t limit = section.end;
   if (out.header_data_block > pblock)
     limit = std::min<std::uint64_t>(limit, static_cast<std::uint64_t>(out.header_data_block - 1) * kBlock);
-  out.parameters = read_records(section, poff + 4, limit);
+  out.parameters = read_records(section, poff + 4, limit, out.groups);
   return out;
 }
 
@@ -465,8 +470,9 @@ std::int64_t read_frame_range(const C3dFile& file, DataLayout& L, Diagnostics& d
   return frames;
 }
 
-// Where the data section starts and how long a frame is, checked to hold every frame.
-void locate_frames(const C3dFile& file, std::int64_t frames, DataLayout& L) {
+// Where the data section starts and how long a frame is. A file that ends early (a crashed capture)
+// keeps the whole frames present, with the warning c3d.truncated; a partial last frame is dropped.
+void locate_frames(const C3dFile& file, std::int64_t frames, DataLayout& L, Diagnostics& diag) {
   const ByteView& v = file.v;
   std::int64_t data_block = file.raw.header_data_block;
   if (data_block == 0) data_block = file.params.count("POINT", "DATA_START").value_or(0);
@@ -480,9 +486,20 @@ void locate_frames(const C3dFile& file, std::int64_t frames, DataLayout& L) {
       fail("{}: byte 16: the data section starts at byte {}, past the end of the file ({} bytes); the file is truncated", file.name,
            L.data_start, v.size());
     const std::uint64_t available = (v.size() - L.data_start) / L.frame_bytes;
-    if (available < static_cast<std::uint64_t>(frames))
-      fail("{}: byte {}: the file ends inside frame {} of {} (data start at byte {}, {} bytes per frame); the file is truncated", file.name,
-           L.data_start + available * L.frame_bytes, available + 1, frames, L.data_start, L.frame_bytes);
+    if (available < static_cast<std::uint64_t>(frames)) {
+      const std::uint64_t end_byte = L.data_start + available * L.frame_bytes;
+      if (available == 0)
+        fail("{}: byte {}: the file ends inside frame 1 of {} (data start at byte {}, {} bytes per frame); the file is truncated", file.name,
+             end_byte, frames, L.data_start, L.frame_bytes);
+      diag.warn("c3d.truncated",
+                fmt::format("{}: byte {}: the header says {} frames but only {} are present: the file ends inside frame {} (data start at "
+                            "byte {}, {} bytes per frame); the file is truncated (an interrupted capture?). Reading the {} whole frames "
+                            "(a partial last frame is dropped); --strict refuses the file",
+                            file.name, end_byte, frames, available, available + 1, L.data_start, L.frame_bytes, available),
+                static_cast<std::int64_t>(available), file.name);
+      frames = static_cast<std::int64_t>(available);
+      L.last = L.first + frames - 1;
+    }
   }
   if (frames > std::numeric_limits<int>::max())
     fail("{}: byte 8: {} frames are more than this reader handles ({})", file.name, frames, std::numeric_limits<int>::max());
@@ -494,7 +511,7 @@ DataLayout read_layout(const C3dFile& file, Trial& t) {
   read_counts(file, L, t.diagnostics);
   read_scale_and_rate(file, L, t);
   const std::int64_t frames = read_frame_range(file, L, t.diagnostics);
-  locate_frames(file, frames, L);
+  locate_frames(file, frames, L, t.diagnostics);
   return L;
 }
 
@@ -747,6 +764,7 @@ struct PlateSource {
 struct PlateSkip {
   std::string why;
   bool later_too = false;
+  const char* code = "c3d_force_plate";  // the warning's code
 };
 
 int plate_channel_count(int type) {
@@ -765,8 +783,13 @@ std::optional<PlateSkip> plate_geometry(const PlateSource& s, std::size_t i, For
   for (std::size_t c = 0; c < 4; ++c)
     fp.corners_W[c] = Vec3(s.corners[12 * i + 3 * c], s.corners[12 * i + 3 * c + 1], s.corners[12 * i + 3 * c + 2]) * s.to_m;
   if (s.origin.size() >= 3 * (i + 1)) fp.origin_P = Vec3(s.origin[3 * i], s.origin[3 * i + 1], s.origin[3 * i + 2]) * s.to_m;
-  if (!fp.origin_P.allFinite() || !std::all_of(fp.corners_W.begin(), fp.corners_W.end(), [](const Vec3& c) { return c.allFinite(); }))
-    return PlateSkip{"its CORNERS or ORIGIN are not finite numbers"};
+  // Junk corners would give forces in a meaningless frame and centres of pressure anywhere.
+  if (auto problem = plate_corners_problem(fp.corners_W))
+    return PlateSkip{fmt::format("its corners in {} are not a force plate: {}; its forces and centres of pressure would be meaningless, "
+                                 "so it is left out (fix the corners, or re-export the trial from the capture software)",
+                                 s.P.where("FORCE_PLATFORM", "CORNERS"), *problem),
+                     false, "plates.corners"};
+  if (!fp.origin_P.allFinite()) return PlateSkip{"its ORIGIN is not finite numbers"};
   return std::nullopt;
 }
 
@@ -874,7 +897,7 @@ void read_force_plates(const C3dFile& file, const AnalogChannels& analog, double
       t.force_plates.push_back(std::move(fp));
       continue;
     }
-    t.diagnostics.warn("c3d_force_plate", fmt::format("{}: force plate {} skipped: {}", file.name, i + 1, skip->why), -1,
+    t.diagnostics.warn(skip->code, fmt::format("{}: force plate {} skipped: {}", file.name, i + 1, skip->why), -1,
                        fmt::format("plate {}", i + 1));
     if (skip->later_too) break;
   }
@@ -929,7 +952,8 @@ void read_events(const C3dFile& file, Trial& t) {
   }
 }
 
-// Vertical axis: POINT:Y_SCREEN names the axis drawn upwards on screen. A y-up trial is turned z up.
+// Vertical axis: the force plates' surface normal when they have one, else POINT:Y_SCREEN, the axis
+// drawn upwards on screen (axes.h). A y-up trial is turned z up.
 void apply_up_axis(const C3dFile& file, UpAxis requested, Trial& t) {
   std::optional<UpAxis> meta_up;
   const std::string yscreen = upper(file.params.string("POINT", "Y_SCREEN"));
@@ -941,7 +965,7 @@ void apply_up_axis(const C3dFile& file, UpAxis requested, Trial& t) {
     t.diagnostics.info("c3d_screen_axes", fmt::format("{}: {} is '{}'; only +Y and +Z are understood as up", file.name,
                                                       file.params.where("POINT", "Y_SCREEN"), yscreen));
   std::string reason;
-  const UpAxis up = resolve_up_axis(requested, meta_up, nullptr, UpAxis::kZ, reason);
+  const UpAxis up = resolve_up_axis(requested, meta_up, &t.markers, t.force_plates, UpAxis::kZ, reason, t.diagnostics, file.name);
   t.metadata["up_axis"] = reason;
   if (up == UpAxis::kY) {
     const Mat3 R = R_world_from_file(up);
@@ -962,6 +986,21 @@ void read_subject_metadata(const Params& P, Trial& t) {
     const double m = *h > 3.0 ? *h / 1000.0 : *h;
     if (m >= 0.3 && m <= 3.0) t.metadata["subject_height_m"] = format_number(m);
   }
+}
+
+// Every group with its parameters, in file order: the group records first, then groups that only
+// their parameters name (GROUP<id>).
+std::vector<C3dGroup> c3d_groups(const C3dParameters& raw) {
+  std::vector<C3dGroup> out;
+  std::map<std::string, std::size_t> index;
+  auto group = [&](const std::string& name, const std::string& description) -> C3dGroup& {
+    auto [it, fresh] = index.emplace(name, out.size());
+    if (fresh) out.push_back({name, description, {}});
+    return out[it->second];
+  };
+  for (const auto& [name, description] : raw.groups) group(name, description);
+  for (const C3dParameter& p : raw.parameters) group(p.group, "").parameters.push_back(p);
+  return out;
 }
 
 }  // namespace
@@ -987,6 +1026,7 @@ Trial read_c3d_bytes(std::span<const std::uint8_t> bytes, const std::string& nam
   read_events(file, t);
   apply_up_axis(file, options.up, t);
   read_subject_metadata(file.params, t);
+  t.c3d_groups = c3d_groups(raw);
   return t;
 }
 

@@ -106,6 +106,7 @@ struct OutParam {
   std::vector<double> numbers;
   std::string chars;  // char data, dims[0] x count, already padded
   std::string description;
+  bool locked = false;  // written with a negative name length
 };
 
 struct OutGroup {
@@ -180,7 +181,10 @@ void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
   auto start_record = [&]() {
     if (pending_next != 0) out.put_u16_at(pending_next, static_cast<std::uint16_t>(out.size() - pending_next));
   };
+  if (groups.size() > 127) fail("C3D writer: {} parameter groups; C3D holds at most 127", groups.size());
   for (std::size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].name.empty() || groups[g].name.size() > 127)
+      fail("C3D writer: the group name '{}' is empty or longer than 127 characters", groups[g].name.substr(0, 20));
     start_record();
     out.i8(static_cast<int>(groups[g].name.size()));
     out.i8(-(static_cast<int>(g) + 1));
@@ -195,8 +199,11 @@ void encode_parameters(Out& out, const std::vector<OutGroup>& groups) {
     for (const OutParam& p : groups[g].params) {
       for (int d : p.dims)
         if (d > 255 || d < 0) fail("C3D writer: {}:{} has a dimension of {}; C3D dimensions are at most 255", groups[g].name, p.name, d);
+      if (p.name.empty() || p.name.size() > 127)
+        fail("C3D writer: the parameter name '{}' in group {} is empty or longer than 127 characters", p.name.substr(0, 20),
+             groups[g].name);
       start_record();
-      out.i8(static_cast<int>(p.name.size()));
+      out.i8(p.locked ? -static_cast<int>(p.name.size()) : static_cast<int>(p.name.size()));
       out.i8(static_cast<int>(g) + 1);
       out.bytes(p.name);
       pending_next = out.size();
@@ -600,7 +607,58 @@ OutGroup manufacturer_group() {
   return g;
 }
 
-// Every group, POINT first (encode_parameter_section sets its DATA_START).
+// The groups the writer makes from the trial alone; a file's own copies of them are never kept.
+constexpr std::array<std::string_view, 5> kOwnedGroups{"POINT", "ANALOG", "FORCE_PLATFORM", "TRIAL", "EVENT"};
+
+// A parameter as the file stored it, to be written again unchanged.
+OutParam kept_parameter(const C3dGroup& g, const C3dParameter& p) {
+  std::size_t count = 1;
+  for (int d : p.dims) {
+    if (d < 0 || d > 255) fail("C3D writer: the kept parameter {}:{} has a dimension of {}; C3D dimensions are 0 to 255", g.name, p.name, d);
+    count *= static_cast<std::size_t>(d);
+  }
+  OutParam o{p.name, p.type, p.dims, {}, {}, p.description, p.locked};
+  if (p.type == -1) {
+    const std::size_t width = p.dims.empty() ? 1 : static_cast<std::size_t>(p.dims[0]);
+    for (const std::string& str : p.strings) {
+      std::string padded = str.substr(0, width);
+      padded.resize(width, ' ');
+      o.chars += padded;
+    }
+    o.chars.resize(count, ' ');
+  } else if (p.type == 1 || p.type == 2 || p.type == 4) {
+    if (p.numbers.size() != count)
+      fail("C3D writer: the kept parameter {}:{} has {} values for its {} elements", g.name, p.name, p.numbers.size(), count);
+    o.numbers = p.numbers;
+  } else {
+    fail("C3D writer: the kept parameter {}:{} has type {}, not -1, 1, 2 or 4", g.name, p.name, p.type);
+  }
+  return o;
+}
+
+// The trial's C3D groups the writer does not own: copied whole, or, for a group the writer also
+// writes (SUBJECTS, MANUFACTURER), the parameters it does not set are added to it.
+void add_kept_groups(const Trial& trial, std::vector<OutGroup>& groups) {
+  for (const C3dGroup& g : trial.c3d_groups) {
+    if (g.name.empty() || std::find(kOwnedGroups.begin(), kOwnedGroups.end(), g.name) != kOwnedGroups.end()) continue;
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const OutGroup& o) { return o.name == g.name; });
+    if (it == groups.end()) {
+      groups.push_back({g.name, g.description, {}});
+      it = groups.end() - 1;
+    }
+    // Only the writer's own parameters replace the file's: a file's repeated records (Vicon's
+    // PROCESSING has some) are all kept, in order.
+    const std::size_t own = it->params.size();
+    for (const C3dParameter& p : g.parameters) {
+      if (p.name.empty()) continue;
+      const auto own_end = it->params.begin() + static_cast<std::ptrdiff_t>(own);
+      const bool written = std::any_of(it->params.begin(), own_end, [&](const OutParam& o) { return o.name == p.name; });
+      if (!written) it->params.push_back(kept_parameter(g, p));
+    }
+  }
+}
+
+// Every group, POINT first (encode_parameter_section sets its DATA_START), then the kept ones.
 std::vector<OutGroup> parameter_groups(const Trial& trial, const WritePlan& plan) {
   std::vector<OutGroup> groups;
   groups.push_back(point_group(trial, plan.layout, plan.scales));
@@ -610,6 +668,7 @@ std::vector<OutGroup> parameter_groups(const Trial& trial, const WritePlan& plan
   groups.push_back(trial_group(plan.layout));
   if (!trial.markers.subject_prefix.empty()) groups.push_back(subjects_group(trial.markers.subject_prefix));
   groups.push_back(manufacturer_group());
+  add_kept_groups(trial, groups);
   return groups;
 }
 

@@ -12,6 +12,7 @@
 #include "hdm/core/file_util.h"
 #include "hdm/io/axes.h"
 #include "hdm/io/text_fields.h"
+#include "hdm/io/time_column.h"
 #include "hdm/io/units.h"
 
 namespace hdm {
@@ -84,7 +85,9 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
       m.labels.push_back(cc->first);
     }
     int& slot = marker_cols[it->second][static_cast<std::size_t>(cc->second)];
-    if (slot >= 0) fail("{}:{}: column {} ('{}') repeats an earlier column", name, header.number, c + 1, col);
+    if (slot >= 0)
+      fail("{}:{}: column {} ('{}') repeats column {} ('{}'): marker '{}' is given twice; rename one of them", name, header.number, c + 1,
+           col, slot + 1, cols[static_cast<std::size_t>(slot)], cc->first);
     slot = static_cast<int>(c);
   }
   for (std::size_t k = 0; k < marker_cols.size(); ++k)
@@ -107,16 +110,29 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
 
   const std::size_t nm = m.labels.size();
   const std::size_t max_cells = 1000000 + 2 * text.size();  // a full row spends at least 3 bytes per marker
-  std::vector<double> times;
+  TimeColumn times;
   std::optional<long long> first_frame;
   std::vector<double> magnitudes;
+  std::size_t final_line = lines.size();
+  for (std::size_t k = i + 1; k < lines.size(); ++k)
+    if (!is_blank(lines[k].text) && trim_view(lines[k].text).front() != '#') final_line = k;
   for (++i; i < lines.size(); ++i) {
     const TextLine& line = lines[i];
     if (is_blank(line.text) || trim_view(line.text).front() == '#') continue;
     auto f = split_fields(line.text, delim);
     while (f.size() > cols.size() && is_blank(f.back())) f.pop_back();
     if (f.size() > cols.size()) fail("{}:{}: {} fields on a row under a header of {} columns", name, line.number, f.size(), cols.size());
-    const std::size_t frame = times.size();
+    const std::size_t frame = times.times_s().size();
+    if (f.size() < cols.size()) {
+      // Every column must be there; an empty field between separators is a gap, a missing one is not.
+      const std::string what =
+          fmt::format("{}:{}: the row has {} of the header's {} fields", name, line.number, f.size(), cols.size());
+      if (i != final_line)
+        fail("{}; a row must list every column (leave the field empty between separators for a gap); fix or remove the line", what);
+      t.diagnostics.warn("csv.truncated", fmt::format("{}: the final row is cut short (was the file truncated?); it is left out", what),
+                         static_cast<std::int64_t>(frame), name);
+      break;
+    }
     if ((frame + 1) * std::max<std::size_t>(nm, 1) > max_cells)
       fail("{}:{}: {} markers x {} rows would need far more memory than a {}-byte file can describe", name, line.number, nm, frame + 1,
            text.size());
@@ -138,7 +154,7 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
     }
     double time = kNaN;
     get(time_col, time);
-    times.push_back(time);
+    times.add(time, line.number, name);
     m.positions_W.resize(m.positions_W.size() + nm, Vec3::Constant(kNaN));
     for (std::size_t k = 0; k < nm; ++k) {
       Vec3 p;
@@ -148,7 +164,8 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
         if (get(marker_cols[k][a], v) != FieldKind::kNumber) missing = true;
         p[static_cast<Eigen::Index>(a)] = v;
       }
-      if (missing) continue;
+      // (0, 0, 0) is how many exporters write a gap, as in C3D: no real marker sits at the origin.
+      if (missing || p.isZero(0.0)) continue;
       m.positions_W[frame * nm + k] = p * to_m;
       if (magnitudes.size() < 10000) magnitudes.push_back(p.norm() * to_m);
     }
@@ -162,16 +179,20 @@ Trial read_csv_text(std::string_view text, const std::string& name, const ReadOp
   }
 
   double rate = 0;
+  const std::optional<double> time_rate = times.rate_hz();
   if (meta.count("rate_hz")) {
     if (parse_field(meta["rate_hz"], rate) != FieldKind::kNumber || !(rate > 0))
       fail("{}: rate_hz '{}' is not a positive number", name, meta["rate_hz"]);
+    if (time_rate && !times.agrees_with(rate)) {
+      t.diagnostics.warn("csv.rate_mismatch",
+                         fmt::format("{}: '# rate_hz={}' says {:.6g} Hz but the time column advances at {:.6g} Hz; using the time "
+                                     "column's {:.6g} Hz (fix rate_hz or the time column so they agree; --strict refuses the file)",
+                                     name, meta["rate_hz"], rate, *time_rate, *time_rate));
+      rate = *time_rate;
+    }
   } else {
-    std::vector<double> dt;
-    for (std::size_t k = 1; k < times.size(); ++k)
-      if (std::isfinite(times[k]) && std::isfinite(times[k - 1]) && times[k] > times[k - 1]) dt.push_back(times[k] - times[k - 1]);
-    if (dt.empty()) fail("{}: no rate: add a '# rate_hz=...' line or a time column", name);
-    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
-    rate = 1.0 / dt[dt.size() / 2];
+    if (!time_rate) fail("{}: no rate: add a '# rate_hz=...' line or a time column", name);
+    rate = *time_rate;
   }
   if (!(rate > 0 && rate <= 1e7)) fail("{}: the rate {} Hz is not a frame rate (it must be between 0 and 10 MHz)", name, rate);
   m.rate_hz = rate;

@@ -1,5 +1,7 @@
 #include "hdm/io/force_plates.h"
 
+#include <fmt/format.h>
+
 #include <cassert>
 #include <algorithm>
 #include <cmath>
@@ -26,6 +28,34 @@ Mat3 plate_axes_from_corners(const std::array<Vec3, 4>& c) {
 void set_plate_geometry(ForcePlate& plate) {
   plate.R_WP = plate_axes_from_corners(plate.corners_W);
   plate.centre_W = (plate.corners_W[0] + plate.corners_W[1] + plate.corners_W[2] + plate.corners_W[3]) / 4.0;
+}
+
+std::optional<std::string> plate_corners_problem(const std::array<Vec3, 4>& c) {
+  for (std::size_t i = 0; i < 4; ++i)
+    if (!c[i].allFinite()) return fmt::format("corner {} is not a finite point", i + 1);
+  const Vec3 centre = (c[0] + c[1] + c[2] + c[3]) / 4.0;
+  if (!(centre.norm() <= kMaxPlateDistanceM))
+    return fmt::format("the centre ({:.3g}, {:.3g}, {:.3g}) m is more than {:g} m from the origin", centre.x(), centre.y(), centre.z(),
+                       kMaxPlateDistanceM);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double edge = (c[(i + 1) % 4] - c[i]).norm();
+    if (!(edge >= kMinPlateEdgeM && edge <= kMaxPlateEdgeM))
+      return fmt::format("the edge from corner {} to corner {} is {:.3g} m long (a plate's edges are {:g} to {:g} m)", i + 1,
+                         (i + 1) % 4 + 1, edge, kMinPlateEdgeM, kMaxPlateEdgeM);
+  }
+  const Vec3 d13 = c[2] - c[0], d24 = c[3] - c[1];
+  const Vec3 n = d13.cross(d24);
+  if (!(0.5 * n.norm() >= kMinPlateEdgeM * kMinPlateEdgeM)) return std::string("they do not span a plane (the plate has no area)");
+  // The plane through the centre with the diagonals' normal; each corner's distance from it.
+  const Vec3 u = n.normalized();
+  const double diagonal = std::max(d13.norm(), d24.norm());
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double off = std::abs((c[i] - centre).dot(u));
+    if (off > kMaxPlateWarp * diagonal)
+      return fmt::format("corner {} lies {:.3g} m off the plate's plane (more than {:g}% of its {:.3g} m diagonal): they are not a flat plate", i + 1,
+                         off, 100 * kMaxPlateWarp, diagonal);
+  }
+  return std::nullopt;
 }
 
 Vec3 sensor_to_surface_P(const Vec3& origin_P, int type) {

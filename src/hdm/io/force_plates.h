@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hdm/core/rotation.h"
@@ -22,6 +23,19 @@ Mat3 plate_axes_from_corners(const std::array<Vec3, 4>& corners_W);
 
 // Sets R_WP and centre_W from corners_W.
 void set_plate_geometry(ForcePlate& plate);
+
+// Limits a plate's corners must meet to be a plate (docs/io.md, "Force plates"): its centre within
+// kMaxPlateDistanceM of the origin, every edge between kMinPlateEdgeM and kMaxPlateEdgeM, its area at
+// least kMinPlateEdgeM², every corner within kMaxPlateWarp of the diagonal length off the plane of
+// the others' fit.
+inline constexpr double kMaxPlateDistanceM = 1000.0;
+inline constexpr double kMinPlateEdgeM = 0.01;
+inline constexpr double kMaxPlateEdgeM = 10.0;
+inline constexpr double kMaxPlateWarp = 0.05;
+
+// What is wrong with a plate's corners (m; "the centre (1e+10, 0, 0) m is more than 1000 m from
+// the origin"), nullopt when they describe a plate.
+std::optional<std::string> plate_corners_problem(const std::array<Vec3, 4>& corners_W);
 
 // The vector from S to C in plate axes (m) for a C3D ORIGIN `origin_P` (m). C3D writers disagree on
 // the direction of ORIGIN; as BTK and ezc3d do, an ORIGIN with positive z is taken as pointing from C

@@ -131,6 +131,26 @@ struct TimeSeriesTable {
   [[nodiscard]] std::optional<int> find(std::string_view column) const;
 };
 
+// One C3D parameter as stored in the file. Arrays are in C3D (Fortran) order: the first dimension
+// varies fastest. Char arrays hold one string per column (dims[0] characters each, trailing blanks
+// removed).
+struct C3dParameter {
+  std::string group, name, description;
+  int type = 0;                      // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<int> dims;             // empty for a scalar
+  std::vector<double> numbers;       // numeric types: every element
+  std::vector<std::string> strings;  // char type: every string
+  std::int64_t byte_offset = 0;      // where the record starts in the file
+  bool locked = false;
+};
+
+// A C3D group and its parameters as the file stored them (c3d.h), so that read -> write keeps what
+// hdm does not interpret (Vicon's PROCESSING with the subject's mass, a vendor's own groups).
+struct C3dGroup {
+  std::string name, description;
+  std::vector<C3dParameter> parameters;
+};
+
 // One recorded trial as read from any format.
 struct Trial {
   std::string source_path;
@@ -140,6 +160,7 @@ struct Trial {
   std::vector<Event> events;
   DerivedPoints derived_points;
   std::map<std::string, std::string> metadata;  // format, units in the file, up axis and why, software, subject
+  std::vector<C3dGroup> c3d_groups;             // a C3D file's groups as read, in file order; empty for other formats
   Diagnostics diagnostics;
 };
 
