@@ -35,8 +35,8 @@ void register_analyze_command(CLI::App& app) {
       "analyze",
       "the whole analysis: calibration (unless --model), pose fitting, inverse dynamics with foot contact (or "
       "measured forces), forward replay, joint power and work; writes every stage's files, summary.json and report.html");
-  cmd->add_option("TRIAL", o->trial, "movement trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--static", o->static_trial, "static trial for calibration")->check(CLI::ExistingFile);
+  cmd->add_option("TRIAL", o->trial, "movement trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingPath);
+  cmd->add_option("--static", o->static_trial, "static trial for calibration")->check(CLI::ExistingPath);
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   auto* grf = cmd->add_option("--grf", o->grf, "measured ground forces: an OpenSim GRF .mot applied to the feet")->check(CLI::ExistingFile);
   auto* plates = cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);

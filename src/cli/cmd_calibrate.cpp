@@ -28,8 +28,8 @@ void register_calibrate_command(CLI::App& app) {
                                  "writes the subject model and <model>_calibration.json");
   cal->add_option("TRIAL", o->trial, "movement trial (.c3d, .trc or .csv); a range-of-motion trial finds joint centres best")
       ->required()
-      ->check(CLI::ExistingFile);
-  cal->add_option("--static", o->static_trial, "static trial: the subject standing in the neutral pose")->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
+  cal->add_option("--static", o->static_trial, "static trial: the subject standing in the neutral pose")->check(CLI::ExistingPath);
   cal->add_option("-o,--out", o->out, "output subject model (.toml)")->capture_default_str();
   add_model_options(cal, o->model);
   add_param_options(cal, o->params);

@@ -27,7 +27,7 @@ struct Common {
 
 void add_common(CLI::App* cmd, Common& c, const std::string& default_out) {
   c.out = default_out;
-  cmd->add_option("TRIAL", c.trial, "marker trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("TRIAL", c.trial, "marker trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingPath);
   cmd->add_option("-o,--out", c.out, "output folder (the SVG plot and the JSON summary)")->capture_default_str();
   add_model_options(cmd, c.model);
   add_param_options(cmd, c.params);

@@ -31,7 +31,7 @@ void register_id_command(CLI::App& app) {
   cmd->add_option("TRIAL_OR_ANGLES", o->stage.input,
                   "a marker trial (.c3d, .trc, .csv: pose fitting runs first) or joint angles from hdm ik (angles.mot / .sto)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   auto* grf =
       cmd->add_option("--grf", o->stage.grf, "measured-force mode: an OpenSim GRF .mot (per-foot or per-plate columns) applied to the feet")

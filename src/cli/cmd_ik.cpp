@@ -26,7 +26,7 @@ void register_ik_command(CLI::App& app) {
       app.add_subcommand("ik",
                          "pose fitting: drag the body along the markers and write joint angles (angles.mot in deg, angles.csv in rad), "
                          "the pelvis pose, the model's markers (model_markers.trc), per-marker distances (m) and ik_summary.json");
-  ik->add_option("TRIAL", o->trial, "marker trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingFile);
+  ik->add_option("TRIAL", o->trial, "marker trial (.c3d, .trc or .csv)")->required()->check(CLI::ExistingPath);
   ik->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   add_model_options(ik, o->model);
   add_param_options(ik, o->params);

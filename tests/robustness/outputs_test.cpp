@@ -49,7 +49,8 @@ int staging_folders(const std::string& dir, const std::string& name) {
 class Outputs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = test::temp_dir("outputs_fixture");
+    // One folder per process: CTest runs each test as its own process, in parallel.
+    dir_ = test::temp_dir("outputs_fixture_" + std::to_string(getpid()));
     trial_ = dir_ + "/walk.c3d";
     model_ = dir_ + "/model.toml";
     const test::CliRun s = run("synth --motion walk --strides 1 --rate 50 -o " + trial_);
