@@ -16,7 +16,9 @@ TEST(SegmentScaling, OnlyAxesWithJointCentresAreScaledAndSidesShareThem) {
   EXPECT_FALSE(names.contains("thigh.x"));  // the thigh's joint centres lie on its axis
   EXPECT_TRUE(names.contains("pelvis.x"));  // hip width
   for (const auto& p : s.parameters()) {
-    if (p.name == "thigh.z") EXPECT_EQ(p.segments.size(), 2u);  // left and right together
+    if (p.name == "thigh.z") {
+      EXPECT_EQ(p.segments.size(), 2u);  // left and right together
+    }
   }
   const SegmentScaling apart(m, false);
   EXPECT_GT(apart.size(), s.size());
