@@ -21,6 +21,7 @@ void register_calibrate_command(CLI::App& app) {
     std::string solver = "dense";
     bool no_symmetry = false;
     bool json = false;
+    bool accept_poor = false;
   };
   auto o = std::make_shared<Opts>();
   auto* cal = app.add_subcommand("calibrate",
@@ -43,6 +44,7 @@ void register_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   cal->add_option("--rounds", o->calibration.max_rounds, "most pose-fit / update rounds")->check(CLI::Range(1, 50))->capture_default_str();
   cal->add_flag("--json", o->json, "print the calibration report as JSON");
+  add_accept_poor_option(cal, o->accept_poor);
   cal->callback([o] {
     check_output_files(calibrate_stage_files(o->out), input_files(o->model, o->params, {o->trial, o->static_trial}));
     finish_fit_options(o->calibration.fit, o->solver, o->trial_options.strict);
@@ -59,8 +61,10 @@ void register_calibrate_command(CLI::App& app) {
     std::string markerset;
     const ModelSpec spec = load_model_spec(start, motion, params, markerset);
     StageBars bars(!o->json);
-    const CalibrateStageResult r = run_calibrate_stage(spec, params, stage, std::ref(bars));
+    CalibrateStageResult r = run_calibrate_stage(spec, params, stage, std::ref(bars));
     bars.done();
+    r.markerset = markerset;
+    enforce_quality(r.quality, o->accept_poor, o->trial);
     const std::string report_path = write_calibrate_stage(o->out, r, stage);
     if (o->json) {
       print_json(calibrate_stage_json(r, stage, o->out));

@@ -83,7 +83,7 @@ TEST(QualityGate, CameraOutageIsAPoorResultNotAnInventedOne) {
   EXPECT_THAT(r.out, HasSubstr("50 of 265 frames"));
   EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));
 
-  // hdm ik and hdm id apply the same gate to their part.
+  // hdm ik, hdm id and hdm calibrate apply the same gate to their part.
   const test::CliRun ik = test::run_hdm("ik " + trial + " -o " + dir + "/ik");
   EXPECT_EQ(ik.status, kPoor) << ik.out;
   EXPECT_THAT(ik.out, HasSubstr("quality.sparse_frames"));
@@ -91,6 +91,10 @@ TEST(QualityGate, CameraOutageIsAPoorResultNotAnInventedOne) {
   const test::CliRun id = test::run_hdm("id " + trial + " --mass 75 -o " + dir + "/id");
   EXPECT_EQ(id.status, kPoor) << id.out;
   EXPECT_FALSE(fs::exists(dir + "/id/id_summary.json"));
+  const test::CliRun cal = test::run_hdm("calibrate " + trial + " --mass 75 -o " + dir + "/subject.toml");
+  EXPECT_EQ(cal.status, kPoor) << cal.out;
+  EXPECT_THAT(cal.out, HasSubstr("quality.sparse_frames"));
+  EXPECT_FALSE(fs::exists(dir + "/subject.toml"));
 }
 
 TEST(QualityGate, AcceptPoorWritesTheResultMarkedAsPoor) {

@@ -66,6 +66,7 @@ CalibrateStageResult run_calibrate_stage(const ModelSpec& start, const Params& p
                                       if (progress) progress("calibration", round, rounds + 1);
                                     });
   report_body_mass(r.mass, r.calibration.mass_kg, r.mass_notes);
+  r.quality = check_fit_quality(r.calibration.final_fit, static_cast<int>(start.markers.size()), params.quality);
   r.provenance = provenance_of(params, {options.trial, options.static_trial});
   return r;
 }
@@ -74,6 +75,8 @@ nlohmann::json calibrate_stage_json(const CalibrateStageResult& r, const Calibra
   nlohmann::json report = calibration_report_json(r.calibration, options.trial, options.static_trial, model_path);
   report["mass_source"] = r.mass.source;
   report["static_plates_mass_kg"] = r.mass.static_plates_kg ? nlohmann::json(*r.mass.static_plates_kg) : nlohmann::json(nullptr);
+  report["quality"] = quality_json(r.quality);
+  if (!r.markerset.empty()) report["markerset"] = r.markerset;
   add_provenance(report, r.provenance);
   return report;
 }

@@ -52,6 +52,8 @@ struct CalibrateStageResult {
   BodyMass mass;
   Diagnostics mass_notes;  // the static trial's plates as a scale
   Provenance provenance;
+  QualityReport quality;  // the final fit's checks (quality.h)
+  std::string markerset;  // chosen from the trial's labels ("" = as given)
 };
 CalibrateStageResult run_calibrate_stage(const ModelSpec& start, const Params& params, const CalibrateStageOptions& options,
                                          const StageProgress& progress = {});
