@@ -1,9 +1,9 @@
 #pragma once
 // The quality gate: plausibility checks on a result before it is presented as one. A check that fails
 // means the numbers describe the software's trouble (a wrong marker set, a lost recording, a body that
-// did not follow the markers), not the subject's movement. `hdm analyze`, `hdm calibrate`, `hdm ik` and `hdm id` exit
-// with code 3 and write nothing when a check fails, unless `--accept-poor` is given; then the result
-// is written marked as poor (summary.json "quality", the top of report.html).
+// did not follow the markers), not the subject's movement. `hdm analyze`, `hdm calibrate`, `hdm ik`
+// and `hdm id` exit with code 3 and write nothing when a check fails, unless `--accept-poor` is given;
+// then the result is written marked as poor (summary.json "quality", the top of report.html).
 //
 // The limits are parameters ([quality] in the parameter file, `--set quality.max_marker_rms_mm=40`),
 // so a lab can tighten or relax them and the choice is recorded in params.toml.
