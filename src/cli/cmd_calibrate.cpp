@@ -55,8 +55,7 @@ void register_calibrate_command(CLI::App& app) {
     start.mass_kg.reset();  // calibration rescales to the mass at the end
     CalibrateStageOptions stage{o->trial, o->static_trial, read_options(o->trial_options), o->calibration};
     const Params params = load_params(o->params);
-    Trial motion = read_trial(o->trial, stage.read);
-    motion.source_path = o->trial;
+    const Trial motion = read_trial(o->trial, stage.read);
     stage.motion = &motion;
     std::string markerset;
     const ModelSpec spec = load_model_spec(start, motion, params, markerset);

@@ -73,7 +73,6 @@ void register_id_command(CLI::App& app) {
       spec = load_model_spec(o->model);
     } else {
       trial = read_trial(o->stage.input, o->stage.read);
-      trial.source_path = o->stage.input;
       o->stage.trial = &trial;
       spec = load_model_spec(o->model, trial, params, markerset);
     }

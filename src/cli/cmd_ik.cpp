@@ -38,8 +38,7 @@ void register_ik_command(CLI::App& app) {
     OutputFolder out(o->out, input_files(o->model, o->params, {o->trial}), command_line());
     finish_fit_options(o->fit, o->solver, o->trial_options.strict);
     const Params params = load_params(o->params);
-    Trial trial = read_trial(o->trial, read_options(o->trial_options));
-    trial.source_path = o->trial;
+    const Trial trial = read_trial(o->trial, read_options(o->trial_options));
     std::string markerset;
     const BodyModel model = BodyModel::compile(load_model_spec(o->model, trial, params, markerset));
     StageBars bars(!o->json);

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <set>
 
 #include "hdm/core/error.h"
@@ -16,10 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-void put(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 std::vector<std::string> names_in(const std::string& dir) {
   std::vector<std::string> names;
@@ -39,7 +34,7 @@ TEST(WriteTextFile, WritesAndReplacesTheWholeFileLeavingNoTemporary) {
 // The old writer opened "<path>.tmp" and followed a symlink planted there, overwriting its target.
 TEST(WriteTextFile, APlantedTmpSymlinkIsNotWrittenThrough) {
   const std::string dir = test::temp_dir("planted");
-  put(dir + "/victim.txt", "keep me");
+  test::write_file(dir + "/victim.txt", "keep me");
   fs::create_symlink(dir + "/victim.txt", dir + "/summary.json.tmp");
   write_text_file(dir + "/summary.json", "{}\n");
   EXPECT_EQ(read_text_file(dir + "/victim.txt"), "keep me");
@@ -50,7 +45,7 @@ TEST(WriteTextFile, APlantedTmpSymlinkIsNotWrittenThrough) {
 // A symlink at the path itself is replaced by the new file; its target is left alone.
 TEST(WriteTextFile, ASymlinkAtThePathIsReplacedNotFollowed) {
   const std::string dir = test::temp_dir("link");
-  put(dir + "/victim.txt", "keep me");
+  test::write_file(dir + "/victim.txt", "keep me");
   fs::create_symlink(dir + "/victim.txt", dir + "/out.txt");
   write_text_file(dir + "/out.txt", "new");
   EXPECT_EQ(read_text_file(dir + "/victim.txt"), "keep me");

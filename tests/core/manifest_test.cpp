@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -21,17 +20,13 @@ namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
-void put(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
 // A small output folder: two files at the top, one in a subfolder, and its manifest.
 std::string folder_with_manifest(const std::string& name) {
   const std::string dir = test::temp_dir(name);
-  put(dir + "/summary.json", "{}\n");
-  put(dir + "/power.sto", "power\n1 2 3\n");
+  test::write_file(dir + "/summary.json", "{}\n");
+  test::write_file(dir + "/power.sto", "power\n1 2 3\n");
   fs::create_directory(dir + "/id");
-  put(dir + "/id/grf.mot", "grf\n");
+  test::write_file(dir + "/id/grf.mot", "grf\n");
   Manifest m;
   m.hdm_version = "9.9.9";
   m.command_line = "hdm analyze walk.c3d -o out";
@@ -67,7 +62,7 @@ TEST(Manifest, AWholeFolderVerifies) {
 // Same size, different bytes: only the hash tells.
 TEST(Manifest, AModifiedFileIsFound) {
   const std::string dir = folder_with_manifest("modified");
-  put(dir + "/power.sto", "power\n1 2 4\n");
+  test::write_file(dir + "/power.sto", "power\n1 2 4\n");
   const ManifestCheck c = verify_manifest(dir);
   EXPECT_FALSE(c.ok());
   EXPECT_THAT(c.problems, ElementsAre(HasSubstr("power.sto: SHA-256 differs")));
@@ -75,9 +70,9 @@ TEST(Manifest, AModifiedFileIsFound) {
 
 TEST(Manifest, AResizedMissingOrAddedFileIsFound) {
   const std::string dir = folder_with_manifest("changed");
-  put(dir + "/summary.json", "{\"a\": 1}\n");
+  test::write_file(dir + "/summary.json", "{\"a\": 1}\n");
   fs::remove(dir + "/id/grf.mot");
-  put(dir + "/id/replay.sto", "stale\n");
+  test::write_file(dir + "/id/replay.sto", "stale\n");
   const ManifestCheck c = verify_manifest(dir);
   EXPECT_THAT(c.problems, ::testing::UnorderedElementsAre(HasSubstr("summary.json: 9 bytes, the manifest lists 3"),
                                                           HasSubstr("id/grf.mot: listed in the manifest but missing"),
@@ -88,7 +83,7 @@ TEST(Manifest, AFolderWithoutAnHdmManifestIsNotAnOutput) {
   const std::string dir = test::temp_dir("none");
   EXPECT_FALSE(is_hdm_output(dir));
   EXPECT_THROW(verify_manifest(dir), Error);
-  put(dir + "/manifest.json", R"({"name": "a web app", "files": []})");
+  test::write_file(dir + "/manifest.json", R"({"name": "a web app", "files": []})");
   EXPECT_FALSE(is_hdm_output(dir));
   try {
     (void)read_manifest(dir);
@@ -100,7 +95,7 @@ TEST(Manifest, AFolderWithoutAnHdmManifestIsNotAnOutput) {
 
 TEST(Manifest, ASymlinkInTheFolderIsRefused) {
   const std::string dir = test::temp_dir("symlink");
-  put(dir + "/a.txt", "a");
+  test::write_file(dir + "/a.txt", "a");
   fs::create_symlink(dir + "/a.txt", dir + "/b.txt");
   try {
     (void)list_output_files(dir);

@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 
 #include "hdm/core/error.h"
@@ -21,10 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-void put(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 // Entries of `dir` whose name starts with `prefix`.
 int count_prefixed(const std::string& dir, const std::string& prefix) {
@@ -115,7 +110,7 @@ TEST(OutputFolder, AnEmptyFolderIsReplaced) {
 
 TEST(OutputFolder, AFolderHoldingAnInputIsRefused) {
   const std::string dir = test::temp_dir("holds_input");
-  put(dir + "/walk.c3d", "trial");
+  test::write_file(dir + "/walk.c3d", "trial");
   const std::string e = error_of([&] { OutputFolder out(dir, {dir + "/walk.c3d"}); });
   EXPECT_THAT(e, HasSubstr("holds the input " + dir + "/walk.c3d"));
   EXPECT_THAT(e, HasSubstr("Choose another output folder"));
@@ -131,14 +126,14 @@ TEST(OutputFolder, AFolderHoldingAnInputIsRefused) {
 
 TEST(OutputFolder, AnInputAsTheFolderIsRefused) {
   const std::string dir = test::temp_dir("is_input");
-  put(dir + "/walk.c3d", "trial");
+  test::write_file(dir + "/walk.c3d", "trial");
   EXPECT_THAT(error_of([&] { OutputFolder out(dir + "/walk.c3d", {dir + "/walk.c3d"}); }), HasSubstr("is the input"));
   EXPECT_EQ(read_text_file(dir + "/walk.c3d"), "trial");
 }
 
 TEST(OutputFolder, AFolderOfTheUsersOwnDataIsRefused) {
   const std::string dir = test::temp_dir("users");
-  put(dir + "/thesis.tex", "years of work");
+  test::write_file(dir + "/thesis.tex", "years of work");
   const std::string e = error_of([&] { OutputFolder out(dir, {}); });
   EXPECT_THAT(e, HasSubstr("is not empty and is not an hdm output"));
   EXPECT_THAT(e, HasSubstr("choose a new or empty folder"));
@@ -148,7 +143,7 @@ TEST(OutputFolder, AFolderOfTheUsersOwnDataIsRefused) {
 TEST(OutputFolder, AnOutputWithAFileAddedAfterTheRunIsRefused) {
   const std::string target = test::temp_dir("added") + "/out";
   run_into(target, {{"summary.json", "1"}});
-  put(target + "/notes.txt", "mine");
+  test::write_file(target + "/notes.txt", "mine");
   const std::string e = error_of([&] { OutputFolder out(target, {}); });
   EXPECT_THAT(e, HasSubstr("did not write (notes.txt)"));
   EXPECT_EQ(read_text_file(target + "/notes.txt"), "mine");
@@ -156,7 +151,7 @@ TEST(OutputFolder, AnOutputWithAFileAddedAfterTheRunIsRefused) {
 
 TEST(OutputFolder, AFileAsTheFolderIsRefused) {
   const std::string dir = test::temp_dir("file");
-  put(dir + "/out", "x");
+  test::write_file(dir + "/out", "x");
   EXPECT_THAT(error_of([&] { OutputFolder out(dir + "/out", {}); }), HasSubstr("exists and is not a folder"));
 }
 
@@ -166,7 +161,7 @@ TEST(OutputFolder, AnUnwritableParentFailsAtOnce) {
   const std::string e = error_of([] { OutputFolder out("/sys/hdm-test-out", {}); });
   EXPECT_THAT(e, HasSubstr("/sys/hdm-test-out: cannot write in the folder /sys"));
   const std::string dir = test::temp_dir("parent_file");
-  put(dir + "/file", "x");
+  test::write_file(dir + "/file", "x");
   EXPECT_THAT(error_of([&] { OutputFolder out(dir + "/file/out", {}); }), HasSubstr("is not a folder"));
 }
 
@@ -175,7 +170,7 @@ TEST(OutputFolder, ALeftoverStagingFolderOfAGoneProcessIsRemoved) {
   const std::string stale = dir + "/out.hdm-tmp-" + std::to_string(dead_pid()) + "-abcdef";
   const std::string alive = dir + "/out.hdm-tmp-" + std::to_string(getppid()) + "-abcdef";
   fs::create_directories(stale + "/id");
-  put(stale + "/id/replay.sto", "old");
+  test::write_file(stale + "/id/replay.sto", "old");
   fs::create_directories(alive);
   run_into(dir + "/out", {{"a.txt", "a"}});
   EXPECT_FALSE(fs::exists(stale));
@@ -197,7 +192,7 @@ TEST(OutputFolder, TheSignalCleanupRemovesTheStagingFolder) {
 
 TEST(CheckNotAnInput, TheSameFileByAnyNameIsFound) {
   const std::string dir = test::temp_dir("names");
-  put(dir + "/x.c3d", "trial");
+  test::write_file(dir + "/x.c3d", "trial");
   fs::create_symlink(dir + "/x.c3d", dir + "/link.c3d");
   fs::create_hard_link(dir + "/x.c3d", dir + "/hard.c3d");
   for (const std::string& out : {dir + "/x.c3d", dir + "/./x.c3d", dir + "/link.c3d", dir + "/hard.c3d"})
@@ -219,7 +214,7 @@ TEST(CheckOutputFiles, MakesTheFolderAndRemovesATemporaryAKilledRunLeft) {
   const std::string dir = test::temp_dir("files");
   const std::string left = dir + "/new/" + temporary_file_prefix("a.c3d") + std::to_string(dead_pid()) + "-0123456789";
   fs::create_directories(dir + "/new");
-  put(left, "half");
+  test::write_file(left, "half");
   check_output_files({dir + "/new/a.c3d", dir + "/newer/b.c3d"}, {});
   EXPECT_FALSE(fs::exists(left));
   EXPECT_TRUE(fs::is_directory(dir + "/newer"));

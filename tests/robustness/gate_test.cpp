@@ -7,11 +7,11 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "hdm/core/file_util.h"
 #include "hdm/io/trial_io.h"
 #include "support/test_support.h"
 
@@ -23,11 +23,6 @@ using ::testing::Not;
 namespace fs = std::filesystem;
 
 constexpr int kPoor = 3;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // A short synthetic walk (two strides at 120 Hz) made by hdm synth, once per test binary.
 const std::string& walk_c3d() {
@@ -60,7 +55,7 @@ TEST(QualityGate, AGoodTrialPassesAndSaysSoInTheSummary) {
   EXPECT_TRUE(s["quality"]["passed"].get<bool>());
   EXPECT_FALSE(s["quality"]["accepted_poor"].get<bool>());
   EXPECT_GE(s["quality"]["checks"].size(), 7u);
-  EXPECT_THAT(slurp(out + "/report.html"), Not(HasSubstr("POOR RESULT")));
+  EXPECT_THAT(read_text_file(out + "/report.html"), Not(HasSubstr("POOR RESULT")));
 }
 
 TEST(QualityGate, TightenedLimitFailsTheSameTrialWithExitCode3AndWritesNothing) {
@@ -103,11 +98,11 @@ TEST(QualityGate, AcceptPoorWritesTheResultMarkedAsPoor) {
   const test::CliRun r = test::run_hdm("analyze " + trial + " --mass 75 --accept-poor -o " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("POOR RESULT"));
-  const nlohmann::json s = nlohmann::json::parse(slurp(out + "/summary.json"));
+  const nlohmann::json s = nlohmann::json::parse(read_text_file(out + "/summary.json"));
   EXPECT_FALSE(s["quality"]["passed"].get<bool>());
   EXPECT_TRUE(s["quality"]["accepted_poor"].get<bool>());
   EXPECT_THAT(s["quality"]["failed"].dump(), HasSubstr("quality.sparse_frames"));
-  const std::string page = slurp(out + "/report.html");
+  const std::string page = read_text_file(out + "/report.html");
   EXPECT_THAT(page, HasSubstr("POOR RESULT, written because of --accept-poor"));
   EXPECT_LT(page.find("POOR RESULT"), page.find(">Summary</h2>"));  // at the top, before the first section
 }
@@ -146,11 +141,11 @@ TEST(DoorChecks, MillimetreValuesUnderAMetreHeaderNameTheUnit) {
   // A TRC in mm whose header says m: the body spans more than a kilometre.
   const std::string dir = test::temp_dir("gate_units");
   ASSERT_EQ(test::run_hdm("synth --motion walk --strides 1 -o " + dir + "/walk.trc").status, 0);
-  std::string text = slurp(dir + "/walk.trc");
+  std::string text = read_text_file(dir + "/walk.trc");
   const std::size_t units = text.find("\tmm\t");
   ASSERT_NE(units, std::string::npos);
   text.replace(units, 4, "\tm\t");
-  std::ofstream(dir + "/wrong.trc") << text;
+  test::write_file(dir + "/wrong.trc", text);
   const test::CliRun r = test::run_hdm("analyze " + dir + "/wrong.trc --mass 75 -o " + dir + "/out");
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("length unit is wrong"));
@@ -197,7 +192,7 @@ TEST(MarkersetChoice, PlugInGaitTrialWithoutMarkersetGetsPlugInGait) {
   const test::CliRun r = test::run_hdm("ik " + motion + " -o " + dir + "/ik");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("marker set plug-in-gait (built-in marker set)"));
-  const nlohmann::json s = nlohmann::json::parse(slurp(dir + "/ik/ik_summary.json"));
+  const nlohmann::json s = nlohmann::json::parse(read_text_file(dir + "/ik/ik_summary.json"));
   EXPECT_THAT(s["markerset"].get<std::string>(), HasSubstr("plug-in-gait"));
 }
 

@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <random>
 #include <thread>
@@ -32,10 +31,6 @@ using ::testing::Not;
 // stdout and stderr together: the error messages are on stderr.
 test::CliRun run(const std::string& args) {
   return test::run_hdm(args, true);
-}
-
-void put(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
 }
 
 int staging_folders(const std::string& dir, const std::string& name) {
@@ -81,7 +76,7 @@ TEST_F(Outputs, CalibrateOverItsTrialIsRefused) {
   EXPECT_THAT(r.out, HasSubstr("Give another output path"));
   EXPECT_EQ(sha256_file(dir + "/x.c3d"), before);
   // params.toml beside the model is an output too: the run's own parameter file is not replaced.
-  put(dir + "/params.toml", "");
+  test::write_file(dir + "/params.toml", "");
   const test::CliRun p = run("calibrate " + dir + "/x.c3d --params " + dir + "/params.toml -o " + dir + "/subject.toml");
   EXPECT_EQ(p.status, 1) << p.out;
   EXPECT_THAT(p.out, HasSubstr("params.toml: is the input"));
@@ -146,7 +141,7 @@ TEST_F(Outputs, ARerunLeavesNoStaleFile) {
 
 TEST_F(Outputs, APlantedTmpSymlinkIsNeverWrittenThrough) {
   const std::string dir = test::temp_dir("planted");
-  put(dir + "/victim.txt", "keep me");
+  test::write_file(dir + "/victim.txt", "keep me");
   // A file output: the old writer opened <path>.tmp, following the link.
   fs::create_symlink(dir + "/victim.txt", dir + "/t.c3d.tmp");
   fs::create_symlink(dir + "/victim.txt", dir + "/p.toml.tmp");
@@ -176,7 +171,7 @@ TEST_F(Outputs, AnUnwritableOutputFailsBeforeComputing) {
   EXPECT_EQ(good.status, 0) << good.out;
   EXPECT_THAT(good.out, HasSubstr("pose fitting"));
 
-  put(dir + "/file", "x");
+  test::write_file(dir + "/file", "x");
   std::vector<std::pair<std::string, std::string>> cases{{dir + "/file/out", "is not a folder"}};
   if (fs::is_directory("/sys")) cases.emplace_back("/sys/hdm-test-out", "cannot write in the folder /sys");  // even for root
   for (const auto& [out, cause] : cases) {
@@ -197,7 +192,7 @@ TEST_F(Outputs, AnUnwritableOutputFailsBeforeComputing) {
 
 TEST_F(Outputs, AFolderOfOtherDataIsRefused) {
   const std::string dir = test::temp_dir("others");
-  put(dir + "/thesis.tex", "years of work");
+  test::write_file(dir + "/thesis.tex", "years of work");
   const test::CliRun r = run(analyze_command(dir));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr(dir + ": the folder is not empty and is not an hdm output (it has no manifest.json)"));
@@ -232,7 +227,7 @@ TEST_F(Outputs, TheManifestFindsAModifiedFile) {
   ASSERT_EQ(run(analyze_command(out)).status, 0);
   std::string grf = read_text_file(out + "/id/grf.mot");
   grf[grf.size() - 2] = grf[grf.size() - 2] == '1' ? '2' : '1';  // one digit, same size
-  put(out + "/id/grf.mot", grf);
+  test::write_file(out + "/id/grf.mot", grf);
   EXPECT_FALSE(verify_manifest(out).ok());
   const test::CliRun v = run("verify " + out);
   EXPECT_EQ(v.status, 1) << v.out;

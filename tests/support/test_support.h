@@ -21,6 +21,9 @@ std::string hdm_executable();
 std::string source_dir();
 // A fresh empty temporary directory for one test.
 std::string temp_dir(const std::string& name);
+// Writes `text` to `path` as it is (binary), replacing the file: the set-up of a test, not the writer
+// under test.
+void write_file(const std::string& path, const std::string& text);
 
 // Runs the hdm executable with `args` (shell words) and returns its exit status and what it printed:
 // stdout, plus stderr when with_stderr.

@@ -47,7 +47,7 @@ std::string warnings_digest(const Diagnostics& diagnostics, std::size_t max_line
       "marker_jump",           "marker_gap",      "nonfinite_samples", "replay.fell",      "mass_from_volume",  "marker_unplaced"};
   struct Group {
     std::string code, first;
-    std::size_t count = 0, rank = 0, seen = 0;
+    std::size_t count = 0, rank = 0;
   };
   std::vector<Group> groups;
   std::size_t total = 0;
@@ -57,7 +57,7 @@ std::string warnings_digest(const Diagnostics& diagnostics, std::size_t max_line
     auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) { return g.code == d.code; });
     if (it == groups.end()) {
       const auto at = std::find(kOrder.begin(), kOrder.end(), d.code);
-      groups.push_back({d.code, d.message, 0, static_cast<std::size_t>(at - kOrder.begin()), groups.size()});
+      groups.push_back({d.code, d.message, 0, static_cast<std::size_t>(at - kOrder.begin())});
       it = groups.end() - 1;
     }
     ++it->count;

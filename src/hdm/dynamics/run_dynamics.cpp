@@ -115,6 +115,13 @@ std::string replay_text(const DynamicsResult& r) {
   return out;
 }
 
+void check_dynamics_rate(double rate_hz, const std::string& what) {
+  if (rate_hz < kMinDynamicsRateHz)
+    fail("{}: the trial is sampled at {:g} Hz; joint torques need the accelerations of at least {:g} Hz capture (gait labs "
+         "record at 100-200 Hz)",
+         what, rate_hz, kMinDynamicsRateHz);
+}
+
 DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const PoseTrack& fitted, const DynamicsOptions& options,
                             const std::function<void(int, int)>& progress) {
   DynamicsResult r;
@@ -123,10 +130,7 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   check_track(model, fitted, "inverse dynamics", 3);
   if (!(options.filter_hz >= 0.0) || !std::isfinite(options.filter_hz))
     fail("--filter-hz {}: the low-pass cutoff of the angles must be 0 (off) or a positive frequency in Hz", options.filter_hz);
-  if (fitted.rate_hz < kMinDynamicsRateHz)
-    fail("inverse dynamics: the trial is sampled at {:g} Hz; joint torques need the accelerations of at least {:g} Hz capture "
-         "(gait labs record at 100-200 Hz)",
-         fitted.rate_hz, kMinDynamicsRateHz);
+  check_dynamics_rate(fitted.rate_hz, "inverse dynamics");
   r.track = lowpass_poses(fitted, options.filter_hz);
   r.id_options = options.id;
   if (!options.plates.empty()) r.plates_at_frames = plates_at_frames(options.plates, r.track.rate_hz, r.track.frames(), r.track.start_s);

@@ -67,6 +67,8 @@ struct DynamicsResult {
 // Slowest capture inverse dynamics accepts: below it a step spans a large part of a heel strike and
 // the accelerations are guesses.
 inline constexpr double kMinDynamicsRateHz = 30.0;
+// Throws hdm::Error naming `what` (a file, or the stage) when `rate_hz` is below kMinDynamicsRateHz.
+void check_dynamics_rate(double rate_hz, const std::string& what);
 
 // Throws hdm::Error for unusable input (fewer than 3 frames, non-finite angles, a floor tilted more than
 // 5 degrees, MeasuredForces without plates); `progress` gets (steps done, steps total) of the inverse

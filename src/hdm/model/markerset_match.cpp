@@ -53,10 +53,16 @@ MarkersetChoice choose_markerset(const std::vector<std::string>& labels, const s
     MarkerSet set = load_markerset(name);
     scored.emplace_back(score_markerset(labels, set.markers, name), std::move(set.markers));
   }
-  for (const auto& [s, m] : scored) choice.candidates.push_back(s);
-  std::stable_sort(choice.candidates.begin(), choice.candidates.end(), [](const MarkersetScore& a, const MarkersetScore& b) {
-    return a.fraction() != b.fraction() ? a.fraction() > b.fraction() : a.matched > b.matched;
+  // Every set in order of how well it names the labels (ties: the larger match); the model's own
+  // markers keep their place at 0 in `scored`.
+  std::vector<std::size_t> order(scored.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const MarkersetScore& x = scored[a].first;
+    const MarkersetScore& y = scored[b].first;
+    return x.fraction() != y.fraction() ? x.fraction() > y.fraction() : x.matched > y.matched;
   });
+  for (std::size_t i : order) choice.candidates.push_back(scored[i].first);
 
   const auto take = [&](std::size_t i, bool builtin) {
     choice.builtin = builtin;
@@ -70,15 +76,14 @@ MarkersetChoice choose_markerset(const std::vector<std::string>& labels, const s
     return choice;
   };
   if (!own.empty() && passes(scored[0].first, min_matched, min_fraction)) return take(0, false);
-  // The best built-in set (the model's own markers lost already, or there are none).
+  // The best built-in set that passes (the model's own markers lost already, or there are none).
+  const std::size_t own_index = own.empty() ? scored.size() : 0;
   std::size_t best = scored.size();
-  for (std::size_t i = own.empty() ? 0 : 1; i < scored.size(); ++i) {
-    const MarkersetScore& s = scored[i].first;
-    if (!passes(s, min_matched, min_fraction)) continue;
-    if (best == scored.size() || s.fraction() > scored[best].first.fraction() ||
-        (s.fraction() == scored[best].first.fraction() && s.matched > scored[best].first.matched))
+  for (std::size_t i : order)
+    if (i != own_index && passes(scored[i].first, min_matched, min_fraction)) {
       best = i;
-  }
+      break;
+    }
   if (best < scored.size()) return take(best, true);
 
   std::string closest;

@@ -49,10 +49,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   };
 
   check_marker_trial(start.markers, trial.markers, trial.source_path);
-  if (trial.markers.rate_hz < kMinDynamicsRateHz)
-    fail("{}: the trial is sampled at {:g} Hz; joint torques need the accelerations of at least {:g} Hz capture (gait labs record at "
-         "100-200 Hz)",
-         trial.source_path, trial.markers.rate_hz, kMinDynamicsRateHz);
+  check_dynamics_rate(trial.markers.rate_hz, trial.source_path);
   // 1. Calibration, to the given mass or the one the file records.
   r.body_mass = choose_body_mass(options.calibration.mass_kg, trial, static_trial, params.world.gravity_m_s2.norm());
   if (!options.calibrate && !options.calibration.mass_kg) {  // a subject model keeps its own mass; the file's is not applied

@@ -115,9 +115,7 @@ std::string calibrate_stage_text(const CalibrateStageResult& r, const CalibrateS
 
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const std::string& trial_path, const ReadOptions& read,
                            const FitOptions& fit, const StageProgress& progress) {
-  Trial trial = read_trial(trial_path, read);
-  trial.source_path = trial_path;
-  return run_ik_stage(model, params, trial, fit, progress);
+  return run_ik_stage(model, params, read_trial(trial_path, read), fit, progress);
 }
 
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const Trial& trial, const FitOptions& fit,

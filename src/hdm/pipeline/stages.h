@@ -76,7 +76,7 @@ struct IkStageResult {
 };
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const std::string& trial_path, const ReadOptions& read,
                            const FitOptions& fit, const StageProgress& progress = {});
-// The same on a trial already read (its source_path is the input).
+// The same on a trial already read (read_trial's source_path names the input).
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const Trial& trial, const FitOptions& fit,
                            const StageProgress& progress = {});
 // angles.mot/.csv, root_pose.csv, model_markers.trc, marker_distances.csv, ik_summary.json, params.toml,
