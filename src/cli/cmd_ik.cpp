@@ -17,7 +17,7 @@ void register_ik_command(CLI::App& app) {
     ParamOptions params;
     TrialOptions trial_options;
     FitOptions fit;
-    std::string solver = "quick";
+    std::string solver = "dense";
     bool json = false;
     bool accept_poor = false;
   };

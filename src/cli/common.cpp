@@ -99,8 +99,9 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
   app->add_option("--substeps", fit.substeps, "world steps per frame")->check(CLI::Range(1, 100))->capture_default_str();
   app->add_option(
          "--solver", solver,
-         "ODE solver: dense (dWorldStep) or quick (dWorldQuickStep, 50 iterations, seeded every step: about 2x faster, as good "
-         "on the markers, a few degrees apart at ankles and toes; hdm ik ships quick, stages feeding dynamics dense; see hdm bench)")
+         "ODE solver: dense (dWorldStep, the default of every stage, so that hdm ik then hdm id gives hdm analyze's torques) or "
+         "quick (dWorldQuickStep, 50 iterations, seeded every step: about 2x faster, as good on the markers, a few degrees apart at "
+         "ankles and toes, which inverse dynamics feels; see hdm bench)")
       ->check(CLI::IsMember({"quick", "dense"}))
       ->capture_default_str();
   app->add_flag(

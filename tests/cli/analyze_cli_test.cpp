@@ -11,6 +11,7 @@
 
 #include "hdm/core/sha256.h"
 #include "hdm/core/version.h"
+#include "hdm/io/sto.h"
 #include "support/test_support.h"
 
 namespace hdm {
@@ -224,6 +225,36 @@ TEST(AnalyzeCli, IdAloneGivesTheNumbersOfAnalyze) {
   const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
   const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
   EXPECT_EQ(ta.substr(ta.find("endheader")), tb.substr(tb.find("endheader")));
+}
+
+// The case: hdm calibrate, then hdm ik, then hdm id on the angles it wrote, gives the torques
+// hdm analyze gives on the same real trial (every stage fits with the same solver, the angles file
+// carries the pose to 9 digits, and id runs the analysis' dynamics recipe).
+TEST(AnalyzeCli, CalibrateIkIdChainGivesTheTorquesOfAnalyze) {
+  HDM_SHARED_FILE_OR_SKIP(walk, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const std::string dir = test::temp_dir("stage_chain_cli");
+  ASSERT_EQ(run("calibrate " + walk + " -o " + dir + "/cal/subject.toml").status, 0);
+  const std::string model = " --model " + dir + "/cal/subject.toml";
+  ASSERT_EQ(run("ik " + walk + model + " -o " + dir + "/ik").status, 0);
+  ASSERT_EQ(run("id " + dir + "/ik/angles.mot" + model + " -o " + dir + "/id").status, 0);
+  ASSERT_EQ(run("analyze " + walk + " -o " + dir + "/an").status, 0);
+  const TimeSeriesTable chain = read_sto(dir + "/id/joint_torques.sto"), whole = read_sto(dir + "/an/id/joint_torques.sto");
+  ASSERT_EQ(chain.columns, whole.columns);
+  ASSERT_EQ(chain.rows(), whole.rows());
+  double worst_rel = 0.0;
+  std::string worst;
+  for (int c = 0; c < static_cast<int>(whole.columns.size()); ++c) {
+    const double peak = whole.values.col(c).cwiseAbs().maxCoeff();
+    if (peak < 1.0) continue;  // a DOF that carries almost nothing
+    const double rel = (chain.values.col(c) - whole.values.col(c)).cwiseAbs().maxCoeff() / peak;
+    if (rel > worst_rel) worst_rel = rel, worst = whole.columns[static_cast<std::size_t>(c)];
+  }
+  std::printf("CMU 02_01: calibrate -> ik -> id against analyze: largest torque difference %.2g%% of the DOF's peak (%s)\n",
+              100 * worst_rel, worst.c_str());
+  EXPECT_LT(worst_rel, 0.02) << worst;
+  const nlohmann::json a = read_json(dir + "/id/id_summary.json"), b = read_json(dir + "/an/id/id_summary.json");
+  EXPECT_NEAR(a.at("mean_vertical_grf_over_weight").get<double>(), b.at("mean_vertical_grf_over_weight").get<double>(), 1e-3);
+  EXPECT_EQ(a.at("lost_track_frame"), b.at("lost_track_frame"));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 
 #include "hdm/core/error.h"
 #include "hdm/core/geometry.h"
@@ -21,6 +22,7 @@ namespace hdm {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = std::numbers::pi;
 
 using Clock = std::chrono::steady_clock;
 
@@ -88,7 +90,8 @@ struct PoseFitter::Impl {
   std::map<int, std::vector<std::size_t>> by_segment;
 
   FitFrame frame;
-  SegmentPoses sp;
+  SegmentPoses sp, fk;          // the ODE bodies, and the forward kinematics of the angles read from them
+  std::vector<FrameLog> at_stop;  // per DOF: frames at (or past) a stop of its range
   int frames = 0;
   int settle_steps = 0;
   bool settled = false;
@@ -165,23 +168,24 @@ PoseFitter::PoseFitter(const BodyModel& model, const Params& params, const FitOp
   m.frame.distance_m.resize(nm);
   m.frame.tied.resize(nm);
   m.frame.pose.q.resize(model.dof_count());
+  m.at_stop.resize(static_cast<std::size_t>(model.dof_count()));
 
   m.start_notes.set_strict(options.strict);
   m.world.ground().set_enabled(options.contacts);
   if (options.prior == PosePrior::kUnmarkedSprings) {
-    std::vector<bool> marked(model.segments().size(), false);
-    for (int mi : m.model_marker) marked[static_cast<std::size_t>(model.markers()[static_cast<std::size_t>(mi)].segment)] = true;
+    std::vector<int> marked(model.segments().size(), 0);
+    for (int mi : m.model_marker) ++marked[static_cast<std::size_t>(model.markers()[static_cast<std::size_t>(mi)].segment)];
     Eigen::VectorXd k = Eigen::VectorXd::Zero(model.dof_count());
     std::vector<std::string> sprung;
     for (const Joint& j : model.joints()) {
-      if (marked[static_cast<std::size_t>(j.child)]) continue;
+      if (marked[static_cast<std::size_t>(j.child)] >= kObservedSegmentMarkers) continue;
       k.segment(j.first_dof, j.dof_count).setConstant(params.fit.pose_spring_nm_per_rad);
       sprung.push_back(j.name);
     }
     m.world.set_pose_springs(k);
     if (!sprung.empty())
-      m.start_notes.info("pose_prior", fmt::format("pose springs ({} N m/rad) hold the joints whose child segment has no marker: {}",
-                                                   params.fit.pose_spring_nm_per_rad, fmt::join(sprung, ", ")));
+      m.start_notes.info("pose_prior", fmt::format("pose springs ({} N m/rad) hold the joints whose child segment has fewer than {} markers: {}",
+                                                   params.fit.pose_spring_nm_per_rad, kObservedSegmentMarkers, fmt::join(sprung, ", ")));
   }
 }
 
@@ -255,14 +259,23 @@ void PoseFitter::Impl::tie(std::span<const Vec3> markers_W, int k) {
   }
 }
 
-// The fitted pose and the model's markers of the frame just reached.
-void PoseFitter::Impl::read_frame(std::span<const Vec3> markers_W, int /*k*/) {
+// The fitted pose and the model's markers of the frame just reached: the angles read from the bodies,
+// each held inside its range, and the markers where the forward kinematics of those angles puts them.
+void PoseFitter::Impl::read_frame(std::span<const Vec3> markers_W, int k) {
   world.segment_poses(sp);
   pose_from_segments(model, sp, frame.pose);
+  const int f = first_frame + k;
+  for (int i = 0; i < model.dof_count(); ++i) {
+    const Dof& d = model.dofs()[static_cast<std::size_t>(i)];
+    double& q = frame.pose.q[i];
+    if (q <= d.lo_rad + kDofAtStopTolRad || q >= d.hi_rad - kDofAtStopTolRad) at_stop[static_cast<std::size_t>(i)].add(f);
+    q = std::clamp(q, d.lo_rad, d.hi_rad);
+  }
+  forward_kinematics(model, frame.pose, fk);
   for (std::size_t i = 0; i < names.size(); ++i) {
     const Marker& mk = model.markers()[static_cast<std::size_t>(model_marker[i])];
     const auto s = static_cast<std::size_t>(mk.segment);
-    const Vec3 p = sp.p_W[s] + sp.R_W[s] * mk.offset_S;
+    const Vec3 p = fk.p_W[s] + fk.R_W[s] * mk.offset_S;
     frame.model_markers_W[i] = p;
     frame.distance_m[i] = frame.tied[i] ? (p - markers_W[static_cast<std::size_t>(column[i])]).norm() : kNaN;
   }
@@ -384,6 +397,17 @@ Diagnostics PoseFitter::diagnostics() const {
                        "prior alone",
                        name, log.count, log.first[0]),
            log.first[0], name);
+  }
+  for (std::size_t i = 0; i < m.at_stop.size(); ++i) {
+    const FrameLog& log = m.at_stop[i];
+    if (m.frames == 0 || log.count <= kDofAtStopWarnFraction * m.frames) continue;
+    const Dof& dof = m.model.dofs()[i];
+    d.warn("dof_at_stop",
+           fmt::format("{} is at a stop of its range ({:.1f} .. {:.1f} deg) in {} of {} frames ({:.0f}%, first at frame {}); the markers "
+                       "pull it past where the model lets it go, or none observes it: check the marker set's offsets for its segments",
+                       dof.name, dof.lo_rad * 180.0 / kPi, dof.hi_rad * 180.0 / kPi, log.count, m.frames, 100.0 * log.count / m.frames,
+                       log.first[0]),
+           log.first[0], dof.name);
   }
   d.append(m.start_notes);
   d.set_strict(m.options.strict);

@@ -4,7 +4,10 @@
 // body-local offset by a soft ball joint (fit.marker_cfm, sim/marker_tethers.h). The internal joints
 // (fit.joint_cfm), the range-of-motion stops, weak force-limited pose motors pulling toward the
 // preferred pose, and the feet's ground contact act together; one world step per frame drags the body
-// along the markers. Joint angles are read from the segments' orientations.
+// along the markers. Joint angles are read from the segments' orientations and projected into the
+// model's ranges (the stops are soft, so a segment can stand a little past one); the model markers
+// and every distance reported are those of the forward kinematics of those angles, so that the pose
+// written is the pose measured: the soft joints' small separations are not hidden in the figures.
 //
 // A missing marker (NaN) is released for those frames, never tied to a made-up point; a marker that
 // moves implausibly fast since it was last tied is flagged and released for that frame; frames in which
@@ -34,9 +37,16 @@ namespace hdm {
 enum class PosePrior {
   kMotors,           // the paper's force-limited motors on every DOF (fit.pose_motor_fmax_nm)
   kUnmarkedSprings,  // implicit linear springs (fit.pose_spring_nm_per_rad) only on the joints whose child
-                     // segment carries no selected marker (a collar between torso and arm markers): the
-                     // markers fix every other DOF, and the solver saves the motor rows
+                     // segment carries fewer than kObservedSegmentMarkers selected markers (a lower torso
+                     // between pelvis and chest markers, a collar with one acromion marker): the markers fix
+                     // every other DOF, and the solver saves the motor rows
 };
+
+// A segment with fewer markers than this does not fix its own orientation; its joint to the parent is
+// held by the pose springs. 2 rather than 1 (only unmarked segments): on subject01 it keeps lumbar
+// bending and clavicle rotation off their stops, on BTK the clavicles, and the marker RMS is the same or
+// lower on CMU 02_01, BTK and subject01 (3 sprung more joints, fitted no better and 25% slower).
+inline constexpr int kObservedSegmentMarkers = 2;
 
 struct FitOptions {
   bool contacts = true;              // foot-ground contact (off for treadmill trials)
@@ -53,17 +63,21 @@ struct FitOptions {
   bool strict = false;           // warnings become errors
 };
 
-// What `hdm ik` ships for kinematics alone: ODE's iterative dWorldQuickStep, 50 iterations, seeded
-// every step (deterministic). On CMU 02_01 it fits the markers as well as the dense solver (3.66 vs
-// 4.12 mm) at about 1.9x its speed, and recovers the synthetic walk within the pose-fitting targets;
-// but its ankle and toe angles differ from the dense fit by a few degrees, which shows in inverse
-// dynamics (OpenSim subject01 hip moment r 0.61 instead of 0.87) and in calibration, so every stage
-// that feeds dynamics or sizes (calibrate, id, analyze, experiments) keeps the dense default above.
+// What `hdm ik` ships: the dense default above, the same fit calibration, id, analyze and the
+// experiments use, so that `hdm ik` then `hdm id angles.mot` gives the torques `hdm analyze` gives.
+// The iterative solver (solver_iterations = 50, `--solver quick`) fits CMU 02_01's markers as well at
+// about 2.4x the speed, but its ankle and toe angles differ from the dense fit by a few degrees: fed to
+// inverse dynamics from a separate `hdm ik` it lost CMU 02_01 at 1.53 s with the residual at its limit
+// in 47% of the steps, which the dense fit follows to the end.
 inline FitOptions kinematics_fit_options() {
-  FitOptions o;
-  o.solver_iterations = 50;
-  return o;
+  return FitOptions{};
 }
+
+// A DOF that sits at a stop of its range in more than this fraction of the fitted frames is a warning
+// (`dof_at_stop`): the markers pull it past where the model lets it go, or nothing observes it.
+inline constexpr double kDofAtStopWarnFraction = 0.10;
+// How close to a stop (rad) a fitted angle counts as at it.
+inline constexpr double kDofAtStopTolRad = 0.01;
 
 // Per-frame flags (bit mask).
 enum FrameFlag : std::uint8_t {
@@ -75,8 +89,8 @@ enum FrameFlag : std::uint8_t {
 // One fitted frame.
 struct FitFrame {
   int frame = 0;                      // the caller's frame number (PoseFitter's first_frame + frames stepped)
-  Pose pose;                          // root pose and all DOF (rad)
-  std::vector<Vec3> model_markers_W;  // per used marker: the model's marker point (m, world)
+  Pose pose;                          // root pose and all DOF (rad), each DOF inside its range
+  std::vector<Vec3> model_markers_W;  // per used marker: the model's marker point (m, world), by forward kinematics of `pose`
   std::vector<double> distance_m;     // per used marker: model to measured (m); NaN where released
   std::vector<std::uint8_t> tied;     // per used marker: 1 where it held the fit this frame
   std::uint8_t flags = 0;             // FrameFlag bits

@@ -49,12 +49,12 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
     calibrated = true;
   }
   const BodyModel model = BodyModel::compile(spec);
-  const FitOptions shipped = kinematics_fit_options();  // hdm ik: QuickStep 50, pose springs where unmarked
+  const FitOptions shipped = kinematics_fit_options();  // every stage: dense, pose springs where unmarked
   FitOptions plain;                                     // the paper: dense solver, force-limited motors on every DOF
   plain.solver_iterations = 0;
   plain.prior = PosePrior::kMotors;
-  FitOptions dense;  // dense solver with the shipped prior: what calibration, id and analyze fit with
-  dense.solver_iterations = 0;
+  FitOptions quick = shipped;  // --solver quick: QuickStep, 50 iterations
+  quick.solver_iterations = 50;
   auto best_fps = [&](const FitOptions& fo, FitResult& last) {
     double best = 0.0;
     for (int i = 0; i < o.repeats; ++i) {
@@ -66,12 +66,12 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
   FitResult fs, fp, fq;
   const double fps = best_fps(shipped, fs);
   const double fps_plain = best_fps(plain, fp);
-  const double fps_dense = best_fps(dense, fq);
+  const double fps_quick = best_fps(quick, fq);
   // What the shipped solver trades: accuracy on the synthetic walk with known angles.
   const SyntheticTrial synth = synthesize_walk(model, WalkOptions{});
   const double err = mean_angle_error(fit_poses(model, synth.markers, params, shipped), synth.truth.poses);
   const double err_plain = mean_angle_error(fit_poses(model, synth.markers, params, plain), synth.truth.poses);
-  const double err_dense = mean_angle_error(fit_poses(model, synth.markers, params, dense), synth.truth.poses);
+  const double err_quick = mean_angle_error(fit_poses(model, synth.markers, params, quick), synth.truth.poses);
   // Inverse dynamics (contact mode) on the shipped fit: unlimited motors (shipped) against the
   // paper's force-limited ones, both with the dense solver (iterative solvers are never used for
   // torques). Without a torque at a limit both solve the same equations, but a foot's contact split need not be unique.
@@ -86,11 +86,11 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
   IdResult is, ip;
   double id_fps = 0.0, id_fps_plain = 0.0, id_fps_distributed = 0.0;
   for (int i = 0; i < o.repeats; ++i) {
-    is = run_dynamics(model, params, fq.track, id_shipped).id;
+    is = run_dynamics(model, params, fs.track, id_shipped).id;
     id_fps = std::max(id_fps, is.fps);
-    ip = run_dynamics(model, params, fq.track, id_plain).id;
+    ip = run_dynamics(model, params, fs.track, id_plain).id;
     id_fps_plain = std::max(id_fps_plain, ip.fps);
-    id_fps_distributed = std::max(id_fps_distributed, run_dynamics(model, params, fq.track, id_distributed).id.fps);
+    id_fps_distributed = std::max(id_fps_distributed, run_dynamics(model, params, fs.track, id_distributed).id.fps);
   }
   const int id_steps_compared = std::min(is.steps(), ip.steps());
   const Eigen::MatrixXd id_diff = (is.tau_nm.topRows(id_steps_compared) - ip.tau_nm.topRows(id_steps_compared)).cwiseAbs();
@@ -119,14 +119,18 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
                         {"ik_fps", fps},
                         {"ik_fps_plain", fps_plain},
                         {"ik_speedup", fps / fps_plain},
-                        {"ik_configuration", fmt::format("dWorldQuickStep, {} iterations seeded every step, pose springs on unmarked "
-                                                         "segments' joints (hdm ik)",
-                                                         shipped.solver_iterations)},
+                        {"ik_configuration", "dense dWorldStep, pose springs on unmarked segments' joints (hdm ik and every stage)"},
                         {"ik_configuration_plain", "dense dWorldStep, force-limited pose motors on all 48 DOF (the paper)"},
-                        {"ik_fps_dense", fps_dense},
-                        {"ik_configuration_dense", "dense dWorldStep, pose springs (calibrate, id, analyze)"},
-                        {"ik_marker_rms_m_dense", fq.marker_rms_m},
-                        {"ik_synthetic_angle_error_rad_dense", err_dense},
+                        {"ik_fps_dense", fps},  // the shipped configuration is the dense one
+                        {"ik_configuration_dense", "the shipped configuration"},
+                        {"ik_marker_rms_m_dense", fs.marker_rms_m},
+                        {"ik_synthetic_angle_error_rad_dense", err},
+                        {"ik_fps_quick", fps_quick},
+                        {"ik_quick_speedup", fps_quick / fps},
+                        {"ik_configuration_quick", fmt::format("dWorldQuickStep, {} iterations seeded every step, pose springs (--solver quick)",
+                                                               quick.solver_iterations)},
+                        {"ik_marker_rms_m_quick", fq.marker_rms_m},
+                        {"ik_synthetic_angle_error_rad_quick", err_quick},
                         {"ik_marker_rms_m", fs.marker_rms_m},
                         {"ik_marker_rms_m_plain", fp.marker_rms_m},
                         {"ik_synthetic_angle_error_rad", err},
@@ -137,17 +141,18 @@ std::string benchmark_text(const nlohmann::json& j, int repeats) {
   std::string out = fmt::format("pose fitting on {} ({} frames), one thread, best of {}:\n", j["trial"].get<std::string>(),
                                 j["frames"].get<int>(), repeats);
   out += fmt::format(
-      "  shipped (hdm ik: QuickStep, pose springs):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+      "  shipped (dense, pose springs; every stage):   {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
       j["ik_fps"].get<double>(), j["ik_marker_rms_m"].get<double>() * 1e3, j["ik_synthetic_angle_error_rad"].get<double>());
   out += fmt::format(
       "  plain   (dense, motors on all DOF, paper):    {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
       j["ik_fps_plain"].get<double>(), j["ik_marker_rms_m_plain"].get<double>() * 1e3,
       j["ik_synthetic_angle_error_rad_plain"].get<double>());
   out += fmt::format(
-      "  dense   (dense, pose springs; for dynamics):  {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
-      j["ik_fps_dense"].get<double>(), j["ik_marker_rms_m_dense"].get<double>() * 1e3,
-      j["ik_synthetic_angle_error_rad_dense"].get<double>());
-  out += fmt::format("  speed-up of the shipped configuration {:.2f}x\n", j["ik_speedup"].get<double>());
+      "  quick   (QuickStep 50, pose springs):         {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
+      j["ik_fps_quick"].get<double>(), j["ik_marker_rms_m_quick"].get<double>() * 1e3,
+      j["ik_synthetic_angle_error_rad_quick"].get<double>());
+  out += fmt::format("  speed-up of the shipped configuration over the paper's {:.2f}x; --solver quick {:.2f}x the shipped\n",
+                     j["ik_speedup"].get<double>(), j["ik_quick_speedup"].get<double>());
   out += fmt::format("inverse dynamics with contact, one thread, best of {}:\n", repeats);
   out += fmt::format("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", j["id_fps"].get<double>());
   out += fmt::format("  plain   (dense, force-limited motors, paper): {:7.0f} frames/s\n", j["id_fps_plain"].get<double>());
