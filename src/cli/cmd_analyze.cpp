@@ -53,6 +53,7 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_flag("!--no-replay", o->analysis.dynamics.replay, "skip the forward-dynamics replay");
   add_model_options(cmd, o->model);
   add_param_options(cmd, o->params);
+  add_coordinates_option(cmd, o->params);
   add_trial_options(cmd, o->trial_options);
   add_fit_options(cmd, o->analysis.fit, o->solver);
   cmd->add_flag("--json", o->json, "print summary.json to stdout");

@@ -8,7 +8,11 @@
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
 #include "hdm/core/output_folder.h"
+#include "hdm/fit/fit_output.h"
+#include "hdm/io/sto.h"
 #include "hdm/io/trial_io.h"
+#include "hdm/model/default_model.h"
+#include "hdm/model/model_file.h"
 
 namespace hdm::cli {
 
@@ -21,9 +25,37 @@ struct ConvertOptions {
   double min_force_n = 20.0;
   bool strict = false;
   bool json = false;
+  std::string coordinates;  // an hdm angle file to these coordinates
+  std::string model;        // the body the angles are of (default: hdm's default body)
 };
 
+// hdm convert angles.mot out.mot --coordinates opensim: an hdm angle table (hdm ik's angles.mot or
+// angles_hdm.mot) written in OpenSim's coordinates, or again in hdm's.
+void convert_angles(const ConvertOptions& o) {
+  const std::string out_ext = file_extension(o.out);
+  if (out_ext != "mot" && out_ext != "sto") fail("{}: --coordinates writes an angle table; give OUT a .mot or .sto extension", o.out);
+  check_output_files({o.out}, {o.in, o.model});
+  const BodyModel model = BodyModel::compile(o.model.empty() ? default_model_spec() : read_model_file(o.model));
+  const CoordinateConvention c = parse_coordinate_convention(o.coordinates);
+  if (c == CoordinateConvention::kOpenSim) (void)OpenSimCoordinates(model);
+  Diagnostics notes;
+  const PoseTrack track = track_from_angle_table(model, read_sto(o.in), o.in, notes);
+  TimeSeriesTable out = c == CoordinateConvention::kOpenSim ? opensim_angle_table(model, track) : joint_angle_table(model, track, true);
+  out.metadata["source"] = o.in;
+  write_sto(o.out, out);
+  if (o.json) {
+    print_json({{"input", o.in}, {"output", o.out}, {"coordinates", o.coordinates}, {"frames", track.frames()}, {"diagnostics", to_json(notes)}});
+    return;
+  }
+  for (const Diagnostic& d : notes.items())
+    if (d.severity == Severity::kWarning) fmt::print(stderr, "warning: {}\n", d.message);
+  fmt::print("wrote {}: {} frames of {} coordinates ({}; angles in degrees, translations in m)\n", o.out, track.frames(), out.cols(),
+             o.coordinates);
+}
+
 void run_convert(const ConvertOptions& o) {
+  if (!o.coordinates.empty()) return convert_angles(o);
+  if (!o.model.empty()) fail("--model goes with --coordinates (an angle file); motion files need no model");
   const std::string out_ext = file_extension(o.out);
   if (!is_trial_extension(out_ext)) fail("{}: unknown output extension '.{}'; use .c3d, .trc, .csv or .mot", o.out, out_ext);
   check_output_files({o.out}, {o.in});
@@ -81,6 +113,12 @@ void register_convert_command(CLI::App& app) {
                   "GRF .mot only: samples whose vertical force is below this (N) are written as zeros, as OpenSim's GRF files are while a "
                   "foot is in the air (default 20 N; 0 keeps every sample)")
       ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--coordinates", o->coordinates,
+                  "IN is an hdm angle table (hdm ik's angles.mot, or angles_hdm.mot): write it in these coordinates, opensim (OpenSim "
+                  "gait2392/Rajagopal names, signs and sequences, degrees, y-up ground; docs/model.md) or hdm")
+      ->check(CLI::IsMember({"hdm", "opensim"}));
+  cmd->add_option("--model", o->model, "with --coordinates: the body the angles are of (subject.toml; default: hdm's default body)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--strict", o->strict, "treat data warnings as errors");
   cmd->add_flag("--json", o->json, "print a JSON summary instead of text");
   cmd->callback([o] { run_convert(*o); });

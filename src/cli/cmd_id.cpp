@@ -55,6 +55,7 @@ void register_id_command(CLI::App& app) {
   cmd->add_flag("--plain", o->plain, "the paper's force-limited motors (dynamics.motor_fmax_nm) instead of unlimited ones");
   add_model_options(cmd, o->model);
   add_param_options(cmd, o->params);
+  add_coordinates_option(cmd, o->params);
   add_trial_options(cmd, o->trial_options);
   add_fit_options(cmd, o->stage.fit, o->solver);
   cmd->add_flag("--json", o->json, "print id_summary.json to stdout");

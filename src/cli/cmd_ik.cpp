@@ -30,6 +30,7 @@ void register_ik_command(CLI::App& app) {
   ik->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   add_model_options(ik, o->model);
   add_param_options(ik, o->params);
+  add_coordinates_option(ik, o->params);
   add_trial_options(ik, o->trial_options);
   add_fit_options(ik, o->fit, o->solver);
   ik->add_flag("--json", o->json, "print ik_summary.json to stdout");

@@ -68,10 +68,19 @@ void add_param_options(CLI::App* app, ParamOptions& o) {
   app->add_option("--set", o.overrides, "override one parameter, e.g. --set contact.friction=0.8 (repeatable; beats --params)");
 }
 
+void add_coordinates_option(CLI::App* app, ParamOptions& o) {
+  app->add_option("--coordinates", o.coordinates,
+                  "names, signs and sequences of the angle (deg) and moment (N m) files: hdm (hdm's DOF, pelvis in the z-up world) "
+                  "or opensim (OpenSim gait2392/Rajagopal coordinates: hip_flexion_r, knee_angle_r, ..., y-up ground; the hdm angles "
+                  "then go to angles_hdm.mot, the hdm torques to joint_torques_hdm.sto; docs/model.md); default: output.coordinates")
+      ->check(CLI::IsMember({"hdm", "opensim"}));
+}
+
 Params load_params(const ParamOptions& o) {
   Params p;
   if (!o.file.empty()) load_params_file(p, o.file);
   for (const auto& s : o.overrides) apply_param_override(p, s);
+  if (!o.coordinates.empty()) apply_param_override(p, "output.coordinates=" + o.coordinates);
   return p;
 }
 

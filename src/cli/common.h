@@ -37,8 +37,11 @@ BodyModel load_model(const ModelOptions& options);
 struct ParamOptions {
   std::string file;
   std::vector<std::string> overrides;
+  std::string coordinates;  // --coordinates: output.coordinates, beating --params and --set
 };
 void add_param_options(CLI::App* app, ParamOptions& options);
+// --coordinates hdm|opensim, for the verbs that write angle or moment files.
+void add_coordinates_option(CLI::App* app, ParamOptions& options);
 Params load_params(const ParamOptions& options);
 
 struct TrialOptions {

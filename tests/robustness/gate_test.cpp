@@ -189,7 +189,9 @@ TEST(MarkersetChoice, LabelsNoSetNamesAreRefusedNamingTheClosestSets) {
 TEST(MarkersetChoice, PlugInGaitTrialWithoutMarkersetGetsPlugInGait) {
   HDM_SHARED_FILE_OR_SKIP(motion, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Motion-FlatFoot-Full.c3d");
   const std::string dir = test::temp_dir("gate_pig");
-  const test::CliRun r = test::run_hdm("ik " + motion + " -o " + dir + "/ik");
+  // The default body, uncalibrated, fits BTK's markers at about 65 mm RMS by the forward kinematics of
+  // its angles, over the gate's 50 mm: accepted as poor here, where the set chosen is what is checked.
+  const test::CliRun r = test::run_hdm("ik " + motion + " --accept-poor -o " + dir + "/ik");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("marker set plug-in-gait (built-in marker set)"));
   const nlohmann::json s = nlohmann::json::parse(read_text_file(dir + "/ik/ik_summary.json"));

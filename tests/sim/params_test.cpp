@@ -58,7 +58,11 @@ TEST(Params, FormatLoadsBackIdentically) {
   load_params_text(q, format_params(p), "formatted.toml");
   EXPECT_EQ(params_to_json(p), params_to_json(q));
   EXPECT_EQ(params_to_json(p)["fit"]["pose_motor_fmax_nm"], 1.0 / 3.0);
-  EXPECT_EQ(param_table().size(), params_to_json(p).size() == 6 ? param_table().size() : 0u);
+  p.output.coordinates = "opensim";  // the one text parameter round-trips too
+  load_params_text(q, format_params(p), "formatted.toml");
+  EXPECT_EQ(q.output.coordinates, "opensim");
+  EXPECT_THROW(apply_param_override(q, "output.coordinates=osim"), Error);
+  EXPECT_EQ(param_table().size(), params_to_json(p).size() == 7 ? param_table().size() : 0u);
 }
 
 TEST(Params, ErrorsNameTheKey) {

@@ -59,6 +59,31 @@ TimeSeriesTable joint_torque_table(const IdResult& id) {
   return t;
 }
 
+TimeSeriesTable opensim_moment_table(const BodyModel& model, const DynamicsResult& dynamics) {
+  const IdResult& id = dynamics.id;
+  const OpenSimCoordinates map(model);
+  TimeSeriesTable t = table_with_time(id.time_s, id.rate_hz);
+  for (int i = 0; i < map.size(); ++i) add_column(t, map.force_name(i), map.is_translation(i) ? "N" : "N.m");
+  const int n = std::min(id.steps(), dynamics.track.frames());
+  t.time_s.resize(static_cast<std::size_t>(n));
+  t.values.resize(n, map.size());
+  SegmentPoses sp;
+  Eigen::VectorXd torque_W(id.joint_torque_W.cols()), tau(id.tau_nm.cols());
+  std::vector<double> out(static_cast<std::size_t>(map.size()));
+  for (int k = 0; k < n; ++k) {
+    const Pose& p = dynamics.track.poses[static_cast<std::size_t>(k)];
+    forward_kinematics(model, p, sp);
+    torque_W = id.joint_torque_W.row(k).transpose();
+    tau = id.tau_nm.row(k).transpose();
+    map.forces(p, sp, torque_W.data(), tau.data(), id.residual_force_W.row(k).transpose(), id.residual_torque_W.row(k).transpose(),
+               out.data());
+    for (int i = 0; i < map.size(); ++i) t.values(k, i) = out[static_cast<std::size_t>(i)];
+  }
+  t.metadata["inDegrees"] = "no";
+  t.metadata["coordinates"] = "opensim";
+  return t;
+}
+
 TimeSeriesTable grf_foot_table(const IdResult& id) {
   std::vector<ForcePlate> feet;
   for (std::size_t g = 0; g < id.foot_names.size(); ++g) {
@@ -232,13 +257,19 @@ nlohmann::json id_summary_json(const DynamicsResult& dynamics, const std::string
   return j;
 }
 
-void write_id_outputs(const std::string& dir, const BodyModel& model, const DynamicsResult& dynamics, const nlohmann::json& summary) {
+void write_id_outputs(const std::string& dir, const BodyModel& model, const DynamicsResult& dynamics, const nlohmann::json& summary,
+                      CoordinateConvention coordinates) {
   const IdResult& id = dynamics.id;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
   const std::string d = dir + "/";
-  write_sto(d + "joint_torques.sto", joint_torque_table(id));
+  if (coordinates == CoordinateConvention::kOpenSim) {
+    write_sto(d + "joint_torques.sto", opensim_moment_table(model, dynamics));
+    write_sto(d + "joint_torques_hdm.sto", joint_torque_table(id));
+  } else {
+    write_sto(d + "joint_torques.sto", joint_torque_table(id));
+  }
   write_sto(d + "grf.mot", grf_foot_table(id));
   write_sto(d + "joint_reactions.sto", joint_reaction_table(model, id));
   write_sto(d + "residuals.sto", residual_table(id));

@@ -1,6 +1,8 @@
 #pragma once
 // What `hdm id` writes (all SI; tables are OpenSim .sto/.mot, y up where OpenSim expects it):
-//   joint_torques.sto     generalized torque per DOF, `<dof>_moment` (N·m)
+//   joint_torques.sto     generalized torque per DOF, `<dof>_moment` (N·m); with --coordinates opensim,
+//                         OpenSim's `<coordinate>_moment` (N·m) and `pelvis_t*_force` (N, y-up ground),
+//                         and the hdm DOF's in joint_torques_hdm.sto
 //   grf.mot               ground reaction per foot in OpenSim's per-foot layout (y up): r_ground_force_vx..,
 //                         r_ground_force_px.. (COP, m), r_ground_torque_x.. (free moment, N·m), then l_...
 //   joint_reactions.sto   per joint, the force (N) and torque (N·m, about the joint centre) the parent
@@ -19,6 +21,7 @@
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
 #include "hdm/io/motion_data.h"
+#include "hdm/model/opensim_coordinates.h"
 
 namespace hdm {
 
@@ -27,6 +30,9 @@ namespace hdm {
 PowerInput power_input(const IdResult& id, double body_mass_kg);
 
 TimeSeriesTable joint_torque_table(const IdResult& id);
+// The generalized forces of OpenSim's coordinates (model/opensim_coordinates.h) per step, each at the
+// pose the step starts from (the low-passed track the dynamics ran on).
+TimeSeriesTable opensim_moment_table(const BodyModel& model, const DynamicsResult& dynamics);
 TimeSeriesTable grf_foot_table(const IdResult& id);
 TimeSeriesTable joint_reaction_table(const BodyModel& model, const IdResult& id);
 TimeSeriesTable residual_table(const IdResult& id);
@@ -49,6 +55,7 @@ nlohmann::json dynamics_summary_json(const DynamicsResult& dynamics);
 
 // Writes every file listed above into `dir` (created if needed), with `summary` (id_summary_json and
 // whatever the caller adds: its provenance) as id_summary.json.
-void write_id_outputs(const std::string& dir, const BodyModel& model, const DynamicsResult& dynamics, const nlohmann::json& summary);
+void write_id_outputs(const std::string& dir, const BodyModel& model, const DynamicsResult& dynamics, const nlohmann::json& summary,
+                      CoordinateConvention coordinates = CoordinateConvention::kHdm);
 
 }  // namespace hdm

@@ -67,7 +67,42 @@ TimeSeriesTable joint_angle_table(const BodyModel& model, const PoseTrack& track
   return t;
 }
 
+TimeSeriesTable opensim_angle_table(const BodyModel& model, const PoseTrack& track) {
+  const OpenSimCoordinates map(model);
+  TimeSeriesTable t;
+  for (int i = 0; i < map.size(); ++i) {
+    t.columns.push_back(map.names()[static_cast<std::size_t>(i)]);
+    t.units.emplace_back(map.is_translation(i) ? "m" : "deg");
+  }
+  t.in_degrees = true;
+  t.time_s = track.times_s();
+  t.values.resize(track.frames(), map.size());
+  const int rotation = 2;  // pelvis_rotation, unwrapped over time
+  SegmentPoses sp;
+  std::vector<double> q(static_cast<std::size_t>(map.size()));
+  for (int f = 0; f < track.frames(); ++f) {
+    const Pose& p = track.poses[static_cast<std::size_t>(f)];
+    forward_kinematics(model, p, sp);
+    map.coordinates(p, sp, q.data());
+    if (f > 0) q[rotation] = t.values(f - 1, rotation) / kRadToDeg + std::remainder(q[rotation] - t.values(f - 1, rotation) / kRadToDeg, 2.0 * std::numbers::pi);
+    for (int i = 0; i < map.size(); ++i) t.values(f, i) = map.is_translation(i) ? q[static_cast<std::size_t>(i)] : q[static_cast<std::size_t>(i)] * kRadToDeg;
+  }
+  t.metadata["coordinates"] = "opensim";
+  t.metadata["frame"] = "OpenSim ground: x forward, y up, z right (the y-up file frame); gait2392/Rajagopal coordinates; hdm docs/model.md";
+  t.metadata["model"] = model.name();
+  return t;
+}
+
 PoseTrack track_from_angle_table(const BodyModel& model, const TimeSeriesTable& table, const std::string& name, Diagnostics& diagnostics) {
+  {
+    const auto it = table.metadata.find("coordinates");
+    const bool opensim = (it != table.metadata.end() && it->second == "opensim") ||
+                         (table.find("knee_angle_r") && !table.find("knee_flexion_r") && model.find_dof("knee_flexion_r"));
+    if (opensim)
+      fail("{}: holds OpenSim coordinates (written with --coordinates opensim), which do not carry every hdm DOF; give hdm the "
+           "angles_hdm.mot written beside it, or the marker trial",
+           name);
+  }
   if (table.rows() < 2 || table.time_s.size() < 2) fail("{}: needs at least 2 rows of joint angles, has {}", name, table.rows());
   const double span_s = table.time_s.back() - table.time_s.front();
   if (!(span_s > 0.0) || !std::isfinite(span_s))
@@ -187,14 +222,21 @@ nlohmann::json fit_summary_json(const BodyModel& model, const FitResult& fit, co
 }
 
 void write_fit_outputs(const std::string& dir, const BodyModel& model, const FitResult& fit, const std::string& trial_path,
-                       const nlohmann::json& summary) {
+                       const nlohmann::json& summary, CoordinateConvention coordinates) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) fail("{}: cannot create the output folder: {}", dir, ec.message());
   const std::string d = dir + "/";
   TimeSeriesTable deg = joint_angle_table(model, fit.track, true);
   deg.metadata["source"] = trial_path;
-  write_sto(d + "angles.mot", deg);
+  if (coordinates == CoordinateConvention::kOpenSim) {
+    TimeSeriesTable os = opensim_angle_table(model, fit.track);
+    os.metadata["source"] = trial_path;
+    write_sto(d + "angles.mot", os);
+    write_sto(d + "angles_hdm.mot", deg);
+  } else {
+    write_sto(d + "angles.mot", deg);
+  }
   write_table_csv(d + "angles.csv", joint_angle_table(model, fit.track, false));
   write_table_csv(d + "root_pose.csv", root_pose_table(fit));
   write_trc(d + "model_markers.trc", model_marker_data(fit));

@@ -15,6 +15,7 @@
 
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
+#include "hdm/model/opensim_coordinates.h"
 
 namespace hdm {
 
@@ -24,6 +25,9 @@ Quat pelvis_orientation(const Vec3& tilt_list_rotation);
 
 // Angles of a pose track, at its times: 6 pelvis columns then the model's DOF.
 TimeSeriesTable joint_angle_table(const BodyModel& model, const PoseTrack& track, bool degrees);
+// The same poses in OpenSim's coordinates (model/opensim_coordinates.h): degrees, the pelvis
+// translations in the y-up ground (m), pelvis_rotation unwrapped over time; inDegrees=yes.
+TimeSeriesTable opensim_angle_table(const BodyModel& model, const PoseTrack& track);
 // Back from such a table (degrees when table.in_degrees) to a track: its rate from the time column
 // (rows - 1 over the time span), its start the first time; absent DOF columns are zero (a warning) and
 // a table without pelvis columns leaves the root at the origin. Throws naming `name` for fewer than two
@@ -40,7 +44,9 @@ nlohmann::json fit_summary_json(const BodyModel& model, const FitResult& fit, co
 
 // Writes every file listed above into `dir` (created if needed).
 // `summary` (fit_summary_json and whatever the caller adds: its provenance) is written as ik_summary.json.
+// With CoordinateConvention::kOpenSim, angles.mot holds OpenSim's coordinates and the hdm angles go to
+// angles_hdm.mot (what `hdm id` reads: OpenSim's coordinates do not carry every hdm DOF).
 void write_fit_outputs(const std::string& dir, const BodyModel& model, const FitResult& fit, const std::string& trial_path,
-                       const nlohmann::json& summary);
+                       const nlohmann::json& summary, CoordinateConvention coordinates = CoordinateConvention::kHdm);
 
 }  // namespace hdm

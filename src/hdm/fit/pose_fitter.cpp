@@ -66,6 +66,13 @@ struct FrameLog {
   }
 };
 
+// How many of its child's markers fix a joint's DOF: one marker off the axis fixes a hinge, and a
+// universal joint's two angles (a point on a sphere about the joint centre); a ball joint's spin
+// about the line to a single marker stays free, so it takes two.
+int markers_fixing(const Joint& j) {
+  return j.type == JointType::kBall ? kObservedBallJointMarkers : 1;
+}
+
 }  // namespace
 
 struct PoseFitter::Impl {
@@ -178,14 +185,14 @@ PoseFitter::PoseFitter(const BodyModel& model, const Params& params, const FitOp
     Eigen::VectorXd k = Eigen::VectorXd::Zero(model.dof_count());
     std::vector<std::string> sprung;
     for (const Joint& j : model.joints()) {
-      if (marked[static_cast<std::size_t>(j.child)] >= kObservedSegmentMarkers) continue;
+      if (marked[static_cast<std::size_t>(j.child)] >= markers_fixing(j)) continue;
       k.segment(j.first_dof, j.dof_count).setConstant(params.fit.pose_spring_nm_per_rad);
       sprung.push_back(j.name);
     }
     m.world.set_pose_springs(k);
     if (!sprung.empty())
-      m.start_notes.info("pose_prior", fmt::format("pose springs ({} N m/rad) hold the joints whose child segment has fewer than {} markers: {}",
-                                                   params.fit.pose_spring_nm_per_rad, kObservedSegmentMarkers, fmt::join(sprung, ", ")));
+      m.start_notes.info("pose_prior", fmt::format("pose springs ({} N m/rad) hold the joints whose child segment has too few markers to fix them ({} for a ball joint, 1 otherwise): {}",
+                                                   params.fit.pose_spring_nm_per_rad, kObservedBallJointMarkers, fmt::join(sprung, ", ")));
   }
 }
 

@@ -37,16 +37,18 @@ namespace hdm {
 enum class PosePrior {
   kMotors,           // the paper's force-limited motors on every DOF (fit.pose_motor_fmax_nm)
   kUnmarkedSprings,  // implicit linear springs (fit.pose_spring_nm_per_rad) only on the joints whose child
-                     // segment carries fewer than kObservedSegmentMarkers selected markers (a lower torso
-                     // between pelvis and chest markers, a collar with one acromion marker): the markers fix
-                     // every other DOF, and the solver saves the motor rows
+                     // segment carries too few of the selected markers to fix them: none for a hinge or
+                     // universal joint, fewer than kObservedBallJointMarkers for a ball joint (a lower torso
+                     // between pelvis and chest markers, a collar with one acromion marker, whose spin
+                     // about the marker's line nothing observes); the markers fix every other DOF, and the
+                     // solver saves the motor rows
 };
 
-// A segment with fewer markers than this does not fix its own orientation; its joint to the parent is
-// held by the pose springs. 2 rather than 1 (only unmarked segments): on subject01 it keeps lumbar
-// bending and clavicle rotation off their stops, on BTK the clavicles, and the marker RMS is the same or
-// lower on CMU 02_01, BTK and subject01 (3 sprung more joints, fitted no better and 25% slower).
-inline constexpr int kObservedSegmentMarkers = 2;
+// A ball joint whose child carries fewer markers than this is held by the pose springs. 2 rather than 1
+// (only unmarked segments): on subject01 it keeps lumbar bending and clavicle rotation off their stops,
+// on BTK the clavicles, with the same or lower marker RMS on CMU 02_01, BTK and subject01. One marker
+// fixes a hinge or a universal joint (an ankle with only a heel marker), which stay free.
+inline constexpr int kObservedBallJointMarkers = 2;
 
 struct FitOptions {
   bool contacts = true;              // foot-ground contact (off for treadmill trials)

@@ -10,6 +10,7 @@
 #include "hdm/energetics/gait_events.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/contact_geometry.h"
+#include "hdm/pipeline/stages.h"
 
 namespace hdm {
 
@@ -50,6 +51,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
 
   check_marker_trial(start.markers, trial.markers, trial.source_path);
   check_dynamics_rate(trial.markers.rate_hz, trial.source_path);
+  (void)output_coordinates(BodyModel::compile(start), params);  // before calibrating: the model has what the files need
   // 1. Calibration, to the given mass or the one the file records.
   r.body_mass = choose_body_mass(options.calibration.mass_kg, trial, static_trial, params.world.gravity_m_s2.norm());
   if (!options.calibrate && !options.calibration.mass_kg) {  // a subject model keeps its own mass; the file's is not applied
@@ -75,6 +77,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   }
   r.model = std::make_shared<const BodyModel>(BodyModel::compile(r.spec));
   const BodyModel& model = *r.model;
+  r.coordinates = output_coordinates(model, params);
   report_body_mass(r.body_mass, model.total_mass_kg(), r.diagnostics);
 
   // 2. Pose fitting (the calibration's last fit is this very fit when it covered the same frames).

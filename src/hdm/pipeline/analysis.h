@@ -13,6 +13,7 @@
 #include "hdm/core/provenance.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
+#include "hdm/model/opensim_coordinates.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
@@ -48,6 +49,7 @@ struct AnalysisResult {
   PowerInput power;
   EnergeticsResult energetics;
   BodyMass body_mass;     // where the mass came from; the static trial's plates as a scale
+  CoordinateConvention coordinates = CoordinateConvention::kHdm;  // of ik/angles.mot and id/joint_torques.sto
   Provenance provenance;  // this version, the parameters, the trial files
   std::vector<StageTiming> stages;
   double total_seconds = 0.0;  // wall time of the whole analysis

@@ -32,12 +32,12 @@ void write_analysis(OutputFolder& out, const AnalysisResult& r, const Params& pa
   }
   nlohmann::json ik = fit_summary_json(*r.model, r.fit, c.trial_path);
   add_provenance(ik, r.provenance);
-  write_fit_outputs(d + "ik", *r.model, r.fit, c.trial_path, ik);
+  write_fit_outputs(d + "ik", *r.model, r.fit, c.trial_path, ik, r.coordinates);
   write_params_file(d + "ik", r.provenance);
   const DynamicsResult& dyn = r.dynamics;
   nlohmann::json id = id_summary_json(dyn, c.trial_path);
   add_provenance(id, r.provenance);
-  write_id_outputs(d + "id", *r.model, dyn, id);
+  write_id_outputs(d + "id", *r.model, dyn, id, r.coordinates);
   write_params_file(d + "id", r.provenance);
   write_sto(d + "power.sto", power_table(r.energetics, r.power));
   write_text_file(d + "summary.json", analysis_summary(r, c).dump(2) + "\n");

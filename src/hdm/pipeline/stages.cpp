@@ -30,6 +30,12 @@ std::function<void(int, int)> for_stage(const StageProgress& progress, const std
 
 }  // namespace
 
+CoordinateConvention output_coordinates(const BodyModel& model, const Params& params) {
+  const CoordinateConvention c = parse_coordinate_convention(params.output.coordinates, "output.coordinates");
+  if (c == CoordinateConvention::kOpenSim) (void)OpenSimCoordinates(model);  // the model has what they need, before any computing
+  return c;
+}
+
 bool is_angle_file(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   return ext == ".mot" || ext == ".sto";
@@ -121,6 +127,7 @@ IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const s
 IkStageResult run_ik_stage(const BodyModel& model, const Params& params, const Trial& trial, const FitOptions& fit,
                            const StageProgress& progress) {
   IkStageResult r;
+  r.coordinates = output_coordinates(model, params);
   check_marker_trial(model.spec().markers, trial.markers, trial.source_path);
   r.fit = fit_poses(model, trial.markers, params, fit, for_stage(progress, "pose fitting"));
   r.quality = check_fit_quality(r.fit, markers_expected(model, fit), params.quality);
@@ -137,7 +144,7 @@ nlohmann::json ik_stage_json(const BodyModel& model, const IkStageResult& r, con
 }
 
 void write_ik_stage(OutputFolder& out, const BodyModel& model, const IkStageResult& r, const std::string& trial_path) {
-  write_fit_outputs(out.staging(), model, r.fit, trial_path, ik_stage_json(model, r, trial_path));
+  write_fit_outputs(out.staging(), model, r.fit, trial_path, ik_stage_json(model, r, trial_path), r.coordinates);
   write_params_file(out.staging(), r.provenance);
 }
 
@@ -163,6 +170,7 @@ std::string ik_stage_text(const IkStageResult& r, const std::string& trial_path,
 
 IdStageResult run_id_stage(const BodyModel& model, const Params& params, const IdStageOptions& o, const StageProgress& progress) {
   IdStageResult r;
+  r.coordinates = output_coordinates(model, params);
   PoseTrack track;
   DynamicsOptions dyn = o.dynamics;
   std::vector<std::string> inputs{o.input};
@@ -206,7 +214,7 @@ nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
 }
 
 void write_id_stage(OutputFolder& out, const BodyModel& model, const IdStageResult& r, const IdStageOptions& o) {
-  write_id_outputs(out.staging(), model, r.dynamics, id_stage_json(r, o));
+  write_id_outputs(out.staging(), model, r.dynamics, id_stage_json(r, o), r.coordinates);
   write_params_file(out.staging(), r.provenance);
 }
 

@@ -16,6 +16,7 @@
 #include "hdm/core/provenance.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
+#include "hdm/model/opensim_coordinates.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/model_spec.h"
@@ -38,6 +39,9 @@ Support choose_support(const std::string& support, bool measured_forces);
 
 // True for the joint-angle tables `hdm id` takes instead of a marker trial (.mot, .sto).
 bool is_angle_file(const std::string& path);
+// The convention of the angle and moment files (params.output.coordinates, set by --coordinates);
+// throws hdm::Error before any computing when the model lacks what OpenSim's coordinates need.
+CoordinateConvention output_coordinates(const BodyModel& model, const Params& params);
 
 // --- hdm calibrate ----------------------------------------------------------------------------------
 struct CalibrateStageOptions {
@@ -70,6 +74,7 @@ std::string calibrate_stage_text(const CalibrateStageResult& result, const Calib
 // --- hdm ik -----------------------------------------------------------------------------------------
 struct IkStageResult {
   FitResult fit;
+  CoordinateConvention coordinates = CoordinateConvention::kHdm;  // of angles.mot (params.output.coordinates)
   Provenance provenance;
   QualityReport quality;  // the fit's checks (quality.h)
   std::string markerset;  // chosen from the trial's labels ("" = as given)
@@ -101,6 +106,7 @@ struct IdStageOptions {
 struct IdStageResult {
   std::optional<FitResult> fit;  // when the input was a marker trial
   DynamicsResult dynamics;
+  CoordinateConvention coordinates = CoordinateConvention::kHdm;  // of joint_torques.sto (params.output.coordinates)
   Diagnostics diagnostics;  // the fit's, the angle table's and the dynamics'
   Provenance provenance;
   QualityReport quality;  // the fit's (for a marker trial) and the dynamics' checks (quality.h)

@@ -15,7 +15,7 @@ namespace hdm {
 
 namespace {
 
-enum class Kind { kNumber, kInteger, kBool, kVec3 };
+enum class Kind { kNumber, kInteger, kBool, kVec3, kString };
 
 struct Entry {
   ParamInfo info;
@@ -123,6 +123,10 @@ const std::vector<Entry>& entries() {
     t.push_back(HDM_PARAM("quality.max_power_mismatch_fraction", "",
                           "quality gate: largest break of the joints' power identity, as a share of the peak joint power", Kind::kNumber,
                           p.quality.max_power_mismatch_fraction));
+    t.push_back(HDM_PARAM("output.coordinates", "",
+                          "angle and moment files: hdm (hdm's DOF) or opensim (OpenSim gait2392/Rajagopal names, signs and "
+                          "sequences, y-up ground; --coordinates)",
+                          Kind::kString, p.output.coordinates));
     return t;
   }();
   return table;
@@ -192,6 +196,9 @@ void load_params_text(Params& params, std::string_view text, const std::string& 
         case Kind::kVec3:
           if (auto v = r.vec3(key)) *static_cast<Vec3*>(ptr) = *v;
           break;
+        case Kind::kString:
+          if (auto v = r.string(key)) *static_cast<std::string*>(ptr) = *v;
+          break;
       }
     }
     r.finish();
@@ -245,6 +252,7 @@ void apply_param_override(Params& params, std::string_view assignment) {
       *static_cast<Vec3*>(ptr) = v;
       break;
     }
+    case Kind::kString: *static_cast<std::string*>(ptr) = std::string(value); break;
   }
   validate(p);
   params = p;
@@ -272,6 +280,7 @@ std::string format_params(const Params& params) {
         value = fmt::format("[{}, {}, {}]", num(v.x()), num(v.y()), num(v.z()));
         break;
       }
+      case Kind::kString: value = nlohmann::json(*static_cast<std::string*>(ptr)).dump(); break;
     }
     out += fmt::format("{} = {}  # {}{}\n", key, value, e.info.help, e.info.unit.empty() ? "" : " (" + e.info.unit + ")");
   }
@@ -295,6 +304,7 @@ nlohmann::json params_to_json(const Params& params) {
         out[s][key] = {v.x(), v.y(), v.z()};
         break;
       }
+      case Kind::kString: out[s][key] = *static_cast<std::string*>(ptr); break;
     }
   }
   return out;
@@ -364,6 +374,8 @@ void validate(const Params& p) {
     fail("parameters quality.min_grf_over_weight = {} and quality.max_grf_over_weight = {}: need 0 <= min < max", q.min_grf_over_weight,
          q.max_grf_over_weight);
   nonneg(q.max_power_mismatch_fraction, "quality.max_power_mismatch_fraction");
+  if (p.output.coordinates != "hdm" && p.output.coordinates != "opensim")
+    fail("parameter output.coordinates = '{}': give hdm or opensim", p.output.coordinates);
 }
 
 }  // namespace hdm

@@ -1,6 +1,6 @@
 #pragma once
 // Every softness and strength of the simulation in one parameter set, with the paper's values as
-// defaults, and the quality gate's limits. Loaded from a TOML file ([world], [contact], [fit], [dynamics], [residual], [quality] sections, keys as
+// defaults, and the quality gate's limits. Loaded from a TOML file ([world], [contact], [fit], [dynamics], [residual], [quality], [output] sections, keys as
 // listed by `hdm params show`) and overridden from the command line with --set section.key=value.
 // Precedence: command line > parameter file > defaults.
 //
@@ -119,6 +119,11 @@ struct Params {
     double max_grf_over_weight = 1.1;
     double max_power_mismatch_fraction = 0.05;  // joints' power identity, of the peak joint power
   } quality;
+
+  struct Output {
+    std::string coordinates = "hdm";  // angle and moment files: "hdm" (hdm's DOF) or "opensim" (OpenSim's
+                                      // gait2392/Rajagopal coordinates; model/opensim_coordinates.h)
+  } output;
 };
 
 // Names of the residual DOF, in Params::Residual order.
