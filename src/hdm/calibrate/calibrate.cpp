@@ -50,6 +50,8 @@ double marker_height_extent(const MarkerData& md) {
 }
 
 // One frame of the joint least-squares problem.
+constexpr double kSymmetrySigmaM = 0.01;   // how far mirrored markers may stray from each other's mirror image,
+                                           // and midline markers from the midline, before it costs
 constexpr double kSoleSigmaM = 0.005;  // how far a standing foot's sole may sit off the floor before it costs
 
 struct Frame {
@@ -71,6 +73,45 @@ struct Frame {
   std::vector<Sole> soles;
 };
 
+// The marker set's symmetry, read from the template: pairs (left, right) whose template offsets mirror
+// each other (x -> -x) on mirrored segments ("_l"/"_r") or on the same midline segment, and midline
+// markers (template x = 0 on a segment without a side). A calibration that keeps them symmetric keeps
+// each segment's frame where the markers' anatomy puts it (the pelvis frame square to its ASIS and PSIS
+// markers, the trunk's on its midline), instead of turned against them at no cost to the fit.
+struct MarkerSymmetry {
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> midline;
+};
+
+MarkerSymmetry marker_symmetry(const BodyModel& model, const std::vector<Vec3>& templ) {
+  MarkerSymmetry out;
+  const auto& mk = model.markers();
+  auto seg_name = [&](int m) -> const std::string& { return model.segments()[static_cast<std::size_t>(mk[static_cast<std::size_t>(m)].segment)].name; };
+  auto sided = [](const std::string& n) { return n.ends_with("_l") || n.ends_with("_r"); };
+  constexpr double kTol = 1e-6;
+  for (int a = 0; a < static_cast<int>(mk.size()); ++a) {
+    const std::string& sa = seg_name(a);
+    const Vec3& ta = templ[static_cast<std::size_t>(a)];
+    if (!sided(sa) && std::abs(ta.x()) < kTol) {
+      out.midline.push_back(a);
+      continue;
+    }
+    // a is the left one: on an "_l" segment, or left of the midline of an unsided one.
+    const bool left = sided(sa) ? sa.ends_with("_l") : ta.x() < 0;
+    if (!left) continue;
+    const std::string mirror = sided(sa) ? sa.substr(0, sa.size() - 1) + "r" : sa;
+    for (int b = 0; b < static_cast<int>(mk.size()); ++b) {
+      if (b == a || seg_name(b) != mirror) continue;
+      const Vec3& tb = templ[static_cast<std::size_t>(b)];
+      if (std::abs(ta.x() + tb.x()) < kTol && std::abs(ta.y() - tb.y()) < kTol && std::abs(ta.z() - tb.z()) < kTol) {
+        out.pairs.emplace_back(a, b);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 class SizeFit {
  public:
   // `overall` is the body's overall size factor: each segment's factors are pulled toward it and kept
@@ -86,7 +127,8 @@ class SizeFit {
         o_(o),
         overall_(overall),
         lo_(overall * o.proportion_min),
-        hi_(overall * o.proportion_max) {
+        hi_(overall * o.proportion_max),
+        symmetry_(marker_symmetry(model, template_offsets)) {
     ns_ = scaling.size();
     nm_ = static_cast<int>(model.markers().size());
     nsh_ = ns_ + 3 * nm_;
@@ -328,7 +370,41 @@ class SizeFit {
     return template_[static_cast<std::size_t>(m)].cwiseProduct(scaling_.segment_factors(seg, s));
   }
 
+  // Residuals of the symmetry prior: w (M offset_left - offset_right) per pair, M = diag(-1, 1, 1), and
+  // w x per midline marker.
+  void add_symmetry(Eigen::MatrixXd& Hss, Eigen::VectorXd& gs) const {
+    const double w = 1.0 / kSymmetrySigmaM;
+    const Vec3 M(-1.0, 1.0, 1.0);
+    for (const auto& [a, b] : symmetry_.pairs) {
+      const Vec3 r = w * (M.cwiseProduct(offsets_[static_cast<std::size_t>(a)]) - offsets_[static_cast<std::size_t>(b)]);
+      const int oa = ns_ + 3 * a, ob = ns_ + 3 * b;
+      for (int k = 0; k < 3; ++k) {
+        Hss(oa + k, oa + k) += w * w;
+        Hss(ob + k, ob + k) += w * w;
+        Hss(oa + k, ob + k) -= w * w * M[k];
+        Hss(ob + k, oa + k) -= w * w * M[k];
+        gs[oa + k] += w * M[k] * r[k];
+        gs[ob + k] -= w * r[k];
+      }
+    }
+    for (int m : symmetry_.midline) {
+      const int ox = ns_ + 3 * m;
+      Hss(ox, ox) += w * w;
+      gs[ox] += w * w * offsets_[static_cast<std::size_t>(m)].x();
+    }
+  }
+
+  double symmetry_cost(const std::vector<Vec3>& offsets) const {
+    const Vec3 M(-1.0, 1.0, 1.0);
+    double c = 0.0;
+    for (const auto& [a, b] : symmetry_.pairs)
+      c += (M.cwiseProduct(offsets[static_cast<std::size_t>(a)]) - offsets[static_cast<std::size_t>(b)]).squaredNorm();
+    for (int m : symmetry_.midline) c += offsets[static_cast<std::size_t>(m)].x() * offsets[static_cast<std::size_t>(m)].x();
+    return c / (kSymmetrySigmaM * kSymmetrySigmaM);
+  }
+
   void add_priors(Eigen::MatrixXd& Hss, Eigen::VectorXd& gs) const {
+    add_symmetry(Hss, gs);
     const double ws = 1.0 / (o_.scale_prior * o_.scale_prior);
     for (int k = 0; k < ns_; ++k) {
       Hss(k, k) += ws;
@@ -367,7 +443,7 @@ class SizeFit {
     for (int k = 0; k < ns_; ++k) c += std::pow((s[k] - overall_) / o_.scale_prior, 2);
     for (int m = 0; m < nm_; ++m)
       c += (offsets[static_cast<std::size_t>(m)] - scaled_template(m, s)).squaredNorm() / (o_.offset_prior_m * o_.offset_prior_m);
-    return c;
+    return c + symmetry_cost(offsets);
   }
 
   const BodyModel& model_;
@@ -378,6 +454,7 @@ class SizeFit {
   const std::vector<Vec3>& template_;
   const CalibrationOptions& o_;
   double overall_ = 1.0, lo_ = 0.0, hi_ = 0.0;
+  MarkerSymmetry symmetry_;
   int ns_ = 0, nm_ = 0, nsh_ = 0, nq_ = 0;
 };
 
