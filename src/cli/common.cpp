@@ -34,7 +34,7 @@ ModelSpec load_model_spec(const ModelOptions& o) {
   ModelSpec spec = o.model_path.empty() ? default_model_spec() : read_model_file(o.model_path);
   if (o.mass_kg) spec.subject.mass_kg = *o.mass_kg;
   if (o.height_m) spec.subject.height_m = *o.height_m;
-  if (!o.markerset.empty()) spec.markers = load_markerset(o.markerset).markers;
+  if (!o.markerset.empty()) apply_markerset(spec, load_markerset(o.markerset));
   if (o.mass_model == "shapes") spec.mass_model = MassModel::kShapes;
   if (o.mass_model == "deleva") spec.mass_model = MassModel::kDeLeva;
   return spec;
@@ -50,6 +50,7 @@ ModelSpec load_model_spec(const ModelOptions& o, const Trial& trial, const Param
                                              params.quality.min_markers_matched, params.quality.min_markers_matched_fraction,
                                              trial.source_path);
   spec.markers = c.markers;
+  if (c.builtin) spec.joint_centres = c.joint_centres;
   chosen = c.describe();
   std::string others;
   for (const MarkersetScore& s : c.candidates)

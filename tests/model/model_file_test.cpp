@@ -171,5 +171,119 @@ TEST(MarkerSet, FileRoundTripAndErrors) {
   EXPECT_THAT(error_of([] { (void)load_markerset("no-such-set"); }), HasSubstr("no built-in marker set of that name (built-in: cmu41"));
 }
 
+// [[joint_centres]] (docs/model-format.md): parsed, written back, put on a model with its set, and checked
+// against the model's joints and the set's markers with the file and line.
+TEST(MarkerSet, JointCentreRules) {
+  const std::string text = R"(format = "hdm-markerset"
+version = 1
+name = "lab"
+
+[[markers]]
+name = "R.Knee.Lat"
+segment = "thigh_r"
+offset_m = [0.07, 0.0, -0.21]
+
+[[markers]]
+name = "R.Knee.Med"
+segment = "thigh_r"
+offset_m = [-0.05, 0.0, -0.21]
+
+[[markers]]
+name = "LASI"
+segment = "pelvis"
+offset_m = [-0.125, 0.085, 0.03]
+
+[[markers]]
+name = "RASI"
+segment = "pelvis"
+offset_m = [0.125, 0.085, 0.03]
+
+[[markers]]
+name = "SACR"
+segment = "pelvis"
+offset_m = [0.0, -0.09, 0.03]
+
+[[joint_centres]]
+joint = "knee_r"
+rule = "midpoint"
+markers = ["R.Knee.Lat", "R.Knee.Med"]
+
+[[joint_centres]]
+joint = "hip_r"
+rule = "harrington"
+markers = ["LASI", "RASI", "SACR"]
+sigma_m = 0.008
+
+[[joint_centres]]
+joint = "ankle_r"
+rule = "marker"
+markers = ["RTIO"]
+)";
+  const MarkerSet set = parse_markerset(text, "lab.toml");
+  ASSERT_EQ(set.joint_centres.size(), 3u);
+  EXPECT_EQ(set.joint_centres[0].joint, "knee_r");
+  EXPECT_EQ(set.joint_centres[0].rule, JointCentreRule::kMidpoint);
+  EXPECT_EQ(set.joint_centres[1].rule, JointCentreRule::kHarrington);
+  EXPECT_EQ(set.joint_centres[1].sigma_m, 0.008);
+  EXPECT_EQ(set.joint_centres[2].markers, std::vector<std::string>{"RTIO"});  // a virtual marker, not one of the set's
+  const MarkerSet back = parse_markerset(format_markerset(set), "back.toml");
+  ASSERT_EQ(back.joint_centres.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(back.joint_centres[i].joint, set.joint_centres[i].joint);
+    EXPECT_EQ(back.joint_centres[i].rule, set.joint_centres[i].rule);
+    EXPECT_EQ(back.joint_centres[i].markers, set.joint_centres[i].markers);
+    EXPECT_EQ(back.joint_centres[i].sigma_m, set.joint_centres[i].sigma_m);
+  }
+  // On the model: compiled with their joints, sides and default sigmas; a model file keeps them.
+  ModelSpec spec = default_model_spec();
+  apply_markerset(spec, set);
+  const BodyModel m = BodyModel::compile(spec);
+  ASSERT_EQ(m.joint_centres().size(), 3u);
+  EXPECT_EQ(m.joints()[static_cast<std::size_t>(m.joint_centres()[0].joint)].name, "knee_r");
+  EXPECT_EQ(m.joint_centres()[0].sigma_m, default_sigma_m(JointCentreRule::kMidpoint));
+  EXPECT_EQ(m.joint_centres()[1].side, 1.0);
+  EXPECT_EQ(m.joint_centres()[1].sigma_m, 0.008);
+  EXPECT_EQ(parse_model(format_model(spec), "subject.toml").joint_centres.size(), 3u);
+
+  // Errors name the file, the line and the entry.
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  EXPECT_THAT(error_of([&] { (void)parse_markerset(with("R.Knee.Med\"]", "R.Knee.Mid\"]"), "lab.toml"); }),
+              HasSubstr("lab.toml:30: joint centre 'knee_r' (midpoint): marker 'R.Knee.Mid' is not in this set's [[markers]]"));
+  EXPECT_THAT(error_of([&] { (void)parse_markerset(with("rule = \"midpoint\"", "rule = \"centre\""), "lab.toml"); }),
+              HasSubstr("lab.toml:32: joint centre 'knee_r': key 'rule' must be \"midpoint\", \"marker\", \"harrington\" or \"bell\""));
+  const auto compile_error = [&](const std::string& t) {
+    ModelSpec sp = default_model_spec();
+    apply_markerset(sp, parse_markerset(t, "lab.toml"));
+    return error_of([&] { (void)BodyModel::compile(sp); });
+  };
+  EXPECT_THAT(compile_error(with("joint = \"knee_r\"", "joint = \"kne_r\"")),
+              HasSubstr("lab.toml:30: joint centre 'kne_r' (midpoint): the model has no joint 'kne_r' (joints: sacral"));
+  EXPECT_THAT(compile_error(with("markers = [\"R.Knee.Lat\", \"R.Knee.Med\"]", "markers = [\"R.Knee.Lat\"]")),
+              HasSubstr("lab.toml:30: joint centre 'knee_r' (midpoint): name two markers (lateral and medial), got 1"));
+  EXPECT_THAT(compile_error(with("[\"LASI\", \"RASI\", \"SACR\"]", "[\"LASI\", \"R.Knee.Lat\", \"SACR\"]")),
+              HasSubstr("marker 'R.Knee.Lat' sits on segment 'thigh_r', not on the joint's parent 'pelvis'"));
+  EXPECT_THAT(compile_error(with("joint = \"ankle_r\"", "joint = \"knee_r\"")),
+              HasSubstr("joint centre 'knee_r': the joint has two joint-centre rules; keep one"));
+}
+
+// The built-in sets' rules compile on the default model.
+TEST(MarkerSet, BuiltinJointCentreRulesCompile) {
+  for (const std::string& name : builtin_markersets()) {
+    ModelSpec spec = default_model_spec();
+    apply_markerset(spec, load_markerset(name));
+    const BodyModel m = BodyModel::compile(spec);
+    if (name == "opensim-gait2354") {
+      EXPECT_EQ(m.joint_centres().size(), 6u);
+    }
+    if (name == "plug-in-gait") {
+      EXPECT_EQ(m.joint_centres().size(), 6u);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hdm

@@ -239,6 +239,55 @@ BodyModel BodyModel::compile(ModelSpec spec) {
     m.markers_.push_back({ms.name, it->second, ms.offset_m});
   }
 
+  // Joint-centre rules.
+  std::set<std::string> ruled;
+  for (const JointCentreSpec& js : spec.joint_centres) {
+    const std::string at = js.where.describe();
+    const char* rule = to_string(js.rule);
+    auto jt = std::find_if(m.joints_.begin(), m.joints_.end(), [&](const Joint& j) { return j.name == js.joint; });
+    if (jt == m.joints_.end()) {
+      std::vector<std::string> names;
+      for (const Joint& j : m.joints_) names.push_back(j.name);
+      fail("{}joint centre '{}' ({}): the model has no joint '{}' (joints: {})", at, js.joint, rule, js.joint, join_names(names));
+    }
+    if (!ruled.insert(js.joint).second) fail("{}joint centre '{}': the joint has two joint-centre rules; keep one", at, js.joint);
+    const std::size_t n = js.markers.size();
+    const bool hip = js.rule == JointCentreRule::kHarrington || js.rule == JointCentreRule::kBell;
+    if (js.rule == JointCentreRule::kMidpoint && n != 2)
+      fail("{}joint centre '{}' (midpoint): name two markers (lateral and medial), got {}", at, js.joint, n);
+    if (js.rule == JointCentreRule::kMarker && n != 1)
+      fail("{}joint centre '{}' (marker): name one virtual marker at the joint centre, got {}", at, js.joint, n);
+    if (hip && n != 3 && n != 4)
+      fail("{}joint centre '{}' ({}): name the left and right ASIS, then the left and right PSIS or one sacral marker (3 or 4 "
+           "markers), got {}",
+           at, js.joint, rule, n);
+    for (const std::string& name : js.markers) {
+      if (name.empty()) fail("{}joint centre '{}': a marker name is empty", at, js.joint);
+      if (js.rule == JointCentreRule::kMarker) continue;  // a virtual marker: a trial label, not a skin marker of the set
+      const auto mk = std::find_if(m.markers_.begin(), m.markers_.end(), [&](const Marker& x) { return x.name == name; });
+      if (mk == m.markers_.end())
+        fail("{}joint centre '{}' ({}): marker '{}' is not a marker of the model or marker set; add it to [[markers]]", at, js.joint, rule,
+             name);
+      if (hip && mk->segment != jt->parent)
+        fail("{}joint centre '{}' ({}): marker '{}' sits on segment '{}', not on the joint's parent '{}' (the pelvis markers)", at,
+             js.joint, rule, name, m.segments_[static_cast<std::size_t>(mk->segment)].name,
+             m.segments_[static_cast<std::size_t>(jt->parent)].name);
+    }
+    if (!(std::isfinite(js.sigma_m) && js.sigma_m >= 0.0))
+      fail("{}joint centre '{}': sigma_m must be a non-negative number of metres (0: the rule's default), got {}", at, js.joint, js.sigma_m);
+    JointCentre jc;
+    jc.joint = static_cast<int>(jt - m.joints_.begin());
+    jc.rule = js.rule;
+    jc.markers = js.markers;
+    jc.sigma_m = js.sigma_m > 0.0 ? js.sigma_m : default_sigma_m(js.rule);
+    if (hip) {
+      if (std::abs(jt->anchor_parent_S.x()) < 1e-6)
+        fail("{}joint centre '{}' ({}): the joint sits on the parent's mid-plane (x = 0), so it is no hip of a side", at, js.joint, rule);
+      jc.side = jt->anchor_parent_S.x() > 0 ? 1.0 : -1.0;
+    }
+    m.joint_centres_.push_back(std::move(jc));
+  }
+
   // Reference pose: every segment parallel to the world, the lowest point on the floor.
   std::vector<Vec3> p(m.segments_.size(), Vec3::Zero());
   for (int j : m.tree_order_) {
@@ -325,6 +374,26 @@ const char* to_string(MassModel model) {
     case MassModel::kDeLeva: return "deleva";
   }
   return "?";
+}
+
+const char* to_string(JointCentreRule rule) {
+  switch (rule) {
+    case JointCentreRule::kMidpoint: return "midpoint";
+    case JointCentreRule::kMarker: return "marker";
+    case JointCentreRule::kHarrington: return "harrington";
+    case JointCentreRule::kBell: return "bell";
+  }
+  return "?";
+}
+
+double default_sigma_m(JointCentreRule rule) {
+  switch (rule) {
+    case JointCentreRule::kMidpoint:
+    case JointCentreRule::kMarker: return 0.003;
+    case JointCentreRule::kHarrington: return 0.010;
+    case JointCentreRule::kBell: return 0.015;
+  }
+  return 0.01;
 }
 
 int dof_count(JointType type) {

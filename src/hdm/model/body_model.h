@@ -50,6 +50,16 @@ struct Marker {
   Vec3 offset_S = Vec3::Zero();
 };
 
+// A static-trial joint-centre rule (ModelSpec::joint_centres), checked: its joint exists, its markers
+// are model markers (but a virtual marker's), their number fits the rule.
+struct JointCentre {
+  int joint = -1;
+  JointCentreRule rule = JointCentreRule::kMidpoint;
+  std::vector<std::string> markers;  // trial labels, in the spec's order
+  double sigma_m = 0.0;              // > 0
+  double side = 0.0;                 // hip rules: +1 right (+x of the pelvis frame), -1 left
+};
+
 struct ContactGroup {
   std::string name;
   std::vector<int> segments;
@@ -67,6 +77,7 @@ class BodyModel {
   [[nodiscard]] const std::vector<Dof>& dofs() const { return dofs_; }
   [[nodiscard]] const std::vector<Marker>& markers() const { return markers_; }
   [[nodiscard]] const std::vector<ContactGroup>& contact_groups() const { return contact_groups_; }
+  [[nodiscard]] const std::vector<JointCentre>& joint_centres() const { return joint_centres_; }
   [[nodiscard]] int root_segment() const { return root_; }
   // Joints ordered so that every joint's parent segment is placed before it (for forward kinematics).
   [[nodiscard]] const std::vector<int>& joints_in_tree_order() const { return tree_order_; }
@@ -93,6 +104,7 @@ class BodyModel {
   std::vector<Dof> dofs_;
   std::vector<Marker> markers_;
   std::vector<ContactGroup> contact_groups_;
+  std::vector<JointCentre> joint_centres_;
   std::vector<int> tree_order_;
   int root_ = 0;
   double total_mass_kg_ = 0.0;

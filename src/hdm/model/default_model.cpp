@@ -178,7 +178,7 @@ ModelSpec default_model_spec() {
   b.joint_pair("tarsal", JT::kHinge, "heel", true, "toes", {0, 0.14, -0.03}, {0, -0.04, 0},
                {{"tarsal_dorsiflexion", X, -11.25, 11.25}});
 
-  b.spec.markers = load_markerset("cmu41").markers;
+  apply_markerset(b.spec, load_markerset("cmu41"));
   return b.spec;
 }
 

@@ -48,10 +48,15 @@ MarkersetChoice choose_markerset(const std::vector<std::string>& labels, const s
                                  int min_matched, double min_fraction, const std::string& trial) {
   MarkersetChoice choice;
   std::vector<std::pair<MarkersetScore, std::vector<MarkerSpec>>> scored;
-  if (!own.empty()) scored.emplace_back(score_markerset(labels, own, own_name), own);
+  std::vector<std::vector<JointCentreSpec>> centres;  // per entry of `scored`
+  if (!own.empty()) {
+    scored.emplace_back(score_markerset(labels, own, own_name), own);
+    centres.emplace_back();
+  }
   for (const std::string& name : builtin_markersets()) {
     MarkerSet set = load_markerset(name);
     scored.emplace_back(score_markerset(labels, set.markers, name), std::move(set.markers));
+    centres.push_back(std::move(set.joint_centres));
   }
   // Every set in order of how well it names the labels (ties: the larger match); the model's own
   // markers keep their place at 0 in `scored`.
@@ -69,6 +74,7 @@ MarkersetChoice choose_markerset(const std::vector<std::string>& labels, const s
     choice.name = scored[i].first.name;
     choice.score = scored[i].first;
     choice.markers = scored[i].second;
+    choice.joint_centres = centres[i];
     std::set<std::string> named;
     for (const MarkerSpec& m : choice.markers) named.insert(m.name);
     for (const std::string& l : labels)

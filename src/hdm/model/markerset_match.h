@@ -24,6 +24,7 @@ struct MarkersetChoice {
   bool builtin = false;              // false: the model's own markers are kept
   std::string name;                  // the chosen set
   std::vector<MarkerSpec> markers;   // its markers
+  std::vector<JointCentreSpec> joint_centres;  // a built-in set's joint-centre rules (empty for the model's own)
   MarkersetScore score;
   std::vector<MarkersetScore> candidates;  // every set scored, best first
   std::vector<std::string> unused_labels;  // trial labels the chosen set does not name

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "hdm/core/embedded.h"
@@ -123,6 +124,30 @@ MarkerSpec read_marker(const toml::table& t, const std::string& file, std::size_
   return m;
 }
 
+JointCentreSpec read_joint_centre(const toml::table& t, const std::string& file, std::size_t index) {
+  const auto j = t["joint"].value<std::string>();
+  TableReader r(t, file, j ? fmt::format("joint centre '{}'", *j) : fmt::format("joint centre {}", index + 1));
+  JointCentreSpec c;
+  c.where = here(r);
+  c.joint = r.required_string("joint");
+  const std::string rule = r.required_string("rule");
+  if (rule == "midpoint") c.rule = JointCentreRule::kMidpoint;
+  else if (rule == "marker") c.rule = JointCentreRule::kMarker;
+  else if (rule == "harrington") c.rule = JointCentreRule::kHarrington;
+  else if (rule == "bell") c.rule = JointCentreRule::kBell;
+  else r.fail_key("rule", fmt::format("must be \"midpoint\", \"marker\", \"harrington\" or \"bell\", got \"{}\"", rule));
+  const toml::array* ms = r.array("markers");
+  if (!ms) throw Error(r.where() + "missing required key 'markers' (an array of marker names)");
+  for (std::size_t i = 0; i < ms->size(); ++i) {
+    const auto name = ms->get(i)->value<std::string>();
+    if (!name) r.fail_key("markers", fmt::format("entry {} must be a marker name (a string)", i + 1));
+    c.markers.push_back(*name);
+  }
+  if (auto sg = r.number("sigma_m")) c.sigma_m = *sg;
+  r.finish();
+  return c;
+}
+
 template <typename Fn>
 void for_each_table(TableReader& r, std::string_view key, Fn&& fn) {
   const toml::array* a = r.array(key);
@@ -137,6 +162,12 @@ void for_each_table(TableReader& r, std::string_view key, Fn&& fn) {
 std::vector<MarkerSpec> read_markers(TableReader& r, const std::string& file) {
   std::vector<MarkerSpec> out;
   for_each_table(r, "markers", [&](const toml::table& t, std::size_t i) { out.push_back(read_marker(t, file, i)); });
+  return out;
+}
+
+std::vector<JointCentreSpec> read_joint_centres(TableReader& r, const std::string& file) {
+  std::vector<JointCentreSpec> out;
+  for_each_table(r, "joint_centres", [&](const toml::table& t, std::size_t i) { out.push_back(read_joint_centre(t, file, i)); });
   return out;
 }
 
@@ -162,6 +193,15 @@ std::string quoted(const std::string& s) {
 void append_markers(std::string& out, const std::vector<MarkerSpec>& markers) {
   for (const auto& m : markers) {
     out += fmt::format("\n[[markers]]\nname = {}\nsegment = {}\noffset_m = {}\n", quoted(m.name), quoted(m.segment), vec(m.offset_m));
+  }
+}
+
+void append_joint_centres(std::string& out, const std::vector<JointCentreSpec>& centres) {
+  for (const auto& c : centres) {
+    std::string names;
+    for (const auto& m : c.markers) names += (names.empty() ? "" : ", ") + quoted(m);
+    out += fmt::format("\n[[joint_centres]]\njoint = {}\nrule = \"{}\"\nmarkers = [{}]\n", quoted(c.joint), to_string(c.rule), names);
+    if (c.sigma_m > 0.0) out += fmt::format("sigma_m = {}\n", num(c.sigma_m));
   }
 }
 
@@ -191,6 +231,7 @@ ModelSpec parse_model(std::string_view text, const std::string& file_name) {
   for_each_table(r, "segments", [&](const toml::table& t, std::size_t i) { spec.segments.push_back(read_segment(t, file_name, i)); });
   for_each_table(r, "joints", [&](const toml::table& t, std::size_t i) { spec.joints.push_back(read_joint(t, file_name, i)); });
   spec.markers = read_markers(r, file_name);
+  spec.joint_centres = read_joint_centres(r, file_name);
   r.finish();
   if (spec.segments.empty()) throw Error(file_name + ": no [[segments]] entries; a model needs at least one segment");
   return spec;
@@ -237,6 +278,7 @@ std::string format_model(const ModelSpec& spec) {
     out += "]\n";
   }
   append_markers(out, spec.markers);
+  append_joint_centres(out, spec.joint_centres);
   return out;
 }
 
@@ -250,8 +292,16 @@ MarkerSet parse_markerset(std::string_view text, const std::string& file_name) {
   set.name = r.string("name").value_or(std::filesystem::path(file_name).stem().string());
   set.description = r.string("description").value_or("");
   set.markers = read_markers(r, file_name);
+  set.joint_centres = read_joint_centres(r, file_name);
   r.finish();
   if (set.markers.empty()) throw Error(file_name + ": a marker set needs at least one [[markers]] entry");
+  // The joints are the model's (checked when the model compiles); the markers are the set's own.
+  for (const JointCentreSpec& c : set.joint_centres) {
+    if (c.rule == JointCentreRule::kMarker) continue;  // a virtual marker need not be one of the set's
+    for (const std::string& name : c.markers)
+      if (std::none_of(set.markers.begin(), set.markers.end(), [&](const MarkerSpec& m) { return m.name == name; }))
+        fail("{}joint centre '{}' ({}): marker '{}' is not in this set's [[markers]]", c.where.describe(), c.joint, to_string(c.rule), name);
+  }
   return set;
 }
 
@@ -262,7 +312,13 @@ std::string format_markerset(const MarkerSet& set) {
   out += fmt::format("format = \"hdm-markerset\"\nversion = {}\nname = {}\ndescription = {}\n", kMarkerSetFormatVersion,
                      quoted(set.name), quoted(set.description));
   append_markers(out, set.markers);
+  append_joint_centres(out, set.joint_centres);
   return out;
+}
+
+void apply_markerset(ModelSpec& spec, const MarkerSet& set) {
+  spec.markers = set.markers;
+  spec.joint_centres = set.joint_centres;
 }
 
 MarkerSet load_markerset(const std::string& name_or_path) {

@@ -23,11 +23,14 @@ struct MarkerSet {
   std::string name;
   std::string description;
   std::vector<MarkerSpec> markers;
+  std::vector<JointCentreSpec> joint_centres;  // [[joint_centres]]: static-trial joint-centre rules
 };
 
 MarkerSet parse_markerset(std::string_view text, const std::string& file_name);
 MarkerSet read_markerset_file(const std::string& path);
 std::string format_markerset(const MarkerSet& set);
+// Puts a set on a model: its markers and its joint-centre rules replace the model's.
+void apply_markerset(ModelSpec& spec, const MarkerSet& set);
 
 // A marker set by name of a built-in set ("cmu41") or by path to a marker-set file.
 MarkerSet load_markerset(const std::string& name_or_path);

@@ -75,6 +75,25 @@ struct MarkerSpec {
   SourceLocation where;
 };
 
+// How a joint centre is located from markers of a static trial (calibrate.h uses it: in the static
+// frames the model joint's centre is drawn toward the located point).
+enum class JointCentreRule {
+  kMidpoint,    // midway between two markers (lateral and medial epicondyles or malleoli)
+  kMarker,      // a virtual marker at the joint centre (one the lab's software wrote, e.g. LFEP)
+  kHarrington,  // hip centre by Harrington et al. (2007) from the pelvis width and depth
+  kBell,        // hip centre by Bell, Pedersen and Brand (1990) from the pelvis width
+};
+
+struct JointCentreSpec {
+  std::string joint;  // the model joint whose centre the rule locates
+  JointCentreRule rule = JointCentreRule::kMidpoint;
+  // Midpoint: the two markers. Marker: the virtual marker's label (it need not be a model marker).
+  // Harrington and Bell: left ASIS, right ASIS, then left PSIS and right PSIS, or one sacral marker.
+  std::vector<std::string> markers;
+  double sigma_m = 0.0;  // how far the model's centre may sit from the located one; 0: the rule's default
+  SourceLocation where;
+};
+
 enum class MassModel {
   kShapes,  // density * volume of each shape, all rescaled together to the subject's mass when given
   kDeLeva,  // each segment gets mass_fraction * subject mass (de Leva 1996); inertia keeps the shape's
@@ -93,12 +112,17 @@ struct ModelSpec {
   std::vector<SegmentSpec> segments;
   std::vector<JointSpec> joints;
   std::vector<MarkerSpec> markers;
+  std::vector<JointCentreSpec> joint_centres;  // static-trial joint-centre rules (from the marker set)
   SourceLocation where;  // the file itself
 };
 
 const char* to_string(ShapeType type);
 const char* to_string(JointType type);
 const char* to_string(MassModel model);
+const char* to_string(JointCentreRule rule);
+// The rule's default sigma_m (m): 3 mm for a midpoint or a virtual marker, 10 mm for Harrington's
+// regression, 15 mm for Bell's.
+double default_sigma_m(JointCentreRule rule);
 // Number of DOF a joint type has.
 int dof_count(JointType type);
 
