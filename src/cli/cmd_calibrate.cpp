@@ -1,6 +1,7 @@
 // hdm calibrate: fit segment sizes and marker offsets to the subject.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <memory>
 
 #include "cli/commands.h"
@@ -22,6 +23,7 @@ void register_calibrate_command(CLI::App& app) {
     bool no_symmetry = false;
     bool json = false;
     bool accept_poor = false;
+    double static_free_angle_deg = 20.0;
   };
   auto o = std::make_shared<Opts>();
   auto* cal = app.add_subcommand("calibrate",
@@ -30,7 +32,18 @@ void register_calibrate_command(CLI::App& app) {
   cal->add_option("TRIAL", o->trial, "movement trial (.c3d, .trc or .csv); a range-of-motion trial finds joint centres best")
       ->required()
       ->check(CLI::ExistingPath);
-  cal->add_option("--static", o->static_trial, "static trial: the subject standing in the neutral pose")->check(CLI::ExistingPath);
+  cal->add_option("--static", o->static_trial,
+                  "static trial: the subject standing in the neutral pose (arms may be out, as in a T- or A-pose); its markers "
+                  "locate the joint centres the marker set's rules name")
+      ->check(CLI::ExistingPath);
+  cal->add_flag("!--no-joint-centres", o->calibration.joint_centres,
+                "do not use the marker set's joint-centre rules (lateral/medial midpoints, virtual markers, hip regressions) in the "
+                "static trial");
+  cal->add_option("--static-free-angle", o->static_free_angle_deg,
+                  "an arm the static trial swings farther than this (deg) from the neutral pose is fitted freely there, not pulled to "
+                  "neutral")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
   cal->add_option("-o,--out", o->out, "output subject model (.toml)")->capture_default_str();
   add_model_options(cal, o->model);
   add_param_options(cal, o->params);
@@ -49,6 +62,7 @@ void register_calibrate_command(CLI::App& app) {
     check_output_files(calibrate_stage_files(o->out), input_files(o->model, o->params, {o->trial, o->static_trial}));
     finish_fit_options(o->calibration.fit, o->solver, o->trial_options.strict);
     o->calibration.symmetric = !o->no_symmetry;
+    o->calibration.static_free_angle_rad = o->static_free_angle_deg * M_PI / 180.0;
     o->calibration.height_m = o->model.height_m;
     o->calibration.mass_kg = o->model.mass_kg;
     ModelOptions start = o->model;

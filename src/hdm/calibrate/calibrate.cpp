@@ -8,7 +8,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <set>
 
+#include "hdm/calibrate/joint_centres.h"
 #include "hdm/calibrate/segment_scaling.h"
 #include "hdm/core/error.h"
 #include "hdm/model/body_model.h"
@@ -58,7 +61,9 @@ struct Frame {
   Pose pose;
   std::vector<int> markers;     // model markers tied in this frame
   std::vector<int> columns;     // their trial columns
-  double pose_prior_rad = 0.0;  // > 0: the angles are pulled toward the preferred pose (static trials)
+  // Static trials: per DOF, 1 / static_pose_sigma_rad where the angle is pulled toward the preferred
+  // pose, 0 where the frame holds its joint away from it (arms in a T-pose); empty: no pull.
+  Eigen::VectorXd prior_w;
   Eigen::VectorXd start_q;      // the pose fit's angles: DOF no marker sees stay near them
   // Sole points of a foot standing still in this frame: (segment, body-local point, its height above
   // the floor when it touches: the radius of the shape around it). Pins how each foot's frame is turned,
@@ -69,6 +74,15 @@ struct Frame {
     double touch_height_m;
   };
   std::vector<Sole> soles;
+  // Joint centres located by the marker set's rules in this (static) frame: the model joint's centre
+  // (its anchor on the parent, in world) is drawn toward target_W within sigma_m.
+  struct Centre {
+    int rule;  // index into BodyModel::joint_centres()
+    int joint;
+    Vec3 target_W;
+    double sigma_m;
+  };
+  std::vector<Centre> centres;
 };
 
 class SizeFit {
@@ -178,6 +192,52 @@ class SizeFit {
     return out;
   }
 
+  // Each source's part of the gradient of the cost over the size factors (half of it, J^T r) at the
+  // current solution, one row per source: the model's markers (their residuals and their pull toward
+  // the template), then each joint-centre rule (`rules` of them), then the standing feet. At a solution
+  // the gradients over poses and offsets vanish, so these rows, with the prior toward the overall
+  // size, are what holds each factor where it is: at a bound, the rows that push outward.
+  Eigen::MatrixXd size_gradient_by_source(int rules) const {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(nm_ + rules + 1, ns_);
+    JointAnchors anchors;
+    scaling_.anchors(s_, anchors);
+    SegmentPoses sp;
+    Eigen::VectorXd r;
+    Eigen::MatrixXd Jm;
+    const double w = 1.0 / o_.marker_sigma_m;
+    for (const Frame& fr : frames_) {
+      residuals(fr, anchors, fr.pose, offsets_, r, sp);
+      for (std::size_t i = 0; i < fr.markers.size(); ++i) {
+        const int m = fr.markers[i];
+        marker_jacobian(model_, scaling_, anchors, sp, fr.pose, m, offsets_[static_cast<std::size_t>(m)], Jm);
+        G.row(m) += (w * Jm.rightCols(ns_).transpose() * r.segment<3>(3 * static_cast<Eigen::Index>(i))).transpose();
+      }
+      const int nsole = static_cast<int>(fr.soles.size());
+      const Eigen::Index row0 = r.size() - nsole - 3 * static_cast<Eigen::Index>(fr.centres.size());
+      for (int i = 0; i < nsole; ++i) {
+        const auto& so = fr.soles[static_cast<std::size_t>(i)];
+        point_jacobian(model_, scaling_, anchors, sp, fr.pose, so.segment, so.point_S, Jm);
+        G.row(nm_ + rules) += Jm.row(2).tail(ns_) * (r[row0 + i] / kSoleSigmaM);
+      }
+      for (std::size_t i = 0; i < fr.centres.size(); ++i) {
+        const auto& c = fr.centres[i];
+        joint_centre_jacobian(model_, scaling_, anchors, sp, fr.pose, c.joint, Jm);
+        G.row(nm_ + c.rule) +=
+            (Jm.rightCols(ns_).transpose() * r.segment<3>(row0 + nsole + 3 * static_cast<Eigen::Index>(i)) / c.sigma_m).transpose();
+      }
+    }
+    const double wo = 1.0 / o_.offset_prior_m;
+    for (int m = 0; m < nm_; ++m) {
+      const int seg = model_.markers()[static_cast<std::size_t>(m)].segment;
+      const Vec3 rr = wo * (offsets_[static_cast<std::size_t>(m)] - scaled_template(m, s_));
+      for (int a = 0; a < 3; ++a) {
+        const int k = scaling_.parameter_index(seg, a);
+        if (k >= 0) G(m, k) -= wo * template_[static_cast<std::size_t>(m)][a] * rr[a];
+      }
+    }
+    return G;
+  }
+
   double marker_rms() const {
     JointAnchors anchors;
     scaling_.anchors(s_, anchors);
@@ -200,6 +260,12 @@ class SizeFit {
     return sp.p_W[seg] + sp.R_W[seg] * offsets[static_cast<std::size_t>(marker)];
   }
 
+  // A joint's centre in world: its anchor on the parent segment.
+  Vec3 joint_centre_W(const SegmentPoses& sp, const JointAnchors& anchors, int joint) const {
+    const auto parent = static_cast<std::size_t>(model_.joints()[static_cast<std::size_t>(joint)].parent);
+    return sp.p_W[parent] + sp.R_W[parent] * anchors.parent_S[static_cast<std::size_t>(joint)];
+  }
+
   Pose perturbed(const Pose& p, const Eigen::VectorXd& d) const {
     Pose out = p;
     out.root_position_W += d.segment<3>(0);
@@ -215,12 +281,18 @@ class SizeFit {
     const int nmk = static_cast<int>(fr.markers.size());
     const int nd = model_.dof_count();
     const int nsole = static_cast<int>(fr.soles.size());
-    r.resize(3 * nmk + 2 * nd + (fr.pose_prior_rad > 0 ? nd : 0) + nsole);
-    const int sole_row = 3 * nmk + 2 * nd + (fr.pose_prior_rad > 0 ? nd : 0);
+    const int ncen = static_cast<int>(fr.centres.size());
+    const int nprior = fr.prior_w.size() > 0 ? nd : 0;
+    r.resize(3 * nmk + 2 * nd + nprior + nsole + 3 * ncen);
+    const int sole_row = 3 * nmk + 2 * nd + nprior;
     for (int i = 0; i < nsole; ++i) {
       const auto& so = fr.soles[static_cast<std::size_t>(i)];
       const auto seg = static_cast<std::size_t>(so.segment);
       r[sole_row + i] = ((sp.p_W[seg] + sp.R_W[seg] * so.point_S).z() - so.touch_height_m) / kSoleSigmaM;
+    }
+    for (int i = 0; i < ncen; ++i) {
+      const auto& c = fr.centres[static_cast<std::size_t>(i)];
+      r.segment<3>(sole_row + nsole + 3 * i) = (joint_centre_W(sp, anchors, c.joint) - c.target_W) / c.sigma_m;
     }
     const double w = 1.0 / o_.marker_sigma_m;
     for (int i = 0; i < nmk; ++i)
@@ -239,7 +311,7 @@ class SizeFit {
       // A DOF that no marker sees in this frame (a wrist without hand markers) would leave the frame's
       // system singular: a weak pull to where the pose fit put it keeps it defined.
       r[3 * nmk + nd + d] = (q - fr.start_q[d]) / kUnseenDofSigma;
-      if (fr.pose_prior_rad > 0) r[3 * nmk + 2 * nd + d] = (q - dof.preferred_rad) / fr.pose_prior_rad;
+      if (nprior > 0) r[3 * nmk + 2 * nd + d] = (q - dof.preferred_rad) * fr.prior_w[d];
     }
   }
 
@@ -281,27 +353,33 @@ class SizeFit {
       };
       if (q < dof.lo_rad - kLimitMargin || q > dof.hi_rad + kLimitMargin) add(nm3 + d, 1.0 / o_.limit_sigma_rad);
       add(nm3 + nd + d, 1.0 / kUnseenDofSigma);
-      if (fr.pose_prior_rad > 0) add(nm3 + 2 * nd + d, 1.0 / fr.pose_prior_rad);
+      if (fr.prior_w.size() > 0 && fr.prior_w[d] > 0) add(nm3 + 2 * nd + d, fr.prior_w[d]);
     }
-    // Sole rows: heights of foot points, over the pose and the size factors.
+    // Rows over the pose and the size factors only: sole heights, then joint centres.
     const int nsole = static_cast<int>(fr.soles.size());
-    Eigen::MatrixXd Jpf(nsole, nq_), Jsf(nsole, ns_);
-    Eigen::VectorXd rf(nsole);
-    if (nsole > 0) {
-      const Eigen::Index row0 = r0.size() - nsole;
+    const int nx = nsole + 3 * static_cast<int>(fr.centres.size());
+    Eigen::MatrixXd Jpf(nx, nq_), Jsf(nx, ns_);
+    Eigen::VectorXd rf(nx);
+    if (nx > 0) {
       for (int i = 0; i < nsole; ++i) {
         const auto& so = fr.soles[static_cast<std::size_t>(i)];
         point_jacobian(model_, scaling_, anchors, sp, fr.pose, so.segment, so.point_S, Jm);
         Jpf.row(i) = Jm.row(2).head(nq_) / kSoleSigmaM;
         Jsf.row(i) = Jm.row(2).tail(ns_) / kSoleSigmaM;
-        rf[i] = r0[row0 + i];
       }
+      for (std::size_t i = 0; i < fr.centres.size(); ++i) {
+        const auto& c = fr.centres[i];
+        joint_centre_jacobian(model_, scaling_, anchors, sp, fr.pose, c.joint, Jm);
+        Jpf.middleRows(nsole + 3 * static_cast<Eigen::Index>(i), 3) = Jm.leftCols(nq_) / c.sigma_m;
+        Jsf.middleRows(nsole + 3 * static_cast<Eigen::Index>(i), 3) = Jm.rightCols(ns_) / c.sigma_m;
+      }
+      rf = r0.tail(nx);
       Hpp.noalias() += Jpf.transpose() * Jpf;
       gp.noalias() += Jpf.transpose() * rf;
     }
     Hps = Eigen::MatrixXd::Zero(nq_, nsh_);
     Hps.leftCols(ns_).noalias() = Jpm.transpose() * Jsm;
-    if (nsole > 0) {
+    if (nx > 0) {
       Hps.leftCols(ns_).noalias() += Jpf.transpose() * Jsf;
       Hss.topLeftCorner(ns_, ns_).noalias() += Jsf.transpose() * Jsf;
       gs.head(ns_).noalias() += Jsf.transpose() * rf;
@@ -426,7 +504,7 @@ void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerDa
     fr.trial_frame = fit.track.first_frame + f;
     fr.pose = fit.track.poses[static_cast<std::size_t>(f)];
     fr.start_q = fr.pose.q;
-    fr.pose_prior_rad = pose_prior_rad;
+    if (pose_prior_rad > 0) fr.prior_w = Eigen::VectorXd::Constant(model.dof_count(), 1.0 / pose_prior_rad);
     for (int i = 0; i < fit.markers(); ++i) {
       if (std::isnan(fit.marker_distance_m(f, i))) continue;  // released in this frame
       fr.markers.push_back(fit.model_marker[static_cast<std::size_t>(i)]);
@@ -435,6 +513,91 @@ void collect_frames(const BodyModel& model, const FitResult& fit, const MarkerDa
     if (with_soles) add_soles(model, fit, f, fr);
     if (fr.markers.size() >= 3) out.push_back(std::move(fr));
   }
+}
+
+// A static trial need not hold its arms in the neutral pose: in a T- or A-pose they are out to the
+// side. The limbs that may be posed so are the chains hanging from a joint at the side of their parent
+// (its centre off the mid-plane, x != 0) that carry no foot (no contact segment): the arms, from the
+// clavicles down. In a static frame whose pose fit swings one of a limb's segments more than
+// `free_angle_rad` away from its direction in the neutral pose (seen from the segment the limb hangs
+// from; a swing, so a segment turned about its own long axis, which the markers cannot tell from an
+// offset, does not count), the limb's angles are fitted freely there, without the pull toward
+// neutral: pulled to neutral, the arms would meet their markers only by bending the trunk and
+// collars instead. The trunk and the legs keep the pull.
+struct Limb {
+  int base_segment = -1;        // the segment it hangs from
+  std::vector<int> joints;      // its joints, the first one at the side of base_segment
+  std::vector<int> segments;    // the segments with a joint below them, and
+  std::vector<Vec3> axes_S;     // the direction from their joint centre to the next (segment frame)
+};
+
+std::vector<Limb> side_limbs(const BodyModel& model) {
+  std::vector<Limb> out;
+  for (std::size_t j = 0; j < model.joints().size(); ++j) {
+    const Joint& jt = model.joints()[j];
+    if (std::abs(jt.anchor_parent_S.x()) < 1e-6) continue;
+    // The parent must itself be on the mid-line chain (not inside another side limb).
+    const int pj = model.segments()[static_cast<std::size_t>(jt.parent)].parent_joint;
+    if (pj >= 0 && std::abs(model.joints()[static_cast<std::size_t>(pj)].anchor_parent_S.x()) > 1e-6) continue;
+    Limb limb;
+    limb.base_segment = jt.parent;
+    bool foot = false;
+    std::vector<int> todo{static_cast<int>(j)};
+    while (!todo.empty()) {
+      const int k = todo.back();
+      todo.pop_back();
+      limb.joints.push_back(k);
+      const Joint& c = model.joints()[static_cast<std::size_t>(k)];
+      const Segment& seg = model.segments()[static_cast<std::size_t>(c.child)];
+      foot = foot || seg.contact_group >= 0;
+      for (int n : seg.child_joints) {
+        todo.push_back(n);
+        const Vec3 d = model.joints()[static_cast<std::size_t>(n)].anchor_parent_S - c.anchor_child_S;
+        if (d.norm() > 1e-6) {
+          limb.segments.push_back(c.child);
+          limb.axes_S.push_back(d.normalized());
+        }
+      }
+    }
+    if (!foot && !limb.segments.empty()) out.push_back(std::move(limb));
+  }
+  return out;
+}
+
+void release_posed_limbs(const BodyModel& model, const std::vector<Limb>& limbs, double free_angle_rad, Frame& fr,
+                         std::set<std::string>& released) {
+  if (fr.prior_w.size() == 0 || limbs.empty()) return;
+  const SegmentPoses sp = forward_kinematics(model, fr.pose);
+  for (const Limb& limb : limbs) {
+    const Mat3& R_base = sp.R_W[static_cast<std::size_t>(limb.base_segment)];
+    double swing = 0.0;
+    for (std::size_t i = 0; i < limb.segments.size(); ++i) {
+      const Vec3 u = limb.axes_S[i];
+      const Vec3 now = R_base.transpose() * sp.R_W[static_cast<std::size_t>(limb.segments[i])] * u;
+      swing = std::max(swing, std::acos(std::clamp(now.dot(u), -1.0, 1.0)));
+    }
+    if (swing <= free_angle_rad) continue;
+    for (int j : limb.joints) {
+      const Joint& jt = model.joints()[static_cast<std::size_t>(j)];
+      for (int k = 0; k < jt.dof_count; ++k) fr.prior_w[jt.first_dof + k] = 0.0;
+      released.insert(jt.name);
+    }
+  }
+}
+
+// The joint centres the model's rules locate in this static frame.
+void add_joint_centres(const BodyModel& model, const MarkerData& trial, Frame& fr) {
+  const auto& rules = model.joint_centres();
+  for (std::size_t i = 0; i < rules.size(); ++i) {
+    const auto p = locate_joint_centre(rules[i], trial, fr.trial_frame);
+    if (!p) continue;
+    fr.centres.push_back({static_cast<int>(i), rules[i].joint, *p, rules[i].sigma_m});
+  }
+}
+
+// "knee_r (midpoint of R.Knee.Lat, R.Knee.Med)"
+std::string describe_rule(const BodyModel& model, const JointCentre& c) {
+  return fmt::format("{} ({} of {})", model.joints()[static_cast<std::size_t>(c.joint)].name, to_string(c.rule), fmt::join(c.markers, ", "));
 }
 
 }  // namespace
@@ -470,6 +633,18 @@ void point_jacobian(const BodyModel& model, const SegmentScaling& scaling, const
       if (kc >= 0) J.col(nq + kc) -= sp.R_W[child].col(a) * a0c[a];
     }
     j = model.segments()[parent].parent_joint;
+  }
+}
+
+void joint_centre_jacobian(const BodyModel& model, const SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
+                           const Pose& pose, int joint, Eigen::MatrixXd& J) {
+  // The centre is the anchor on the parent segment, which grows with the parent's own factors too.
+  const Joint& jt = model.joints()[static_cast<std::size_t>(joint)];
+  point_jacobian(model, scaling, anchors, sp, pose, jt.parent, anchors.parent_S[static_cast<std::size_t>(joint)], J);
+  const int nq = kPoseDim + model.dof_count();
+  for (int a = 0; a < 3; ++a) {
+    const int k = scaling.parameter_index(jt.parent, a);
+    if (k >= 0) J.col(nq + k) += sp.R_W[static_cast<std::size_t>(jt.parent)].col(a) * jt.anchor_parent_S[a];
   }
 }
 
@@ -563,6 +738,9 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   Eigen::VectorXd best_s = s;
   std::vector<Vec3> best_offsets = offsets;
   FitResult best_fit = fit;
+  Eigen::MatrixXd best_pulls;          // the best round's size gradient by source (size_gradient_by_source)
+  std::set<std::string> held_away;     // joints of the limbs a static frame holds away from neutral
+  const std::vector<Limb> limbs = side_limbs(base);
   for (int round = 1; round <= o.max_rounds; ++round) {
     // Anchor update, then the joint size/offset/pose update.
     offsets = update_marker_offsets(model, fit, motion);
@@ -572,12 +750,18 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     FitResult static_fit;
     if (static_trial) {
       static_fit = fit_poses(model, *static_trial, params, o.fit);
+      const std::size_t first_static = frames.size();
       collect_frames(model, static_fit, *static_trial, o.static_frames, o.static_pose_sigma_rad, frames, o.fit.contacts && o.sole_floor);
+      for (std::size_t f = first_static; f < frames.size(); ++f) {
+        release_posed_limbs(base, limbs, o.static_free_angle_rad, frames[f], held_away);
+        if (o.joint_centres) add_joint_centres(base, *static_trial, frames[f]);
+      }
     }
     if (progress) progress(round, o.max_rounds, fmt::format("round {}: sizes and offsets from {} frames", round, frames.size()));
     const auto t_lm = std::chrono::steady_clock::now();
     SizeFit size_fit(base, scaling, frames, s, offsets, templ, s0, o);
     const SizeFit::Outcome lm = size_fit.run();
+    const Eigen::MatrixXd pulls = size_fit.size_gradient_by_source(static_cast<int>(base.joint_centres().size()));
     const double lm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm).count();
     r.diagnostics.info("size_update",
                        fmt::format("round {}: size and offset update over {} frames, {} iterations, cost {:.4g} -> {:.4g}{}, "
@@ -595,6 +779,7 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     best_s = s;
     best_offsets = offsets;
     best_fit = fit;
+    best_pulls = pulls;
     if (small_gain) break;
   }
   // A calibration never hands back a model that fits worse than the one it started from (a start that
@@ -612,6 +797,7 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
       best_s = ones;
       best_offsets = templ;
       best_fit = std::move(start_dense);
+      best_pulls.resize(0, 0);
     }
   }
   // The final model: the best round, with the subject's mass.
@@ -640,20 +826,96 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   for (int k = 0; k < scaling.size(); ++k) r.scale_factors[scaling.parameters()[static_cast<std::size_t>(k)].name] = best_s[k];
   for (int i = 0; i < r.final_fit.markers(); ++i)
     r.per_marker_rms_m[r.final_fit.marker_names[static_cast<std::size_t>(i)]] = r.final_fit.per_marker_rms_m[static_cast<std::size_t>(i)];
+  // The static trial fitted with the calibrated model: its marker RMS, the markers only it sees (placed
+  // by the size updates like any other), and how far each joint centre sits from where its rule puts it.
+  std::set<std::string> seen_static;
+  if (static_trial) {
+    const FitResult sf = fit_poses(final_model, *static_trial, params, o.fit);
+    r.static_marker_rms_m = sf.marker_rms_m;
+    for (int i = 0; i < sf.markers(); ++i)
+      if (std::isfinite(sf.per_marker_rms_m[static_cast<std::size_t>(i)])) seen_static.insert(sf.marker_names[static_cast<std::size_t>(i)]);
+    SegmentPoses sp;
+    for (const JointCentre& c : final_model.joint_centres()) {
+      JointCentreFit jf;
+      const Joint& jt = final_model.joints()[static_cast<std::size_t>(c.joint)];
+      jf.joint = jt.name;
+      jf.rule = fmt::format("{} of {}", to_string(c.rule), fmt::join(c.markers, ", "));
+      double s2 = 0.0;
+      for (int f = 0; f < sf.frames(); ++f) {
+        const auto target = locate_joint_centre(c, *static_trial, sf.track.first_frame + f);
+        if (!target) continue;
+        forward_kinematics(final_model, sf.track.poses[static_cast<std::size_t>(f)], sp);
+        const auto parent = static_cast<std::size_t>(jt.parent);
+        const double d = (sp.p_W[parent] + sp.R_W[parent] * jt.anchor_parent_S - *target).norm();
+        s2 += d * d;
+        jf.max_m = std::isnan(jf.max_m) ? d : std::max(jf.max_m, d);
+        ++jf.frames;
+      }
+      if (jf.frames > 0) {
+        jf.rms_m = std::sqrt(s2 / jf.frames);
+        r.diagnostics.info("joint_centre", fmt::format("{} centre ({}): {:.1f} mm RMS ({:.1f} mm at most) from the located centre over "
+                                                       "{} static frames",
+                                                       jf.joint, jf.rule, jf.rms_m * 1e3, jf.max_m * 1e3, jf.frames));
+      } else {
+        r.diagnostics.info("joint_centre_unused",
+                           fmt::format("{} centre ({}): the static trial lacks its markers; not used", jf.joint, jf.rule), -1, jf.joint);
+      }
+      r.joint_centres.push_back(std::move(jf));
+    }
+  }
+  r.released_joints.assign(held_away.begin(), held_away.end());
+  if (!r.released_joints.empty())
+    r.diagnostics.info("static_pose_released",
+                       fmt::format("the static trial holds a limb more than {1:.0f} deg from the neutral pose (a T- or A-pose): the "
+                                   "angles of {0} were fitted there, not pulled to neutral",
+                                   fmt::join(r.released_joints, ", "), o.static_free_angle_rad * 180.0 / std::numbers::pi));
   for (const Marker& m : final_model.markers()) {
     const auto it = r.per_marker_rms_m.find(m.name);
-    if (it == r.per_marker_rms_m.end() || !std::isfinite(it->second)) r.unplaced_markers.push_back(m.name);
+    if ((it == r.per_marker_rms_m.end() || !std::isfinite(it->second)) && !seen_static.count(m.name)) r.unplaced_markers.push_back(m.name);
   }
   if (!r.unplaced_markers.empty())
-    r.diagnostics.warn("marker_unplaced", fmt::format("{} marker(s) never seen in the trial kept their template offsets: {}",
-                                                      r.unplaced_markers.size(), fmt::join(r.unplaced_markers, ", ")));
-  for (const auto& [name, f] : r.scale_factors)
-    if (f <= s0 * o.proportion_min + 1e-9 || f >= s0 * o.proportion_max - 1e-9)
-      r.diagnostics.warn("scale_at_bound",
-                         fmt::format("size factor {} = {:.3f} reached the edge of human proportions ({:.2f}..{:.2f} times the overall size "
-                                     "{:.3f}); check the marker-set mapping or give a functional (range-of-motion) trial",
-                                     name, f, o.proportion_min, o.proportion_max, s0),
-                         -1, name);
+    r.diagnostics.warn("marker_unplaced", fmt::format("{} marker(s) never seen in the trial{} kept their template offsets: {}",
+                                                      r.unplaced_markers.size(), static_trial ? " or the static trial" : "",
+                                                      fmt::join(r.unplaced_markers, ", ")));
+  // A factor at a proportion bound: say which markers pushed it there (the best round's gradient by
+  // source, size_gradient_by_source), so that a wrong marker-set mapping can be found.
+  const int nm = static_cast<int>(base.markers().size());
+  const int nrules = static_cast<int>(base.joint_centres().size());
+  const auto source_name = [&](int i) -> std::string {
+    if (i < nm) return base.markers()[static_cast<std::size_t>(i)].name;
+    if (i < nm + nrules) return describe_rule(base, base.joint_centres()[static_cast<std::size_t>(i - nm)]) + " centre";
+    return "the standing feet on the floor";
+  };
+  for (int k = 0; k < scaling.size(); ++k) {
+    const std::string& name = scaling.parameters()[static_cast<std::size_t>(k)].name;
+    const double f = best_s[k];
+    const bool low = f <= s0 * o.proportion_min + 1e-9, high = f >= s0 * o.proportion_max - 1e-9;
+    if (!low && !high) continue;
+    std::string pulled;
+    if (best_pulls.cols() == scaling.size()) {
+      std::vector<std::pair<double, int>> push;  // outward push of each source
+      double total = 0.0;
+      for (int i = 0; i < best_pulls.rows(); ++i) {
+        const double p = high ? -best_pulls(i, k) : best_pulls(i, k);
+        if (p > 0) {
+          push.emplace_back(p, i);
+          total += p;
+        }
+      }
+      std::sort(push.begin(), push.end(), std::greater<>());
+      std::vector<std::string> names;
+      for (std::size_t i = 0; i < push.size() && i < 4; ++i)
+        if (push[i].first >= 0.05 * total) names.push_back(fmt::format("{} {:.0f}%", source_name(push[i].second), 100.0 * push[i].first / total));
+      if (!names.empty()) pulled = fmt::format("; pulled {} by {}", high ? "up" : "down", fmt::join(names, ", "));
+      r.bound_pulls[name] = {};
+      for (const auto& [p, i] : push) r.bound_pulls[name].emplace_back(source_name(i), p / total);
+    }
+    r.diagnostics.warn("scale_at_bound",
+                       fmt::format("size factor {} = {:.3f} reached the edge of human proportions ({:.2f}..{:.2f} times the overall size "
+                                   "{:.3f}){}; check the marker-set mapping of those markers or give a functional (range-of-motion) trial",
+                                   name, f, o.proportion_min, o.proportion_max, s0, pulled),
+                       -1, name);
+  }
   r.diagnostics.append(r.final_fit.diagnostics);
   r.mass_kg = final_model.total_mass_kg();
   r.height_m = final_model.reference_height_m();

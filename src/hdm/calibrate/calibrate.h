@@ -11,9 +11,14 @@
 // ([proportion_min, proportion_max], a prior scale_prior wide); offsets are pulled weakly toward their
 // template, which grows with its segment. A static trial's frames are taken as standing in the neutral
 // (preferred) pose within static_pose_sigma_rad: markers alone cannot tell a turned segment frame from
-// a turned joint, and the static pose settles that. Mass follows the fitted shapes and is rescaled to
-// the body mass.
+// a turned joint, and the static pose settles that; but arms the static frame clearly holds away from
+// neutral (out in a T- or A-pose, static_free_angle_rad) are fitted freely there. In the
+// static frames, the marker set's joint-centre rules (joint_centres.h: lateral/medial midpoints, virtual
+// markers, hip regressions) draw each ruled joint's centre toward the point they locate. Markers only
+// the static trial has get their offsets from its frames. Mass follows the fitted shapes and is
+// rescaled to the body mass.
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -50,12 +55,25 @@ struct CalibrationOptions {
   double scale_prior = 0.15;        // likewise for size factors
   double limit_sigma_rad = 0.02;    // penalty on angles outside their range during the update
   double static_pose_sigma_rad = 0.1;  // static-trial frames: how far angles may sit from the neutral pose
+  double static_free_angle_rad = 0.35; // a side limb without a foot (an arm) that a static frame swings farther than
+                                       // this from neutral (a T- or A-pose) is fitted freely there, not pulled to neutral
+  bool joint_centres = true;           // use the marker set's joint-centre rules in the static frames
   double scale_min = 0.6;            // bounds of the overall size factor against the starting model
   double scale_max = 1.5;
   double proportion_min = 0.8;       // each segment's factors stay within these multiples of the overall
   double proportion_max = 1.2;       // size factor (the spread of adult body proportions)
   bool sole_floor = true;           // a standing foot's sole lies on the floor (pins the feet's frames)
   FitOptions fit;                   // pose fitting used in each round
+};
+
+// How the calibrated model's joint centre sits against the one a rule locates in the static trial
+// (the static trial fitted with the calibrated model).
+struct JointCentreFit {
+  std::string joint;
+  std::string rule;  // "midpoint of R.Knee.Lat, R.Knee.Med"
+  int frames = 0;    // static frames in which the rule located the centre (0: its markers are not in the trial)
+  double rms_m = std::numeric_limits<double>::quiet_NaN();
+  double max_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct CalibrationResult {
@@ -70,7 +88,12 @@ struct CalibrationResult {
   std::map<std::string, double> scale_factors;            // per size parameter
   double mass_kg = 0.0;
   double height_m = 0.0;               // reference-pose height of the calibrated model
-  std::vector<std::string> unplaced_markers;  // never seen: kept at their template offsets
+  std::vector<std::string> unplaced_markers;  // never seen (movement nor static trial): kept at their template offsets
+  double static_marker_rms_m = std::numeric_limits<double>::quiet_NaN();  // the static trial fitted with the calibrated model
+  std::vector<JointCentreFit> joint_centres;   // the marker set's rules, with a static trial
+  std::vector<std::string> released_joints;    // joints of the limbs a static frame held away from neutral (fitted freely there)
+  // Factors that reached a proportion bound: every source that pushed outward with its share (0-1), most first.
+  std::map<std::string, std::vector<std::pair<std::string, double>>> bound_pulls;
   double seconds = 0.0;
   FitResult final_fit;                 // the movement trial fitted with the calibrated model
   Diagnostics diagnostics;
@@ -91,6 +114,10 @@ void marker_jacobian(const BodyModel& model, const class SegmentScaling& scaling
 // The same for any body-local point of a segment.
 void point_jacobian(const BodyModel& model, const class SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
                     const Pose& pose, int segment, const Vec3& offset_S, Eigen::MatrixXd& J);
+// The same for a joint's centre (its anchor on the parent segment, which the parent's size factors
+// move too), for the static trial's joint-centre rules.
+void joint_centre_jacobian(const BodyModel& model, const class SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp,
+                           const Pose& pose, int joint, Eigen::MatrixXd& J);
 
 // One anchor update: every marker's offset becomes the median, over the tied frames of `fit`, of the
 // measured marker position in its segment's frame (fit.poses placed with `model`). Markers never tied
