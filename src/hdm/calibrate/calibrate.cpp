@@ -62,7 +62,7 @@ struct Frame {
   std::vector<int> markers;     // model markers tied in this frame
   std::vector<int> columns;     // their trial columns
   // Static trials: per DOF, 1 / static_pose_sigma_rad where the angle is pulled toward the preferred
-  // pose, 0 where the frame holds its joint away from it (arms in a T-pose); empty: no pull.
+  // pose, 0 on the joints of an arm the frame holds out (a T- or A-pose); empty: no pull.
   Eigen::VectorXd prior_w;
   Eigen::VectorXd start_q;      // the pose fit's angles: DOF no marker sees stay near them
   // Sole points of a foot standing still in this frame: (segment, body-local point, its height above
