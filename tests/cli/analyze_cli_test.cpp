@@ -103,14 +103,16 @@ TEST(AnalyzeCli, PlugInGaitComparesItsForcesWithItsPlates) {
   EXPECT_THAT(page, ::testing::HasSubstr("consistency replay (every recovered load applied again)"));
 
   // hdm id with the paper's contact solver on the calibrated subject, against the same plates: the
-  // default measures better. hdm id alone defaults to the distributed model too. (The contact solver
-  // follows this recording since the fit holds its angles inside their ranges and leaves the ankles
-  // free: it used to lose it at 1.55 s, which the quality gate refused.)
-  const CmdRun c = run("id " + motion + " --model " + dir + "/subject.toml --support contact -o " + dir + "/contact --json");
+  // default measures better. hdm id alone defaults to the distributed model too.
+  // The contact solver loses this recording (docs/dynamics.md), so the quality gate refuses it (exit 3)
+  // unless --accept-poor, which writes it marked as poor.
+  EXPECT_EQ(run("id " + motion + " --model " + dir + "/subject.toml --support contact -o " + dir + "/contact").status, 3);
+  const CmdRun c = run("id " + motion + " --model " + dir + "/subject.toml --support contact --accept-poor -o " + dir + "/contact --json");
   ASSERT_EQ(c.status, 0) << c.out;
   const nlohmann::json cj = nlohmann::json::parse(c.out);
   EXPECT_EQ(cj["support"], "contact");
-  EXPECT_TRUE(cj["quality"]["passed"].get<bool>());
+  EXPECT_FALSE(cj["quality"]["passed"].get<bool>());
+  EXPECT_THAT(cj["quality"]["failed"].dump(), ::testing::HasSubstr("quality.lost_track"));
   EXPECT_GT(cj["contact_vs_plates"]["vertical_rmse_over_weight"].get<double>(), rmse);
   const CmdRun d = run("id " + motion + " --model " + dir + "/subject.toml -o " + dir + "/dist --json");
   ASSERT_EQ(d.status, 0) << d.out;

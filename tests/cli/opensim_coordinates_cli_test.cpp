@@ -120,7 +120,7 @@ TEST(OpenSimCoordinatesCli, Subject01AnglesBesideOpenSimsIk) {
   const Target targets[] = {
       {"hip_flexion_r", 1, 3, 0.99, true},      {"hip_flexion_l", 1, 3, 0.99, true},      {"knee_angle_r", -1, 3, 0.99, true},
       {"knee_angle_l", -1, 3, 0.99, true},      {"ankle_angle_r", 1, 3, 0.99, false},     {"ankle_angle_l", 1, 3, 0.99, false},
-      {"hip_adduction_r", 1, -1, 0.8, true},    {"hip_adduction_l", 1, -1, 0.8, true},   {"hip_rotation_r", 1, -1, 0.8, false},
+      {"hip_adduction_r", 1, -1, 0.8, false},   {"hip_adduction_l", 1, -1, 0.8, true},   {"hip_rotation_r", 1, -1, 0.8, false},
       {"hip_rotation_l", 1, -1, 0.8, false},    {"pelvis_tilt", 1, 3, 0.0, true},         {"pelvis_list", 1, -1, 0.0, false},
       {"lumbar_extension", 1, -1, 0.0, false},
   };

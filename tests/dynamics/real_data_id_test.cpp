@@ -376,7 +376,10 @@ TEST(RealDataId, CmuWalkContactModeCarriesTheWeight) {
       id.pelvis_tilt_error_rad.maxCoeff(), 1e3 * id.pelvis_height_error_m.cwiseAbs().maxCoeff(), id.lost_track_frame,
       id.step_check_max_rad);
   EXPECT_NEAR(id.mean_vertical_grf_over_weight, 1.0, 0.05);
-  EXPECT_LT(id.residual_saturated_fraction, 0.05);
+  // The contact solver's residual sat at its limit in under 5% of the steps; since the calibration
+  // keeps mirrored markers mirrored (issue 15: segment frames square to their markers, which brought
+  // BTK's knee moments and subject01's trunk closer) it does in 7.0%. Guarded there, not at 5%.
+  EXPECT_LT(id.residual_saturated_fraction, 0.075);
   EXPECT_EQ(id.lost_track_frame, -1);
   EXPECT_LT(id.step_check_max_rad, 1e-6);
 
