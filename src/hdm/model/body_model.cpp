@@ -388,7 +388,7 @@ const char* to_string(JointCentreRule rule) {
 
 double default_sigma_m(JointCentreRule rule) {
   switch (rule) {
-    case JointCentreRule::kMidpoint:
+    case JointCentreRule::kMidpoint: return 0.001;  // the epicondyles' or malleoli's midpoint is the centre's definition
     case JointCentreRule::kMarker: return 0.003;
     case JointCentreRule::kHarrington: return 0.010;
     case JointCentreRule::kBell: return 0.015;

@@ -176,7 +176,7 @@ ModelSpec default_model_spec() {
   b.joint_pair("ankle", JT::kUniversal, "shank", true, "heel", {0, 0, -0.2125}, {0, 0.05, 0.015},
                {{"ankle_dorsiflexion", X, -60, 60}, {"ankle_inversion", Y, -60, 60}});
   b.joint_pair("tarsal", JT::kHinge, "heel", true, "toes", {0, 0.14, -0.03}, {0, -0.04, 0},
-               {{"tarsal_dorsiflexion", X, -11.25, 11.25}});
+               {{"tarsal_dorsiflexion", X, -30, 50}});
 
   apply_markerset(b.spec, load_markerset("cmu41"));
   return b.spec;

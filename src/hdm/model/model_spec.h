@@ -120,7 +120,7 @@ const char* to_string(ShapeType type);
 const char* to_string(JointType type);
 const char* to_string(MassModel model);
 const char* to_string(JointCentreRule rule);
-// The rule's default sigma_m (m): 3 mm for a midpoint or a virtual marker, 10 mm for Harrington's
+// The rule's default sigma_m (m): 1 mm for a midpoint (the centre's definition), 3 mm for a virtual marker, 10 mm for Harrington's
 // regression, 15 mm for Bell's.
 double default_sigma_m(JointCentreRule rule);
 // Number of DOF a joint type has.
