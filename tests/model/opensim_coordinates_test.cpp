@@ -166,7 +166,7 @@ TEST(OpenSimCoordinates, MomentsTimesRatesAreTheJointsPower) {
   std::vector<double> c0(static_cast<std::size_t>(map.size())), c2(c0), f(c0);
   map.coordinates(p0, s0, c0.data());
   map.coordinates(p2, s2, c2.data());
-  map.forces(p1, s1, torque_W.data(), tau.data(), residual_force, residual_torque, f.data());
+  map.forces(s1, torque_W.data(), tau.data(), residual_force, residual_torque, f.data());
   // Group the rotational Cardan coordinates by their three names: hip_*_r, lumbar_*, arm_*_l, ...
   struct Group {
     const char* names[3];

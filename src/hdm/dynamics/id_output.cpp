@@ -75,7 +75,7 @@ TimeSeriesTable opensim_moment_table(const BodyModel& model, const DynamicsResul
     forward_kinematics(model, p, sp);
     torque_W = id.joint_torque_W.row(k).transpose();
     tau = id.tau_nm.row(k).transpose();
-    map.forces(p, sp, torque_W.data(), tau.data(), id.residual_force_W.row(k).transpose(), id.residual_torque_W.row(k).transpose(),
+    map.forces(sp, torque_W.data(), tau.data(), id.residual_force_W.row(k).transpose(), id.residual_torque_W.row(k).transpose(),
                out.data());
     for (int i = 0; i < map.size(); ++i) t.values(k, i) = out[static_cast<std::size_t>(i)];
   }

@@ -160,7 +160,7 @@ void OpenSimCoordinates::coordinates(const Pose& pose, const SegmentPoses& sp, d
   }
 }
 
-void OpenSimCoordinates::forces(const Pose& /*pose*/, const SegmentPoses& sp, const double* joint_torque_W, const double* tau,
+void OpenSimCoordinates::forces(const SegmentPoses& sp, const double* joint_torque_W, const double* tau,
                                 const Vec3& residual_force_W, const Vec3& residual_torque_W, double* out) const {
   const Mat3& C = os_axes();
   const Mat3& G = ground_from_world();

@@ -65,7 +65,7 @@ class OpenSimCoordinates {
   // Their generalized forces (N m, N) for one inverse-dynamics step: `joint_torque_W` holds 3 values
   // per joint (the net torque on the child about the joint centre, world frame), `tau` the DOF's
   // generalized torques, and the residual wrench on the pelvis (world frame).
-  void forces(const Pose& pose, const SegmentPoses& segments, const double* joint_torque_W, const double* tau, const Vec3& residual_force_W,
+  void forces(const SegmentPoses& segments, const double* joint_torque_W, const double* tau, const Vec3& residual_force_W,
               const Vec3& residual_torque_W, double* out) const;
 
  private:
