@@ -117,7 +117,7 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
   app->add_flag(
       "--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },
       "use the paper's force-limited pose motors on every DOF instead of pose springs on unmarked joints only");
-  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (default 50)")->check(CLI::Range(1, 10000));
+  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (with --solver quick; default 50)")->check(CLI::Range(1, 10000));
   app->add_option("--first", fit.first_frame, "first frame to fit (0-based)")->check(CLI::NonNegativeNumber);
   app->add_option("--last", fit.last_frame, "last frame to fit (0-based, inclusive; default: the last)");
   app->add_option("--jump-speed", fit.jump_speed_m_s, "marker speed (m/s) above which a frame is flagged as a jump and the marker released")
@@ -125,6 +125,9 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
 }
 
 void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict) {
+  if (solver == "dense" && fit.solver_iterations > 0)
+    fail("--iterations {} sets the quick solver's iterations; add --solver quick (the default solver, dense, has none)",
+         fit.solver_iterations);
   if (solver == "dense") fit.solver_iterations = 0;
   if (solver == "quick" && fit.solver_iterations == 0) fit.solver_iterations = 50;
   fit.strict = strict;

@@ -78,5 +78,22 @@ TEST(Cli, ParamsOverridesAndErrors) {
   EXPECT_THAT(bad.out, HasSubstr("unknown parameter 'contact.frikshun'"));
 }
 
+// Every stage fits with the dense solver; --iterations alone would be ignored, so it is an error that
+// names the missing --solver quick. --coordinates takes hdm or opensim only.
+TEST(Cli, IterationsWithoutTheQuickSolverAndUnknownCoordinatesAreErrors) {
+  const std::string dir = test::temp_dir("cli_iterations");
+  ASSERT_EQ(hdm("synth --motion walk --strides 1 -o " + dir + "/walk.c3d").status, 0);
+  const CliRun it = hdm("ik " + dir + "/walk.c3d --iterations 30 -o " + dir + "/ik");
+  EXPECT_EQ(it.status, 1);
+  EXPECT_THAT(it.out, HasSubstr("add --solver quick"));
+  EXPECT_EQ(hdm("ik " + dir + "/walk.c3d --solver quick --iterations 30 -o " + dir + "/ik").status, 0);
+  const CliRun co = hdm("ik " + dir + "/walk.c3d --coordinates osim -o " + dir + "/ik2");
+  EXPECT_NE(co.status, 0);
+  EXPECT_THAT(co.out, HasSubstr("--coordinates"));
+  const CliRun set = hdm("params show --set output.coordinates=osim");
+  EXPECT_EQ(set.status, 1);
+  EXPECT_THAT(set.out, HasSubstr("output.coordinates"));
+}
+
 }  // namespace
 }  // namespace hdm
