@@ -36,8 +36,7 @@ void convert_angles(const ConvertOptions& o) {
   if (out_ext != "mot" && out_ext != "sto") fail("{}: --coordinates writes an angle table; give OUT a .mot or .sto extension", o.out);
   check_output_files({o.out}, {o.in, o.model});
   const BodyModel model = BodyModel::compile(o.model.empty() ? default_model_spec() : read_model_file(o.model));
-  const CoordinateConvention c = parse_coordinate_convention(o.coordinates);
-  if (c == CoordinateConvention::kOpenSim) (void)OpenSimCoordinates(model);
+  const CoordinateConvention c = coordinate_convention_for(model, o.coordinates, "--coordinates");
   Diagnostics notes;
   const PoseTrack track = track_from_angle_table(model, read_sto(o.in), o.in, notes);
   TimeSeriesTable out = c == CoordinateConvention::kOpenSim ? opensim_angle_table(model, track) : joint_angle_table(model, track, true);

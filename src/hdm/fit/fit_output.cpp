@@ -21,18 +21,21 @@ namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* kPelvisColumns[6] = {"pelvis_tx", "pelvis_ty", "pelvis_tz", "pelvis_tilt", "pelvis_list", "pelvis_rotation"};
+
+// A heading (rad) shifted by whole turns to lie within half a turn of the previous frame's.
+double unwrapped(double angle, double previous) {
+  return previous + std::remainder(angle - previous, 2.0 * std::numbers::pi);
+}
 }  // namespace
 
+// R = Rz(rotation) Rx(tilt) Ry(list): the Z-X-Y Cardan sequence, in the z-up world.
 Vec3 pelvis_angles(const Quat& q) {
-  const Mat3 R = q.normalized().toRotationMatrix();
-  const double tilt = std::asin(std::clamp(R(2, 1), -1.0, 1.0));
-  const double list = std::atan2(-R(2, 0), R(2, 2));
-  const double rotation = std::atan2(-R(0, 1), R(1, 1));
-  return {tilt, list, rotation};
+  const Vec3 zxy = cardan_zxy(q.normalized().toRotationMatrix());
+  return {zxy[1], zxy[2], zxy[0]};
 }
 
 Quat pelvis_orientation(const Vec3& a) {
-  return Quat(Eigen::AngleAxisd(a.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(a.x(), Vec3::UnitX()) * Eigen::AngleAxisd(a.y(), Vec3::UnitY()));
+  return Quat(from_cardan_zxy(Vec3(a.z(), a.x(), a.y())));
 }
 
 TimeSeriesTable joint_angle_table(const BodyModel& model, const PoseTrack& track, bool degrees) {
@@ -57,7 +60,7 @@ TimeSeriesTable joint_angle_table(const BodyModel& model, const PoseTrack& track
     const auto r = static_cast<Eigen::Index>(f);
     for (int i = 0; i < 3; ++i) t.values(r, i) = p.root_position_W[i];
     Vec3 a = pelvis_angles(p.root_orientation_W);
-    if (f > 0) a.z() = previous_rotation + std::remainder(a.z() - previous_rotation, 2.0 * std::numbers::pi);
+    if (f > 0) a.z() = unwrapped(a.z(), previous_rotation);
     previous_rotation = a.z();
     for (int i = 0; i < 3; ++i) t.values(r, 3 + i) = a[i] * k;
     for (int i = 0; i < model.dof_count(); ++i) t.values(r, 6 + i) = p.q[i] * k;
@@ -78,14 +81,17 @@ TimeSeriesTable opensim_angle_table(const BodyModel& model, const PoseTrack& tra
   t.time_s = track.times_s();
   t.values.resize(track.frames(), map.size());
   const int rotation = 2;  // pelvis_rotation, unwrapped over time
+  double previous_rotation = 0.0;
   SegmentPoses sp;
   std::vector<double> q(static_cast<std::size_t>(map.size()));
   for (int f = 0; f < track.frames(); ++f) {
     const Pose& p = track.poses[static_cast<std::size_t>(f)];
     forward_kinematics(model, p, sp);
     map.coordinates(p, sp, q.data());
-    if (f > 0) q[rotation] = t.values(f - 1, rotation) / kRadToDeg + std::remainder(q[rotation] - t.values(f - 1, rotation) / kRadToDeg, 2.0 * std::numbers::pi);
-    for (int i = 0; i < map.size(); ++i) t.values(f, i) = map.is_translation(i) ? q[static_cast<std::size_t>(i)] : q[static_cast<std::size_t>(i)] * kRadToDeg;
+    if (f > 0) q[rotation] = unwrapped(q[rotation], previous_rotation);
+    previous_rotation = q[rotation];
+    for (int i = 0; i < map.size(); ++i)
+      t.values(f, i) = map.is_translation(i) ? q[static_cast<std::size_t>(i)] : q[static_cast<std::size_t>(i)] * kRadToDeg;
   }
   t.metadata["coordinates"] = "opensim";
   t.metadata["frame"] = "OpenSim ground: x forward, y up, z right (the y-up file frame); gait2392/Rajagopal coordinates; hdm docs/model.md";

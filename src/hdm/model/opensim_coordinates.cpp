@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "hdm/core/error.h"
+#include "hdm/io/axes.h"
 
 namespace hdm {
 
@@ -25,15 +26,9 @@ const Mat3& os_axes() {
   return C;
 }
 
-// The OpenSim ground from the hdm world: the y-up file frame of io/axes.h, p_G = R_WF^T p_W.
+// The OpenSim ground from the hdm world: the y-up file frame every OpenSim writer uses, p_G = R_WF^T p_W.
 const Mat3& ground_from_world() {
-  static const Mat3 R = [] {
-    Mat3 m;
-    m << 1, 0, 0,  //
-        0, 0, 1,   //
-        0, -1, 0;
-    return m;
-  }();
+  static const Mat3 R = R_world_from_file(UpAxis::kY).transpose();
   return R;
 }
 
@@ -58,6 +53,12 @@ CoordinateConvention parse_coordinate_convention(std::string_view text, std::str
 
 std::string_view to_string(CoordinateConvention c) {
   return c == CoordinateConvention::kOpenSim ? "opensim" : "hdm";
+}
+
+CoordinateConvention coordinate_convention_for(const BodyModel& model, std::string_view text, std::string_view where) {
+  const CoordinateConvention c = parse_coordinate_convention(text, where);
+  if (c == CoordinateConvention::kOpenSim) (void)OpenSimCoordinates(model);
+  return c;
 }
 
 Vec3 cardan_zxy(const Mat3& R) {

@@ -43,6 +43,9 @@ enum class CoordinateConvention {
 // "hdm" or "opensim"; throws hdm::Error naming `where` otherwise.
 CoordinateConvention parse_coordinate_convention(std::string_view text, std::string_view where = "--coordinates");
 std::string_view to_string(CoordinateConvention convention);
+// The same, and for "opensim" the check that `model` has what the coordinates need (OpenSimCoordinates'
+// error otherwise), so that a run refuses before any computing.
+CoordinateConvention coordinate_convention_for(const BodyModel& model, std::string_view text, std::string_view where);
 
 // Z-X-Y Cardan angles (a, b, c) of R = Rz(a) Rx(b) Ry(c); b in [-pi/2, pi/2] (gimbal lock at |b| = pi/2).
 Vec3 cardan_zxy(const Mat3& R);

@@ -51,7 +51,8 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
 
   check_marker_trial(start.markers, trial.markers, trial.source_path);
   check_dynamics_rate(trial.markers.rate_hz, trial.source_path);
-  (void)output_coordinates(BodyModel::compile(start), params);  // before calibrating: the model has what the files need
+  // Before calibrating: the body has what the files need (calibration keeps its segments and joints).
+  r.coordinates = output_coordinates(BodyModel::compile(start), params);
   // 1. Calibration, to the given mass or the one the file records.
   r.body_mass = choose_body_mass(options.calibration.mass_kg, trial, static_trial, params.world.gravity_m_s2.norm());
   if (!options.calibrate && !options.calibration.mass_kg) {  // a subject model keeps its own mass; the file's is not applied
@@ -77,7 +78,6 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   }
   r.model = std::make_shared<const BodyModel>(BodyModel::compile(r.spec));
   const BodyModel& model = *r.model;
-  r.coordinates = output_coordinates(model, params);
   report_body_mass(r.body_mass, model.total_mass_kg(), r.diagnostics);
 
   // 2. Pose fitting (the calibration's last fit is this very fit when it covered the same frames).

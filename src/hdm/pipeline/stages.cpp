@@ -31,9 +31,7 @@ std::function<void(int, int)> for_stage(const StageProgress& progress, const std
 }  // namespace
 
 CoordinateConvention output_coordinates(const BodyModel& model, const Params& params) {
-  const CoordinateConvention c = parse_coordinate_convention(params.output.coordinates, "output.coordinates");
-  if (c == CoordinateConvention::kOpenSim) (void)OpenSimCoordinates(model);  // the model has what they need, before any computing
-  return c;
+  return coordinate_convention_for(model, params.output.coordinates, "output.coordinates");
 }
 
 bool is_angle_file(const std::string& path) {
