@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <random>
 
 #include "hdm/calibrate/segment_scaling.h"
@@ -18,10 +19,17 @@
 namespace hdm {
 namespace {
 
-TEST(Calibrate, AnalyticMarkerJacobianMatchesFiniteDifferences) {
+// An analytic Jacobian of a model point (columns: root position, root rotation, the DOF, the size
+// factors) against finite differences, at a random pose with random size factors, for each of `count`
+// points.
+using PointAt = std::function<Vec3(const BodyModel&, const SegmentScaling&, const Pose&, const Eigen::VectorXd&, int)>;
+using PointJacobian = std::function<void(const BodyModel&, const SegmentScaling&, const JointAnchors&, const SegmentPoses&, const Pose&,
+                                         int, Eigen::MatrixXd&)>;
+void expect_jacobian_matches_finite_differences(unsigned seed, int count, const PointAt& point_at, const PointJacobian& jacobian,
+                                                const std::function<std::string(int)>& name) {
   const BodyModel m = BodyModel::compile(default_model_spec());
   const SegmentScaling scaling(m, true);
-  std::mt19937 rng(9);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.4, 0.4);
   Pose pose = reference_pose(m);
   for (int i = 0; i < m.dof_count(); ++i) pose.q[i] = u(rng);
@@ -31,16 +39,10 @@ TEST(Calibrate, AnalyticMarkerJacobianMatchesFiniteDifferences) {
   const JointAnchors anchors = scaling.anchors(s);
   SegmentPoses sp;
   forward_kinematics(m, anchors, pose, sp);
-  auto marker_at = [&](const Pose& p, const Eigen::VectorXd& sf, int mk) {
-    SegmentPoses q;
-    forward_kinematics(m, scaling.anchors(sf), p, q);
-    const Marker& marker = m.markers()[static_cast<std::size_t>(mk)];
-    return Vec3(q.p_W[static_cast<std::size_t>(marker.segment)] + q.R_W[static_cast<std::size_t>(marker.segment)] * marker.offset_S);
-  };
   const int nq = 6 + m.dof_count();
-  for (int mk = 0; mk < static_cast<int>(m.markers().size()); ++mk) {
+  for (int i = 0; i < count; ++i) {
     Eigen::MatrixXd J;
-    marker_jacobian(m, scaling, anchors, sp, pose, mk, m.markers()[static_cast<std::size_t>(mk)].offset_S, J);
+    jacobian(m, scaling, anchors, sp, pose, i, J);
     const double h = 1e-7;
     for (int c = 0; c < nq + scaling.size(); ++c) {
       Pose p = pose;
@@ -53,10 +55,25 @@ TEST(Calibrate, AnalyticMarkerJacobianMatchesFiniteDifferences) {
         p.q[c - 6] += h;
       else
         sf[c - nq] += h;
-      const Vec3 fd = (marker_at(p, sf, mk) - marker_at(pose, s, mk)) / h;
-      ASSERT_LT((fd - J.col(c)).norm(), 1e-5) << "marker " << m.markers()[static_cast<std::size_t>(mk)].name << " column " << c;
+      const Vec3 fd = (point_at(m, scaling, p, sf, i) - point_at(m, scaling, pose, s, i)) / h;
+      ASSERT_LT((fd - J.col(c)).norm(), 1e-5) << name(i) << " column " << c;
     }
   }
+}
+
+TEST(Calibrate, AnalyticMarkerJacobianMatchesFiniteDifferences) {
+  const BodyModel m = BodyModel::compile(default_model_spec());
+  expect_jacobian_matches_finite_differences(
+      9, static_cast<int>(m.markers().size()),
+      [](const BodyModel& b, const SegmentScaling& scaling, const Pose& p, const Eigen::VectorXd& sf, int mk) {
+        SegmentPoses q;
+        forward_kinematics(b, scaling.anchors(sf), p, q);
+        const Marker& marker = b.markers()[static_cast<std::size_t>(mk)];
+        return Vec3(q.p_W[static_cast<std::size_t>(marker.segment)] + q.R_W[static_cast<std::size_t>(marker.segment)] * marker.offset_S);
+      },
+      [](const BodyModel& b, const SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp, const Pose& p, int mk,
+         Eigen::MatrixXd& J) { marker_jacobian(b, scaling, anchors, sp, p, mk, b.markers()[static_cast<std::size_t>(mk)].offset_S, J); },
+      [&](int mk) { return "marker " + m.markers()[static_cast<std::size_t>(mk)].name; });
 }
 
 // The acceptance test: a synthetic subject with seeded segment factors in [0.85, 1.15] and
@@ -170,11 +187,6 @@ TEST(Calibrate, PlugInGaitStaticAndMotion) {
   EXPECT_LT(r.marker_rms_m, 0.5 * r.marker_rms_m_start);
 }
 
-}  // namespace
-}  // namespace hdm
-
-namespace hdm {
-namespace {
 
 // Calibrating a trial made with the very model it starts from gives that model back (or one at least
 // as good), never a worse one.
@@ -194,52 +206,21 @@ TEST(Calibrate, NeverReturnsAModelWorseThanItsStart) {
   EXPECT_LE(r.marker_rms_m, start_rms * 1.0001);
 }
 
-}  // namespace
-}  // namespace hdm
-
-namespace hdm {
-namespace {
 
 TEST(Calibrate, JointCentreJacobianMatchesFiniteDifferences) {
   const BodyModel m = BodyModel::compile(default_model_spec());
-  const SegmentScaling scaling(m, true);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-0.4, 0.4);
-  Pose pose = reference_pose(m);
-  for (int i = 0; i < m.dof_count(); ++i) pose.q[i] = u(rng);
-  pose.root_orientation_W = Quat(exp_so3(Vec3(u(rng), u(rng), u(rng))));
-  Eigen::VectorXd s = Eigen::VectorXd::Constant(scaling.size(), 1.0);
-  for (int k = 0; k < scaling.size(); ++k) s[k] += 0.5 * u(rng);
-  const JointAnchors anchors = scaling.anchors(s);
-  SegmentPoses sp;
-  forward_kinematics(m, anchors, pose, sp);
-  auto centre_at = [&](const Pose& p, const Eigen::VectorXd& sf, int j) {
-    SegmentPoses q;
-    const JointAnchors a = scaling.anchors(sf);
-    forward_kinematics(m, a, p, q);
-    const auto parent = static_cast<std::size_t>(m.joints()[static_cast<std::size_t>(j)].parent);
-    return Vec3(q.p_W[parent] + q.R_W[parent] * a.parent_S[static_cast<std::size_t>(j)]);
-  };
-  const int nq = 6 + m.dof_count();
-  for (int j = 0; j < static_cast<int>(m.joints().size()); ++j) {
-    Eigen::MatrixXd J;
-    joint_centre_jacobian(m, scaling, anchors, sp, pose, j, J);
-    const double h = 1e-7;
-    for (int c = 0; c < nq + scaling.size(); ++c) {
-      Pose p = pose;
-      Eigen::VectorXd sf = s;
-      if (c < 3)
-        p.root_position_W[c] += h;
-      else if (c < 6)
-        p.root_orientation_W = Quat(exp_so3(Vec3::Unit(c - 3) * h) * pose.root_orientation_W.toRotationMatrix());
-      else if (c < nq)
-        p.q[c - 6] += h;
-      else
-        sf[c - nq] += h;
-      const Vec3 fd = (centre_at(p, sf, j) - centre_at(pose, s, j)) / h;
-      ASSERT_LT((fd - J.col(c)).norm(), 1e-5) << "joint " << m.joints()[static_cast<std::size_t>(j)].name << " column " << c;
-    }
-  }
+  expect_jacobian_matches_finite_differences(
+      11, static_cast<int>(m.joints().size()),
+      [](const BodyModel& b, const SegmentScaling& scaling, const Pose& p, const Eigen::VectorXd& sf, int j) {
+        SegmentPoses q;
+        const JointAnchors a = scaling.anchors(sf);
+        forward_kinematics(b, a, p, q);
+        const auto parent = static_cast<std::size_t>(b.joints()[static_cast<std::size_t>(j)].parent);
+        return Vec3(q.p_W[parent] + q.R_W[parent] * a.parent_S[static_cast<std::size_t>(j)]);
+      },
+      [](const BodyModel& b, const SegmentScaling& scaling, const JointAnchors& anchors, const SegmentPoses& sp, const Pose& p, int j,
+         Eigen::MatrixXd& J) { joint_centre_jacobian(b, scaling, anchors, sp, p, j, J); },
+      [&](int j) { return "joint " + m.joints()[static_cast<std::size_t>(j)].name; });
 }
 
 double mean_abs_difference_deg(const FitResult& a, const FitResult& b, int dof) {

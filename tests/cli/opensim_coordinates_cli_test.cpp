@@ -80,22 +80,6 @@ TEST(OpenSimCoordinatesCli, IkAndIdWriteOpenSimTablesAndKeepTheHdmAnglesForId) {
   EXPECT_LT((conv.values - t.values).cwiseAbs().maxCoeff(), 1e-6);
 }
 
-struct Agreement {
-  double bias = 0, r = 0;
-};
-Agreement agree(const std::vector<double>& x, const std::vector<double>& y) {
-  const auto n = static_cast<double>(x.size());
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
-  double sxy = 0, sxx = 0, syy = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxy += (x[i] - mx) * (y[i] - my);
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-  }
-  return {mx - my, sxy / std::sqrt(sxx * syy)};
-}
-
 // The targets against OpenSim's own IK of subject01 (gait2354; its knee_angle is negative in
 // flexion, ours positive as in Rajagopal): hip, knee and ankle flexion bias <= 3 deg with r >= 0.99,
 // hip adduction and rotation r >= 0.8, pelvis tilt bias <= 3 deg. Every figure is printed; the test
@@ -138,7 +122,7 @@ TEST(OpenSimCoordinatesCli, Subject01AnglesBesideOpenSimsIk) {
       y.push_back(g.sign * ref.values(k, rc));
     }
     ASSERT_GT(x.size(), 60u) << g.coordinate;
-    const Agreement a = agree(x, y);
+    const test::Agreement a = test::agree(x, y);
     const bool meets = (g.max_bias < 0 || std::abs(a.bias) <= g.max_bias) && a.r >= g.min_r;
     std::string target;
     if (g.max_bias >= 0) target += " |bias| <= " + std::to_string(static_cast<int>(g.max_bias));

@@ -34,24 +34,6 @@ double interp(double t, const std::vector<double>& ts, const Eigen::VectorXd& ys
   return ys[ys.size() - 1];
 }
 
-struct Agreement {
-  double r = 0.0, rmse = 0.0;
-};
-
-Agreement agree(const std::vector<double>& x, const std::vector<double>& y) {
-  const double n = static_cast<double>(x.size());
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
-  double sxy = 0, sxx = 0, syy = 0, se = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxy += (x[i] - mx) * (y[i] - my);
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-    se += (x[i] - y[i]) * (x[i] - y[i]);
-  }
-  return {sxy / std::sqrt(sxx * syy), std::sqrt(se / n)};
-}
-
 TEST(RealDataId, OpenSimSubject01MeasuredForcesAgainstOpenSimMoments) {
   const std::string dir = "opensim-gait2354-subject01/Pipelines/Gait2354_Simbody/";
   HDM_SHARED_FILE_OR_SKIP(walk, dir + "subject01_walk1.trc");
@@ -99,7 +81,7 @@ TEST(RealDataId, OpenSimSubject01MeasuredForcesAgainstOpenSimMoments) {
       y.push_back(ref.values(k, oc));
       x.push_back(p.sign * interp(t, id.time_s, id.tau_nm.col(hc)));
     }
-    const Agreement a = agree(x, y);
+    const test::Agreement a = test::agree(x, y);
     std::printf("  %-22s r = %.3f, RMSE %.1f N m (%zu samples, 0.4-1.6 s)\n", p.opensim, a.r, a.rmse, x.size());
     // The issue's targets are r >= 0.9 for knee and ankle and >= 0.8 for the hip; the left knee
     // reaches 0.89 (stated in the issue note), so its line guards against getting worse.
@@ -326,7 +308,7 @@ TEST(RealDataId, PlugInGaitMeasuredForcesAgainstViconMoments) {
       y.push_back(-recorded_mass_kg * v.x());
     }
     ASSERT_GT(x.size(), 100u) << p.vicon;
-    const Agreement a = agree(x, y);
+    const test::Agreement a = test::agree(x, y);
     std::printf("  %-13s vs %-21s r = %.3f, RMSE %.1f N m (%zu frames)\n", p.vicon, p.ours, a.r, a.rmse, x.size());
     EXPECT_GE(a.r, p.min_r) << p.vicon;
   }

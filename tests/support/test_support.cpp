@@ -1,5 +1,6 @@
 #include "support/test_support.h"
 
+#include <cmath>
 #include <sys/wait.h>
 
 #include <array>
@@ -53,6 +54,20 @@ CliRun run_hdm(const std::string& args, bool with_stderr) {
   const int raw = pclose(p);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
+}
+
+Agreement agree(const std::vector<double>& x, const std::vector<double>& y) {
+  const auto n = static_cast<double>(x.size());
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
+  double sxy = 0, sxx = 0, syy = 0, se = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+    se += (x[i] - y[i]) * (x[i] - y[i]);
+  }
+  return {mx - my, sxy / std::sqrt(sxx * syy), std::sqrt(se / n)};
 }
 
 }  // namespace hdm::test

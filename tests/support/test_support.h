@@ -33,6 +33,12 @@ struct CliRun {
 };
 CliRun run_hdm(const std::string& args, bool with_stderr = true);
 
+// How two equally long series agree: the mean of x - y, Pearson's r and the RMS of x - y.
+struct Agreement {
+  double bias = 0.0, r = 0.0, rmse = 0.0;
+};
+Agreement agree(const std::vector<double>& x, const std::vector<double>& y);
+
 // Poses at a rate as a track starting at t = 0.
 inline PoseTrack track_of(std::vector<Pose> poses, double rate_hz) {
   PoseTrack t;
