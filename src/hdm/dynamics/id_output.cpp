@@ -169,6 +169,10 @@ nlohmann::json dynamics_summary_json(const DynamicsResult& dynamics) {
           {"plates_cover_s", dynamics.plate_coverage && dynamics.plate_coverage->window_s
                                  ? nlohmann::json{(*dynamics.plate_coverage->window_s)[0], (*dynamics.plate_coverage->window_s)[1]}
                                  : nlohmann::json(nullptr)}};
+  nlohmann::json events = nlohmann::json::array();
+  for (const Event& e : dynamics.events) events.push_back({{"time_s", e.time_s}, {"label", e.label}, {"context", e.context}});
+  out["events"] = events;
+  out["double_support_frames"] = dynamics.double_support_frames;
   if (const auto& c = dynamics.plate_comparison)
     out["contact_vs_plates"] = {{"vertical_rmse_n", c->vertical_rmse_n},
                                 {"vertical_rmse_over_weight", c->vertical_rmse_over_weight},

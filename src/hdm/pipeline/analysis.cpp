@@ -124,6 +124,21 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     r.energetics = compute_energetics(r.power, strides, &r.diagnostics);
     r.stages.push_back({"energetics", since(t0), r.dynamics.id.steps()});
   }
+  // 5. Gait: the strides' spatiotemporal parameters and every curve over the gait cycle.
+  {
+    const auto t0 = Clock::now();
+    GaitInput gi;
+    gi.model = &model;
+    gi.track = &r.dynamics.track;
+    gi.events = r.dynamics.events;
+    gi.strides = r.dynamics.strides;
+    gi.id = &r.dynamics.id;
+    gi.power = &r.power;
+    gi.energetics = &r.energetics;
+    gi.body_mass_kg = model.total_mass_kg();
+    r.gait = analyze_gait(gi);
+    r.stages.push_back({"gait cycle", since(t0), r.dynamics.track.frames()});
+  }
   r.quality = check_fit_quality(r.fit, markers_expected(model, options.fit), params.quality);
   r.quality.append(check_dynamics_quality(r.dynamics, params.quality));
   r.quality.append(check_energetics_quality(r.energetics, params.quality));
@@ -176,6 +191,7 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"diagnostics", to_json(r.diagnostics)},
       {"quality", quality_json(r.quality)}};
   if (!r.markerset.empty()) j["markerset"] = r.markerset;
+  j.update(gait_summary_json(r.gait));
   j.update(dynamics_summary_json(r.dynamics));
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
   j["lost_track_frame"] = r.dynamics.id.lost_track_frame >= 0 ? nlohmann::json(r.dynamics.id.lost_track_frame) : nlohmann::json(nullptr);

@@ -13,6 +13,7 @@
 #include "hdm/core/provenance.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
+#include "hdm/gait/gait_analysis.h"
 #include "hdm/model/opensim_coordinates.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
@@ -54,6 +55,7 @@ struct AnalysisResult {
   std::vector<StageTiming> stages;
   double total_seconds = 0.0;  // wall time of the whole analysis
   Diagnostics diagnostics;
+  GaitAnalysis gait;      // spatiotemporal parameters and gait-cycle curves (gait/gait_analysis.h)
   QualityReport quality;  // the gate's checks of the fit, the dynamics and the energetics (quality.h)
   std::string markerset;  // the marker set used, when hdm chose it from the trial's labels ("" = as given)
 };

@@ -40,6 +40,7 @@ void write_analysis(OutputFolder& out, const AnalysisResult& r, const Params& pa
   write_id_outputs(d + "id", *r.model, dyn, id, r.coordinates);
   write_params_file(d + "id", r.provenance);
   write_sto(d + "power.sto", power_table(r.energetics, r.power));
+  write_gait_cycle_csv(d + "gait_cycle.csv", r.gait);
   write_text_file(d + "summary.json", analysis_summary(r, c).dump(2) + "\n");
   write_params_file(out.staging(), r.provenance);
   write_analysis_report(d + "report.html", r, params, c.trial_path,
@@ -70,6 +71,7 @@ std::string analysis_text(const AnalysisResult& r, const AnalysisContext& c, con
   out += replay_text(r.dynamics);
   out += fmt::format("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j,
                      r.energetics.total_work.negative_j, r.energetics.strides.size());
+  out += spatiotemporal_text(r.gait);
   for (const StageTiming& s : r.stages)
     out += fmt::format("  {:<17} {:7.3f} s  {:8.0f} frames/s{}\n", s.name, s.seconds, s.fps(),
                        s.within_previous ? "  (within the previous stage)" : "");
