@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# The README's main command: installs the Debian packages, builds, makes a synthetic running trial
-# whose ground forces are known (the built-in run plan; no external data needed) and runs the whole
-# analysis on it with the default support, comparing the estimated forces with the known ones.
-# Output: out/run.c3d, out/run_true_grf.mot and out/analysis/ (subject.toml, ik/, id/, power.sto,
-# summary.json, report.html).
+# The README's main command: installs the Debian packages, builds, and analyses a real walk shipped
+# with the project (data/trials/cmu-02_01-walk.c3d: CMU trial 02_01, 41 markers at 120 Hz, no force
+# plates) with the default support: calibration, pose fitting, inverse dynamics with the ground forces
+# estimated from the motion, the replays, joint power and work, and the gait analysis. It ends with the
+# walk's spatiotemporal line (speed, cadence, stride and step length, stance, double support) and the
+# path of the report.
+# Output: out/cmu-02_01-walk/ (subject.toml, ik/, id/, power.sto, gait_cycle.csv, summary.json,
+# report.html, manifest.json).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh
 mkdir -p out
-./build/hdm synth --motion run -o out/run.c3d
-# The trial's force plates carry the known forces; hdm analyze compares them with its estimate
-# (contact_vs_plates in summary.json) and does not use them.
-./build/hdm analyze out/run.c3d --mass 87.5812 -o out/analysis "$@"  # prints the path of report.html
+./build/hdm analyze data/trials/cmu-02_01-walk.c3d -o out/cmu-02_01-walk "$@"

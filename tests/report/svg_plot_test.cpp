@@ -183,6 +183,40 @@ TEST(SvgLinePlot, MismatchedLengthsNameTheSeries) {
   }
 }
 
+// A gait-cycle plot: a mean with its +-SD band, a fixed 0..100 x range, an explicit colour and two
+// foot-off markers whose labels stack.
+TEST(SvgLinePlot, BandsMarkersColoursAndAFixedXRange) {
+  LinePlot p{"knee flexion angle", "gait cycle (%)", "deg"};
+  p.x_min = 0;
+  p.x_max = 100;
+  Series s{"left", {}, {}, "", "#D7191C"};
+  for (int i = 10; i <= 90; ++i) {
+    s.x.push_back(i);
+    s.y.push_back(30 + 20 * std::sin(i * 0.06));
+    s.band_low.push_back(s.y.back() - 5);
+    s.band_high.push_back(i == 50 ? kNaN : s.y.back() + 5);  // a gap splits the band in two
+  }
+  p.series.push_back(s);
+  p.markers = {{62.0, "#D7191C", "FO"}, {63.0, "#1A9641", "FO"}, {150.0, "", "outside"}};
+  const std::string svg = svg_line_plot(p, 400, 260);
+  EXPECT_EQ(test::xml_problem(svg), "");
+  expect_finite_numbers(svg);
+  EXPECT_THAT(svg, HasSubstr("stroke=\"#D7191C\" stroke-width=\"1.6\""));  // the series' own colour
+  EXPECT_EQ(count(svg, "fill-opacity=\"0.18\""), 1u);                      // one band path ...
+  const std::size_t band = svg.find("fill-opacity=\"0.18\"");
+  const std::size_t band_start = svg.rfind("<path d=\"", band);
+  EXPECT_EQ(count(svg.substr(band_start, band - band_start), "Z"), 2u);  // ... of two closed parts
+  EXPECT_EQ(count(svg, "stroke-dasharray=\"3 3\""), 2u);                 // the third marker is off the axis
+  EXPECT_EQ(count(svg, ">FO</text>"), 2u);
+  EXPECT_THAT(svg, Not(HasSubstr("outside")));
+  // The x axis spans the fixed range although the data stop at 10 and 90.
+  EXPECT_THAT(svg, HasSubstr(">0</text>"));
+  EXPECT_THAT(svg, HasSubstr(">100</text>"));
+  // A band that does not match its series is refused, naming it.
+  p.series[0].band_low.pop_back();
+  EXPECT_THROW(svg_line_plot(p), hdm::Error);
+}
+
 TEST(SvgBarChart, NegativeBarsGoBelowZero) {
   BarChart c{"Joint work", "work (J)", {"hip", "knee", "ankle"}, {"positive", "negative"}, {{12, 3, 25}, {-4, -18, -6}}};
   const std::string svg = svg_bar_chart(c);

@@ -39,35 +39,43 @@ std::size_t Diagnostics::count(Severity severity) const {
       std::count_if(items_.begin(), items_.end(), [&](const Diagnostic& d) { return d.severity == severity; }));
 }
 
-std::string warnings_digest(const Diagnostics& diagnostics, std::size_t max_lines, const std::string& where) {
-  // Most doubtful first; codes not listed follow in the order they were raised.
-  static constexpr std::array<std::string_view, 18> kOrder{
-      "id.residual_saturated", "id.torque_bound", "id.beyond_range", "body_mass_vs_plates", "mass_plausibility", "not_settled",
-      "marker_absent",         "scale_at_bound",  "plates.foot_missed", "id.motor_limit",  "id.tracking",       "segment_unmarked",
-      "marker_jump",           "marker_gap",      "nonfinite_samples", "replay.fell",      "mass_from_volume",  "marker_unplaced"};
-  struct Group {
-    std::string code, first;
-    std::size_t count = 0, rank = 0;
-  };
-  std::vector<Group> groups;
-  std::size_t total = 0;
+std::vector<WarningGroup> ranked_warnings(const Diagnostics& diagnostics) {
+  // Most doubtful first; codes not listed follow in the order they were raised. A replay that fell
+  // and joints pinned at their stops come right after the torques no person makes: they say the
+  // motion or the model is not what the numbers assume.
+  static constexpr std::array<std::string_view, 19> kOrder{
+      "id.residual_saturated", "id.torque_bound",   "id.beyond_range",  "replay.fell",      "dof_at_stop",
+      "body_mass_vs_plates",   "mass_plausibility", "not_settled",      "marker_absent",    "scale_at_bound",
+      "plates.foot_missed",    "id.motor_limit",    "id.tracking",      "segment_unmarked", "marker_jump",
+      "marker_gap",            "nonfinite_samples", "mass_from_volume", "marker_unplaced"};
+  std::vector<WarningGroup> groups;
+  std::vector<std::size_t> rank;
   for (const Diagnostic& d : diagnostics.items()) {
     if (d.severity != Severity::kWarning) continue;
-    ++total;
-    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) { return g.code == d.code; });
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const WarningGroup& g) { return g.code == d.code; });
     if (it == groups.end()) {
-      const auto at = std::find(kOrder.begin(), kOrder.end(), d.code);
-      groups.push_back({d.code, d.message, 0, static_cast<std::size_t>(at - kOrder.begin())});
+      groups.push_back({d.code, d.message, 0});
+      rank.push_back(static_cast<std::size_t>(std::find(kOrder.begin(), kOrder.end(), d.code) - kOrder.begin()));
       it = groups.end() - 1;
     }
     ++it->count;
   }
-  std::stable_sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.rank < b.rank; });
+  std::vector<std::size_t> order(groups.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rank[a] < rank[b]; });
+  std::vector<WarningGroup> out;
+  for (std::size_t i : order) out.push_back(groups[i]);
+  return out;
+}
+
+std::string warnings_digest(const Diagnostics& diagnostics, std::size_t max_lines, const std::string& where) {
+  const std::vector<WarningGroup> groups = ranked_warnings(diagnostics);
+  const std::size_t total = diagnostics.count(Severity::kWarning);
   std::string out;
   std::size_t shown = 0;
   for (std::size_t i = 0; i < groups.size() && i < max_lines; ++i) {
-    const Group& g = groups[i];
-    std::string message = g.first;
+    const WarningGroup& g = groups[i];
+    std::string message = g.first_message;
     if (message.size() > 220) message = message.substr(0, 217) + "...";
     out += "  warning: " + message;
     if (g.count > 1) out += " (and " + std::to_string(g.count - 1) + " more like it)";

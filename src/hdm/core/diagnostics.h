@@ -47,6 +47,14 @@ class Diagnostics {
 // line "N more warnings: <where>" when some were left out. "" when there are no warnings.
 std::string warnings_digest(const Diagnostics& diagnostics, std::size_t max_lines, const std::string& where);
 
+// The warnings grouped by code, most doubtful first (the order warnings_digest prints): each code's
+// first message and how many warnings share it.
+struct WarningGroup {
+  std::string code, first_message;
+  std::size_t count = 0;
+};
+std::vector<WarningGroup> ranked_warnings(const Diagnostics& diagnostics);
+
 // [{"severity": "warning", "code": ..., "message": ..., "frame": ..., "subject": ...}, ...]
 nlohmann::json to_json(const Diagnostics& diagnostics);
 

@@ -137,6 +137,7 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
     gi.energetics = &r.energetics;
     gi.body_mass_kg = model.total_mass_kg();
     r.gait = analyze_gait(gi);
+    r.vendor = compare_with_vendor(trial, r.dynamics.track, r.gait);
     r.stages.push_back({"gait cycle", since(t0), r.dynamics.track.frames()});
   }
   r.quality = check_fit_quality(r.fit, markers_expected(model, options.fit), params.quality);
@@ -192,6 +193,7 @@ nlohmann::json analysis_summary_json(const AnalysisResult& r, const std::string&
       {"quality", quality_json(r.quality)}};
   if (!r.markerset.empty()) j["markerset"] = r.markerset;
   j.update(gait_summary_json(r.gait));
+  if (r.vendor) j["vendor_comparison"] = vendor_comparison_json(*r.vendor);
   j.update(dynamics_summary_json(r.dynamics));
   if (r.calibration) j["marker_rms_m_before_calibration"] = r.calibration->marker_rms_m_start;
   j["lost_track_frame"] = r.dynamics.id.lost_track_frame >= 0 ? nlohmann::json(r.dynamics.id.lost_track_frame) : nlohmann::json(nullptr);

@@ -14,6 +14,7 @@
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
 #include "hdm/gait/gait_analysis.h"
+#include "hdm/gait/vendor_outputs.h"
 #include "hdm/model/opensim_coordinates.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/motion_data.h"
@@ -56,6 +57,7 @@ struct AnalysisResult {
   double total_seconds = 0.0;  // wall time of the whole analysis
   Diagnostics diagnostics;
   GaitAnalysis gait;      // spatiotemporal parameters and gait-cycle curves (gait/gait_analysis.h)
+  std::optional<VendorComparison> vendor;  // the C3D's Plug-in Gait outputs beside ours (gait/vendor_outputs.h)
   QualityReport quality;  // the gate's checks of the fit, the dynamics and the energetics (quality.h)
   std::string markerset;  // the marker set used, when hdm chose it from the trial's labels ("" = as given)
 };

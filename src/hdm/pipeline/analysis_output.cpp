@@ -71,12 +71,12 @@ std::string analysis_text(const AnalysisResult& r, const AnalysisContext& c, con
   out += replay_text(r.dynamics);
   out += fmt::format("work: positive {:.1f} J, negative {:.1f} J over {} strides\n", r.energetics.total_work.positive_j,
                      r.energetics.total_work.negative_j, r.energetics.strides.size());
-  out += spatiotemporal_text(r.gait);
   for (const StageTiming& s : r.stages)
     out += fmt::format("  {:<17} {:7.3f} s  {:8.0f} frames/s{}\n", s.name, s.seconds, s.fps(),
                        s.within_previous ? "  (within the previous stage)" : "");
   out += fmt::format("  {:<17} {:7.3f} s (wall)\n", "total", r.total_seconds);
   out += warnings_digest(r.diagnostics, 6, "report.html, summary.json");
+  out += spatiotemporal_text(r.gait);
   out += fmt::format("report: {}\n", std::filesystem::absolute(dir + "/report.html").string());
   return out;
 }

@@ -47,6 +47,12 @@ div.alert{margin:10px 0;padding:8px 14px;background:#fde8e8;border-left:6px soli
 div.alert ul{margin:6px 0 0 0;padding-left:20px}
 ul.diagnostics{list-style:none;margin:10px 0;padding:0}
 ul.diagnostics li{margin:4px 0;padding:6px 12px;background:#fff7e6;border-left:4px solid #E69F00;border-radius:2px;font-size:14px}
+ul.diagnostics li.note{background:#f5f6f8;border-left-color:#b8bec7;color:#444a53}
+ul.diagnostics li.warning{background:#fff0e8;border-left-color:#D55E00}
+span.badge{display:inline-block;margin-right:8px;padding:0 6px;border-radius:3px;background:#D55E00;color:#fff;font-size:11.5px;font-weight:600;letter-spacing:.04em;text-transform:uppercase}
+div.warnings{margin:12px 0;padding:8px 14px;background:#fff0e8;border-left:6px solid #D55E00;border-radius:2px;font-size:14.5px}
+div.warnings ul{margin:6px 0 0 0;padding-left:20px}
+div.warnings li{margin:3px 0}
 p.diagnostics-none{padding:6px 12px;background:#eef8f3;border-left:4px solid #009E73;border-radius:2px;font-size:14px}
 footer{margin-top:36px;padding-top:10px;border-top:1px solid #e2e5e9;color:#6a707a;font-size:12.5px}
 footer p{margin:2px 0;max-width:none}
@@ -146,6 +152,23 @@ void Html::diagnostics(const std::vector<std::string>& messages) {
   std::string html = R"(<ul class="diagnostics">)";
   for (const auto& m : messages) html += fmt::format("<li>{}</li>", escape(m));
   blocks_.push_back({0, html + "</ul>"});
+}
+
+void Html::diagnostics(const std::vector<std::string>& warnings, const std::vector<std::string>& notes) {
+  if (warnings.empty() && notes.empty()) {
+    blocks_.push_back({0, R"(<p class="diagnostics-none">none</p>)"});
+    return;
+  }
+  std::string html = R"(<ul class="diagnostics">)";
+  for (const auto& m : warnings) html += fmt::format(R"(<li class="warning"><span class="badge">warning</span>{}</li>)", escape(m));
+  for (const auto& m : notes) html += fmt::format(R"(<li class="note">{}</li>)", escape(m));
+  blocks_.push_back({0, html + "</ul>"});
+}
+
+void Html::warnings(const std::string& title, const std::vector<std::string>& lines) {
+  std::string html = fmt::format(R"(<div class="warnings"><strong>{}</strong><ul>)", escape(title));
+  for (const auto& l : lines) html += fmt::format("<li>{}</li>", escape(l));
+  blocks_.push_back({0, html + "</ul></div>"});
 }
 
 void Html::alert(const std::string& title, const std::vector<std::string>& lines) {

@@ -31,6 +31,11 @@ class Html {
   void preformatted(const std::string& text);  // e.g. the parameter TOML
   // Non-fatal problems, highlighted; "none" when the list is empty.
   void diagnostics(const std::vector<std::string>& messages);
+  // Warnings and notes apart: each warning marked "warning" in red-orange, then the notes in grey;
+  // "none" when both are empty.
+  void diagnostics(const std::vector<std::string>& warnings, const std::vector<std::string>& notes);
+  // The warnings that matter most, in a box styled as a warning (orange-red), under a title.
+  void warnings(const std::string& title, const std::vector<std::string>& lines);
   // A red box that cannot be missed: a title and one line per item (e.g. a result that failed the
   // quality gate and was written anyway).
   void alert(const std::string& title, const std::vector<std::string>& lines);

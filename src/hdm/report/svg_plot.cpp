@@ -153,6 +153,29 @@ std::vector<Point> decimate(const std::vector<Point>& points) {
   return out;
 }
 
+// The band of a series (band_low..band_high), one closed polygon per run of usable points.
+void draw_band(std::string& out, const Series& s, const std::string& colour, const Scale& sx, const Scale& sy) {
+  if (s.band_low.empty()) return;
+  std::string d;
+  std::size_t i = 0;
+  const std::size_t n = s.x.size();
+  while (i < n) {
+    while (i < n && !(usable(s.x[i]) && usable(s.band_low[i]) && usable(s.band_high[i]))) ++i;
+    const std::size_t begin = i;
+    while (i < n && usable(s.x[i]) && usable(s.band_low[i]) && usable(s.band_high[i])) ++i;
+    if (i - begin < 2) continue;
+    d += fmt::format("M{},{}", px(sx(s.x[begin])), px(sy(s.band_high[begin])));
+    for (std::size_t k = begin + 1; k < i; ++k) d += fmt::format("L{},{}", px(sx(s.x[k])), px(sy(s.band_high[k])));
+    for (std::size_t k = i; k-- > begin;) d += fmt::format("L{},{}", px(sx(s.x[k])), px(sy(s.band_low[k])));
+    d += "Z";
+  }
+  if (!d.empty()) out += fmt::format(R"(<path d="{}" fill="{}" fill-opacity="0.18" stroke="none"/>)", d, colour);
+}
+
+const std::string& series_colour(const Series& s, std::size_t i) {
+  return s.colour.empty() ? palette()[i % palette().size()] : s.colour;
+}
+
 void draw_series(std::string& out, const Series& s, const std::string& colour, const Scale& sx, const Scale& sy) {
   // Split into segments at unusable values, in pixel coordinates.
   std::vector<std::vector<Point>> segments(1);
@@ -272,22 +295,32 @@ std::string line_plot_body(const LinePlot& plot, int width, int height) {
     if (s.x.size() != s.y.size())
       fail("report: series '{}' of plot '{}' has {} x values and {} y values; give one x per y", s.name, plot.title, s.x.size(),
            s.y.size());
+    if (!s.band_low.empty() || !s.band_high.empty()) {
+      if (s.band_low.size() != s.x.size() || s.band_high.size() != s.x.size())
+        fail("report: the band of series '{}' of plot '{}' has {} low and {} high values for {} points; give one of each per point", s.name,
+             plot.title, s.band_low.size(), s.band_high.size(), s.x.size());
+    }
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       if (!usable(s.x[i]) || !usable(s.y[i])) continue;
       xlo = std::min(xlo, s.x[i]);
       xhi = std::max(xhi, s.x[i]);
       ylo = std::min(ylo, s.y[i]);
       yhi = std::max(yhi, s.y[i]);
+      if (!s.band_low.empty() && usable(s.band_low[i]) && usable(s.band_high[i])) {
+        ylo = std::min(ylo, s.band_low[i]);
+        yhi = std::max(yhi, s.band_high[i]);
+      }
     }
   }
   const bool has_data = xlo <= xhi;
+  if (has_data && usable(plot.x_min) && usable(plot.x_max) && plot.x_min < plot.x_max) xlo = plot.x_min, xhi = plot.x_max;
   const Fonts f = fonts_for(width, height);
 
   std::vector<LegendEntry> entries;
   if (plot.series.size() > 1) {
     for (std::size_t i = 0; i < plot.series.size(); ++i) {
       const auto& s = plot.series[i];
-      entries.push_back({s.name.empty() ? fmt::format("series {}", i + 1) : s.name, palette()[i % palette().size()], s.style});
+      entries.push_back({s.name.empty() ? fmt::format("series {}", i + 1) : s.name, series_colour(s, i), s.style});
     }
   }
   const double pad = 6;
@@ -316,7 +349,18 @@ std::string line_plot_body(const LinePlot& plot, int width, int height) {
   }
   draw_axes(out, a, yt, sy, &xt, &sx, f);
   if (has_data) {
-    for (std::size_t i = 0; i < plot.series.size(); ++i) draw_series(out, plot.series[i], palette()[i % palette().size()], sx, sy);
+    for (std::size_t i = 0; i < plot.series.size(); ++i) draw_band(out, plot.series[i], series_colour(plot.series[i], i), sx, sy);
+    for (std::size_t mi = 0; mi < plot.markers.size(); ++mi) {
+      const VerticalMarker& m = plot.markers[mi];
+      if (!usable(m.x) || sx(m.x) < a.left || sx(m.x) > a.right) continue;
+      const std::string colour = m.colour.empty() ? std::string(kMutedColour) : m.colour;
+      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="{3}" stroke-dasharray="3 3"/>)", px(sx(m.x)), px(a.top),
+                         px(a.bottom), colour);
+      if (!m.label.empty())
+        out += fmt::format(R"(<text x="{}" y="{}" font-size="{}" text-anchor="start" fill="{}">{}</text>)", px(sx(m.x) + 2),
+                           px(a.top + f.tick * (1.0 + 0.9 * static_cast<double>(mi))), px(f.tick * 0.85), colour, escape(m.label));
+    }
+    for (std::size_t i = 0; i < plot.series.size(); ++i) draw_series(out, plot.series[i], series_colour(plot.series[i], i), sx, sy);
   } else {
     draw_no_data(out, a, f);
   }
