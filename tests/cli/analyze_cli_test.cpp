@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -255,6 +256,27 @@ TEST(AnalyzeCli, CalibrateIkIdChainGivesTheTorquesOfAnalyze) {
   const nlohmann::json a = read_json(dir + "/id/id_summary.json"), b = read_json(dir + "/an/id/id_summary.json");
   EXPECT_NEAR(a.at("mean_vertical_grf_over_weight").get<double>(), b.at("mean_vertical_grf_over_weight").get<double>(), 1e-3);
   EXPECT_EQ(a.at("lost_track_frame"), b.at("lost_track_frame"));
+  // The gait numbers too: hdm id's spatiotemporal parameters and moments over the gait cycle are
+  // hdm analyze's.
+  const nlohmann::json whole_summary = read_json(dir + "/an/summary.json");
+  for (const char* key : {"speed_m_s", "cadence_steps_per_min", "stride_length_m", "step_length_m", "step_width_m", "stance_percent",
+                          "double_support_percent"}) {
+    const nlohmann::json &x = a["spatiotemporal"]["both"][key], &y = whole_summary["spatiotemporal"]["both"][key];
+    ASSERT_TRUE(x["mean"].is_number()) << key;
+    EXPECT_EQ(x["n"], y["n"]) << key;
+    EXPECT_NEAR(x["mean"].get<double>(), y["mean"].get<double>(), 1e-3 * std::abs(y["mean"].get<double>())) << key;
+  }
+  const auto moments = [](const std::string& path) {
+    std::ifstream f(path);
+    std::vector<double> v;
+    for (std::string line; std::getline(f, line);)
+      if (line.rfind("knee_flexion_moment,left,", 0) == 0) v.push_back(std::stod(line.substr(line.find(',', 25) + 1)));
+    return v;
+  };
+  const std::vector<double> mc = moments(dir + "/id/gait_cycle.csv"), mw = moments(dir + "/an/gait_cycle.csv");
+  ASSERT_EQ(mc.size(), 101u);
+  ASSERT_EQ(mw.size(), 101u);
+  for (std::size_t i = 0; i < mc.size(); ++i) EXPECT_NEAR(mc[i], mw[i], 0.02 * 1.0) << "knee moment at " << i << "% (N m/kg)";
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
 #include "hdm/dynamics/inverse_dynamics.h"
+#include "hdm/dynamics/run_dynamics.h"
 #include "hdm/fit/fit_output.h"
 #include "hdm/model/kinematics.h"
 
@@ -451,6 +452,17 @@ GaitAnalysis analyze_gait(const GaitInput& in) {
     }
   }
   return g;
+}
+
+GaitInput gait_input(const BodyModel& model, const DynamicsResult& dynamics) {
+  GaitInput in;
+  in.model = &model;
+  in.track = &dynamics.track;
+  in.events = dynamics.events;
+  in.strides = dynamics.strides;
+  in.id = &dynamics.id;
+  in.body_mass_kg = model.total_mass_kg();
+  return in;
 }
 
 void write_gait_cycle_csv(const std::string& path, const GaitAnalysis& gait) {

@@ -51,6 +51,7 @@
 namespace hdm {
 
 struct IdResult;
+struct DynamicsResult;
 
 inline constexpr int kGaitCyclePoints = 101;  // 0, 1, ..., 100 % of the stride
 
@@ -129,6 +130,10 @@ struct GaitInput {
 
 // Throws hdm::Error when model or track is null or a stride lies outside the track's times.
 GaitAnalysis analyze_gait(const GaitInput& input);
+
+// The input every stage fills the same way (hdm id, hdm analyze): the poses inverse dynamics ran on,
+// its events and strides, its result and the model's mass; power and energetics are left null.
+GaitInput gait_input(const BodyModel& model, const DynamicsResult& dynamics);
 
 // One quantity resampled to the gait cycle over the strides of `side` (others are skipped): time_s and
 // values of equal length, time increasing.

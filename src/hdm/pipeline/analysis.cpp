@@ -127,15 +127,9 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
   // 5. Gait: the strides' spatiotemporal parameters and every curve over the gait cycle.
   {
     const auto t0 = Clock::now();
-    GaitInput gi;
-    gi.model = &model;
-    gi.track = &r.dynamics.track;
-    gi.events = r.dynamics.events;
-    gi.strides = r.dynamics.strides;
-    gi.id = &r.dynamics.id;
+    GaitInput gi = gait_input(model, r.dynamics);  // as hdm id, with the powers
     gi.power = &r.power;
     gi.energetics = &r.energetics;
-    gi.body_mass_kg = model.total_mass_kg();
     r.gait = analyze_gait(gi);
     r.vendor = compare_with_vendor(trial, r.dynamics.track, r.gait);
     r.stages.push_back({"gait cycle", since(t0), r.dynamics.track.frames()});

@@ -197,6 +197,7 @@ IdStageResult run_id_stage(const BodyModel& model, const Params& params, const I
   r.dynamics = run_dynamics(model, params, track, dyn, for_stage(progress, "inverse dynamics"));
   r.diagnostics.append(r.dynamics.diagnostics);
   r.quality.append(check_dynamics_quality(r.dynamics, params.quality));
+  r.gait = analyze_gait(gait_input(model, r.dynamics));
   r.provenance = provenance_of(params, inputs);
   return r;
 }
@@ -204,6 +205,7 @@ IdStageResult run_id_stage(const BodyModel& model, const Params& params, const I
 nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
   const DynamicsResult& d = r.dynamics;
   nlohmann::json j = id_summary_json(d, o.input);
+  j.update(gait_summary_json(r.gait));
   j["diagnostics"] = to_json(r.diagnostics);
   j["quality"] = quality_json(r.quality);
   if (!r.markerset.empty()) j["markerset"] = r.markerset;
@@ -213,6 +215,7 @@ nlohmann::json id_stage_json(const IdStageResult& r, const IdStageOptions& o) {
 
 void write_id_stage(OutputFolder& out, const BodyModel& model, const IdStageResult& r, const IdStageOptions& o) {
   write_id_outputs(out.staging(), model, r.dynamics, id_stage_json(r, o), r.coordinates);
+  write_gait_cycle_csv(out.staging() + "/gait_cycle.csv", r.gait);
   write_params_file(out.staging(), r.provenance);
 }
 
@@ -247,8 +250,10 @@ std::string id_stage_text(const IdStageResult& r, const IdStageOptions& o, const
   out += replay_text(r.dynamics);
   out += fmt::format("{:.0f} steps/s\n", id.fps);
   out += warnings_digest(r.diagnostics, 6, dir + "/id_summary.json");
-  out += fmt::format("wrote {}/joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto{}, id_summary.json, params.toml\n", dir,
-                     r.dynamics.replay ? ", replay.sto, replay_consistency.sto" : "");
+  out += spatiotemporal_text(r.gait);
+  out += fmt::format("wrote {}/joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto{}, gait_cycle.csv, id_summary.json, "
+                     "params.toml\n",
+                     dir, r.dynamics.replay ? ", replay.sto, replay_consistency.sto" : "");
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include "hdm/core/output_folder.h"
 #include "hdm/core/provenance.h"
 #include "hdm/dynamics/run_dynamics.h"
+#include "hdm/gait/gait_analysis.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/model/opensim_coordinates.h"
 #include "hdm/io/trial_io.h"
@@ -106,6 +107,7 @@ struct IdStageOptions {
 struct IdStageResult {
   std::optional<FitResult> fit;  // when the input was a marker trial
   DynamicsResult dynamics;
+  GaitAnalysis gait;  // the strides' parameters and curves as hdm analyze gives them, without the powers
   CoordinateConvention coordinates = CoordinateConvention::kHdm;  // of joint_torques.sto (params.output.coordinates)
   Diagnostics diagnostics;  // the fit's, the angle table's and the dynamics'
   Provenance provenance;
@@ -114,8 +116,8 @@ struct IdStageResult {
 };
 // Throws hdm::Error for unusable input (an angle file with --force-plates, a trial without plates, ...).
 IdStageResult run_id_stage(const BodyModel& model, const Params& params, const IdStageOptions& options, const StageProgress& progress = {});
-// joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto, replay.sto, id_summary.json, params.toml,
-// into out.staging(); the caller commits `out`.
+// joint_torques.sto, grf.mot, joint_reactions.sto, residuals.sto, replay.sto, gait_cycle.csv,
+// id_summary.json, params.toml, into out.staging(); the caller commits `out`.
 void write_id_stage(OutputFolder& out, const BodyModel& model, const IdStageResult& result, const IdStageOptions& options);
 // The same into `dir` through an OutputFolder of its own (the input and GRF files are its inputs), committed.
 void write_id_stage(const std::string& dir, const BodyModel& model, const IdStageResult& result, const IdStageOptions& options);
