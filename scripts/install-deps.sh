@@ -15,6 +15,7 @@ packages=(
   libfmt-dev           # formatting
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  libmujoco-dev        # MuJoCo 2.2.2: the independent check of the exported MJCF model (tests/model only)
   # fuzzing and sanitizers (optional CMake targets)
   clang-14 libclang-rt-14-dev
   # report rendering check (headless browser for tests/report and scripts/render-report.sh)

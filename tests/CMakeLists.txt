@@ -22,6 +22,16 @@ foreach(dir IN LISTS HDM_TEST_DIRS)
   endif()
 endforeach()
 
+# MuJoCo checks the exported MJCF model (tests/model/mjcf_export_test.cpp) independently of ODE. It
+# is required: scripts/install-deps.sh installs libmujoco-dev, and a machine without it fails here
+# rather than skipping the check.
+# Found by header and library rather than Debian's mujocoConfig.cmake, which names qhull's include folder
+# (a package the check does not need).
+find_path(HDM_MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(HDM_MUJOCO_LIBRARY mujoco REQUIRED)
+target_include_directories(hdm_model_tests SYSTEM PRIVATE "${HDM_MUJOCO_INCLUDE_DIR}")
+target_link_libraries(hdm_model_tests PRIVATE "${HDM_MUJOCO_LIBRARY}")
+
 # The installed package: consumer/run.cmake installs this build into a fresh prefix, then builds and runs
 # the project in consumer/ against it. A sanitized libhdm.a needs the sanitizer runtimes at the link.
 set(HDM_CONSUMER_LINKER_FLAGS "")
