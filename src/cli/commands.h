@@ -19,5 +19,6 @@ void register_info_command(CLI::App& app);
 void register_convert_command(CLI::App& app);
 void register_verify_command(CLI::App& app);
 void register_export_command(CLI::App& app);
+void register_export_motion_command(CLI::App& app);
 
 }  // namespace hdm::cli

@@ -33,5 +33,26 @@ TEST(ExportCli, WritesMjcfOfTheDefaultAndOfAModelFile) {
   EXPECT_THAT(test::run_hdm("export --help").out, HasSubstr("MuJoCo MJCF"));
 }
 
+// hdm export-motion: an hdm ik folder's angles as BVH, read back to the same angles by the library.
+TEST(ExportCli, ExportMotionWritesTheFittedWalkAsBvh) {
+  const std::string dir = test::temp_dir("export_motion_cli");
+  ASSERT_EQ(test::run_hdm("synth --motion walk --strides 1 -o " + dir + "/walk.c3d").status, 0);
+  ASSERT_EQ(test::run_hdm("ik " + dir + "/walk.c3d -o " + dir + "/ik").status, 0);
+  const test::CliRun r = test::run_hdm("export-motion " + dir + "/ik -o " + dir + "/walk.bvh");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("ik/angles.mot (the built-in model), 20 joints"));
+  std::ifstream f(dir + "/walk.bvh");
+  std::stringstream s;
+  s << f.rdbuf();
+  EXPECT_EQ(s.str().rfind("HIERARCHY\nROOT pelvis\n", 0), 0u);
+  EXPECT_THAT(s.str(), HasSubstr("JOINT knee_r"));
+  EXPECT_THAT(s.str(), HasSubstr("Frame Time: 0.008333333333"));
+  std::filesystem::create_directory(dir + "/empty");
+  const test::CliRun empty = test::run_hdm("export-motion " + dir + "/empty -o " + dir + "/none.bvh");
+  EXPECT_EQ(empty.status, 1);
+  EXPECT_THAT(empty.out, HasSubstr("holds neither ik/angles.mot"));
+  EXPECT_EQ(test::run_hdm("export-motion " + dir + "/ik -o " + dir + "/walk.txt").status, 1);
+}
+
 }  // namespace
 }  // namespace hdm
