@@ -1,4 +1,4 @@
-// hdm export [MODEL] -o FILE.xml: the body model in another tool's format (MuJoCo MJCF today).
+// hdm export [MODEL] -o FILE.xml|FILE.urdf: the body model in another tool's format (MuJoCo MJCF, URDF).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -9,6 +9,7 @@
 #include "hdm/core/error.h"
 #include "hdm/core/output_folder.h"
 #include "hdm/model/mjcf_export.h"
+#include "hdm/model/urdf_export.h"
 
 namespace hdm::cli {
 
@@ -22,23 +23,30 @@ void register_export_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export",
       "write a body model in another tool's format: .xml is MuJoCo MJCF (bodies at the segments' centres of mass with exact masses and "
-      "inertias in kg and kg m^2, ball and hinge joints with the DOF's axes and ranges in rad, shapes in m, markers as sites; SI units, "
-      "z up). OpenSim .osim and URDF are not written yet");
+      "inertias in kg and kg m^2, ball and hinge joints with the DOF's axes and ranges in rad, shapes in m, markers as sites); .urdf is "
+      "URDF (revolute joints, a ball joint as three in sequence with massless links between). SI units, z up. OpenSim .osim is not "
+      "written yet");
   cmd->add_option("MODEL", o->model.model_path, "body model file (TOML, hdm-model format, e.g. the subject.toml of hdm calibrate); "
                                                 "default: the built-in model")
       ->check(CLI::ExistingFile);
   cmd->add_option("--mass", o->model.mass_kg, "subject body mass (kg); segment masses are rescaled to it")->check(CLI::Range(1.0, 500.0));
   cmd->add_option("--markerset", o->model.markerset, "marker set: a built-in name (cmu41) or an hdm-markerset file");
-  cmd->add_option("-o,--output", o->out, "output file: FILE.xml (MuJoCo MJCF)")->required();
+  cmd->add_option("-o,--output", o->out, "output file: FILE.xml (MuJoCo MJCF) or FILE.urdf")->required();
   add_param_options(cmd, o->params);
   cmd->callback([o] {
     const std::string ext = std::filesystem::path(o->out).extension().string();
-    if (ext != ".xml")
-      fail("export: {} has the extension '{}'; hdm writes MuJoCo MJCF (.xml) today. OpenSim .osim and URDF export are not built yet", o->out,
-           ext);
+    if (ext != ".xml" && ext != ".urdf")
+      fail("export: {} has the extension '{}'; hdm writes MuJoCo MJCF (.xml) and URDF (.urdf). OpenSim .osim export is not built yet",
+           o->out, ext);
     check_output_files({o->out}, input_files(o->model, o->params));
     const BodyModel model = load_model(o->model);
     const Params params = load_params(o->params);
+    if (ext == ".urdf") {
+      write_urdf(o->out, model);
+      fmt::print("wrote {} (URDF: {} segment links, {} revolute joints, {:.2f} kg)\n", o->out, model.segments().size(), model.dof_count(),
+                 model.total_mass_kg());
+      return;
+    }
     write_mjcf(o->out, model, params.world.gravity_m_s2);
     fmt::print("wrote {} (MuJoCo MJCF: {} bodies, {} DOF + a free root, {:.2f} kg)\n", o->out, model.segments().size(), model.dof_count(),
                model.total_mass_kg());

@@ -29,6 +29,9 @@ TEST(ExportCli, WritesMjcfOfTheDefaultAndOfAModelFile) {
   const test::CliRun osim = test::run_hdm("export -o " + dir + "/subject.osim");
   EXPECT_EQ(osim.status, 1);
   EXPECT_THAT(osim.out, HasSubstr("subject.osim has the extension '.osim'"));
+  const test::CliRun urdf = test::run_hdm("export " + dir + "/subject.toml -o " + dir + "/subject.urdf");
+  ASSERT_EQ(urdf.status, 0) << urdf.out;
+  EXPECT_THAT(urdf.out, HasSubstr("URDF: 21 segment links, 48 revolute joints, 60.00 kg"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/subject.osim"));
   EXPECT_THAT(test::run_hdm("export --help").out, HasSubstr("MuJoCo MJCF"));
 }
