@@ -35,6 +35,13 @@ TEST(Bvh, BrokenFilesNameTheLine) {
           "line 10: frame 1 has 1 values; the hierarchy has 2 channels");
 }
 
+// A hostile file nesting joints a million deep is refused, not read into a stack overflow.
+TEST(Bvh, AbsurdNestingIsRefused) {
+  std::string text = "HIERARCHY\nROOT a\n{\n";
+  for (int i = 0; i < 1000000; ++i) text += "JOINT j {\n";
+  EXPECT_THAT([&] { read_bvh_text(text, "deep.bvh"); }, ThrowsMessage<Error>(HasSubstr("nested 257 deep; hdm reads skeletons of at most 256")));
+}
+
 TEST(Bvh, RotationChannelsApplyInTheirOrder) {
   const double v[] = {90.0, 90.0};
   const Mat3 R = bvh_rotation({"Zrotation", "Xrotation"}, v);

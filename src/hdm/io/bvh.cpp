@@ -74,7 +74,13 @@ bool known_channel(std::string_view c) {
   return false;
 }
 
-void parse_joint(Tokens& t, BvhMotion& m, int parent, const std::string& joint_name, bool end_site) {
+// Deeper than any skeleton: a file nesting joints further is refused rather than read recursively.
+constexpr int kMaxDepth = 256;
+
+void parse_joint(Tokens& t, BvhMotion& m, int parent, const std::string& joint_name, bool end_site, int depth) {
+  if (depth > kMaxDepth)
+    fail("{}: line {}: joint {} is nested {} deep; hdm reads skeletons of at most {} levels", t.name, t.line(), joint_name, depth,
+         kMaxDepth);
   BvhJoint j;
   j.name = joint_name;
   j.parent = parent;
@@ -105,10 +111,10 @@ void parse_joint(Tokens& t, BvhMotion& m, int parent, const std::string& joint_n
       }
     } else if (w == "JOINT") {
       if (end_site) fail("{}: line {}: an End Site has no joints", t.name, l);
-      parse_joint(t, m, index, std::string(t.next("a joint name")), false);
+      parse_joint(t, m, index, std::string(t.next("a joint name")), false, depth + 1);
     } else if (w == "End") {
       t.expect("Site");
-      parse_joint(t, m, index, m.joints[static_cast<std::size_t>(index)].name + "_end", true);
+      parse_joint(t, m, index, m.joints[static_cast<std::size_t>(index)].name + "_end", true, depth + 1);
     } else {
       fail("{}: line {}: unexpected '{}' in joint {} (expected OFFSET, CHANNELS, JOINT, End Site or '}}')", t.name, l, w, joint_name);
     }
@@ -142,7 +148,7 @@ BvhMotion read_bvh_text(std::string_view text, const std::string& name) {
   BvhMotion m;
   t.expect("HIERARCHY");
   t.expect("ROOT");
-  parse_joint(t, m, -1, std::string(t.next("the root's name")), false);
+  parse_joint(t, m, -1, std::string(t.next("the root's name")), false, 0);
   t.expect("MOTION");
   t.expect("Frames:");
   const int lf = t.line();

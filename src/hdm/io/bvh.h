@@ -5,9 +5,9 @@
 //
 // Reading accepts what tools write: any whitespace, CRLF or LF, "End Site" leaves, channels in any order
 // and of any count per joint (positions and rotations, rotations in degrees), "Frame Time" of any
-// positive value. A missing brace, an unknown keyword, a channel count that disagrees with the names,
-// a non-numeric value or a frame line with the wrong number of values is an hdm::Error naming the file
-// and line.
+// positive value. Joints nested more than 256 deep, a missing brace, an unknown keyword, a channel
+// count that disagrees with the names, a non-numeric value or a frame line with the wrong number of
+// values is an hdm::Error naming the file and line.
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
