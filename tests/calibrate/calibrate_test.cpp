@@ -76,20 +76,17 @@ TEST(Calibrate, AnalyticMarkerJacobianMatchesFiniteDifferences) {
       [&](int mk) { return "marker " + m.markers()[static_cast<std::size_t>(mk)].name; });
 }
 
-// The issue's acceptance test: a synthetic subject with seeded segment factors in [0.85, 1.15] and
-// every marker moved by up to 3 cm, recorded in a range-of-motion trial and a static trial, calibrated
-// from the default model.
-TEST(Calibrate, RecoversASyntheticSubject) {
-  const BodyModel base = BodyModel::compile(default_model_spec());
-  const SegmentScaling scaling(base, true);
-  std::mt19937 rng(2026);
-  std::uniform_real_distribution<double> factor(0.85, 1.15), unit(-1.0, 1.0);
+// A synthetic subject: one seeded factor in [factor_lo, factor_hi] per segment (all its axes), and
+// every marker scaled with its segment and moved by up to offset_m in a random direction.
+BodyModel random_subject(const BodyModel& base, const SegmentScaling& scaling, std::mt19937& rng, double factor_lo, double factor_hi,
+                         double offset_m) {
+  std::uniform_real_distribution<double> factor(factor_lo, factor_hi), unit(-1.0, 1.0);
   std::map<std::string, double> by_segment;
   Eigen::VectorXd s(scaling.size());
   for (int k = 0; k < scaling.size(); ++k) {
     const std::string& name = scaling.parameters()[static_cast<std::size_t>(k)].name;
     const std::string segment = name.substr(0, name.find('.'));
-    if (!by_segment.contains(segment)) by_segment[segment] = factor(rng);  // one factor per segment, all its axes
+    if (!by_segment.contains(segment)) by_segment[segment] = factor(rng);
     s[k] = by_segment[segment];
   }
   std::vector<Vec3> offsets;
@@ -97,9 +94,19 @@ TEST(Calibrate, RecoversASyntheticSubject) {
     Vec3 d;
     do d = Vec3(unit(rng), unit(rng), unit(rng));
     while (d.norm() > 1.0);
-    offsets.push_back(mk.offset_S.cwiseProduct(scaling.segment_factors(mk.segment, s)) + 0.03 * d);
+    offsets.push_back(mk.offset_S.cwiseProduct(scaling.segment_factors(mk.segment, s)) + offset_m * d);
   }
-  const BodyModel truth = BodyModel::compile(scaling.apply(s, offsets));
+  return BodyModel::compile(scaling.apply(s, offsets));
+}
+
+// The issue's acceptance test: a synthetic subject with seeded segment factors in [0.85, 1.15] and
+// every marker moved by up to 3 cm, recorded in a range-of-motion trial and a static trial, calibrated
+// from the default model.
+TEST(Calibrate, RecoversASyntheticSubject) {
+  const BodyModel base = BodyModel::compile(default_model_spec());
+  const SegmentScaling scaling(base, true);
+  std::mt19937 rng(2026);
+  const BodyModel truth = random_subject(base, scaling, rng, 0.85, 1.15, 0.03);
   RomOptions rom;
   rom.rate_hz = 60.0;
   const SyntheticTrial motion = synthesize_rom(truth, rom);
@@ -187,7 +194,6 @@ TEST(Calibrate, PlugInGaitStaticAndMotion) {
   EXPECT_LT(r.marker_rms_m, 0.5 * r.marker_rms_m_start);
 }
 
-
 // Calibrating a trial made with the very model it starts from gives that model back (or one at least
 // as good), never a worse one.
 TEST(Calibrate, NeverReturnsAModelWorseThanItsStart) {
@@ -205,7 +211,6 @@ TEST(Calibrate, NeverReturnsAModelWorseThanItsStart) {
   std::printf("calibrating a walk of the start model itself: start %.3f mm, calibrated %.3f mm\n", start_rms * 1e3, r.marker_rms_m * 1e3);
   EXPECT_LE(r.marker_rms_m, start_rms * 1.0001);
 }
-
 
 TEST(Calibrate, JointCentreJacobianMatchesFiniteDifferences) {
   const BodyModel m = BodyModel::compile(default_model_spec());
@@ -242,8 +247,8 @@ void print_lengths(const char* what, const CalibrationResult& r) {
               r.marker_rms_m * 1e3, r.static_marker_rms_m * 1e3, r.segment_lengths_m.at("thigh_r"), r.segment_lengths_m.at("shank_r"),
               r.segment_lengths_m.at("pelvis"), r.segment_lengths_m.at("upper_arm_r"), r.segment_lengths_m.at("forearm_r"));
   for (const JointCentreFit& c : r.joint_centres)
-    std::printf("    %-8s %-40s %5.1f mm RMS, %5.1f mm at most (%d frames)\n", c.joint.c_str(), c.rule.c_str(), c.rms_m * 1e3, c.max_m * 1e3,
-                c.frames);
+    std::printf("    %-8s %-40s %5.1f mm RMS, %5.1f mm at most (%d frames)\n", c.joint.c_str(), c.rule.c_str(), c.rms_m * 1e3,
+                c.max_m * 1e3, c.frames);
 }
 
 // Issue 15 item 4 on OpenSim's subject01: the static trial's knee and ankle Lat/Med markers locate
@@ -272,7 +277,8 @@ TEST(CalibrateStatic, OpenSimSubject01JointCentresFromTheStaticTrial) {
   for (const char* dof : {"ankle_dorsiflexion_r", "ankle_dorsiflexion_l", "knee_flexion_r", "hip_flexion_r"}) {
     const int d = *model.find_dof(dof);
     std::printf("  %s: mean |difference| over the walk, static vs walk only %.2f deg, rules vs none %.2f deg\n", dof,
-                mean_abs_difference_deg(with.final_fit, walk_only.final_fit, d), mean_abs_difference_deg(with.final_fit, plain.final_fit, d));
+                mean_abs_difference_deg(with.final_fit, walk_only.final_fit, d),
+                mean_abs_difference_deg(with.final_fit, plain.final_fit, d));
   }
   // Measured: knees 10.0 and 16.4 mm (16.2 without the rules: the walk's own knee axis holds the right
   // one), ankles 10.0 and 5.5 mm (47 and 23 mm without), over all 300 static frames. The walk's ankle
@@ -313,7 +319,8 @@ TEST(CalibrateStatic, PlugInGaitJointCentresFromTheStaticTrial) {
   for (const char* dof : {"ankle_dorsiflexion_r", "ankle_dorsiflexion_l"}) {
     const int d = *model.find_dof(dof);
     std::printf("  %s: mean |difference| over the walk, static vs walk only %.2f deg, rules vs none %.2f deg\n", dof,
-                mean_abs_difference_deg(with.final_fit, walk_only.final_fit, d), mean_abs_difference_deg(with.final_fit, plain.final_fit, d));
+                mean_abs_difference_deg(with.final_fit, walk_only.final_fit, d),
+                mean_abs_difference_deg(with.final_fit, plain.final_fit, d));
   }
   // The hips against Plug-in Gait's own centre (LFEP/RFEP), which the calibration did not use.
   const FitResult sf = fit_poses(model, standing.markers, Params{}, o.fit);
@@ -347,23 +354,7 @@ TEST(CalibrateSlow, StaticTrialInATPose) {
   const BodyModel base = BodyModel::compile(default_model_spec());
   const SegmentScaling scaling(base, true);
   std::mt19937 rng(415);
-  std::uniform_real_distribution<double> factor(0.9, 1.1), unit(-1.0, 1.0);
-  std::map<std::string, double> by_segment;
-  Eigen::VectorXd s(scaling.size());
-  for (int k = 0; k < scaling.size(); ++k) {
-    const std::string& name = scaling.parameters()[static_cast<std::size_t>(k)].name;
-    const std::string segment = name.substr(0, name.find('.'));
-    if (!by_segment.contains(segment)) by_segment[segment] = factor(rng);
-    s[k] = by_segment[segment];
-  }
-  std::vector<Vec3> offsets;
-  for (const Marker& mk : base.markers()) {
-    Vec3 d;
-    do d = Vec3(unit(rng), unit(rng), unit(rng));
-    while (d.norm() > 1.0);
-    offsets.push_back(mk.offset_S.cwiseProduct(scaling.segment_factors(mk.segment, s)) + 0.02 * d);
-  }
-  const BodyModel truth = BodyModel::compile(scaling.apply(s, offsets));
+  const BodyModel truth = random_subject(base, scaling, rng, 0.9, 1.1, 0.02);
   RomOptions rom;
   rom.rate_hz = 60.0;
   const SyntheticTrial motion = synthesize_rom(truth, rom);
@@ -397,8 +388,10 @@ TEST(CalibrateSlow, StaticTrialInATPose) {
     EXPECT_LT(std::abs(eb), 0.01) << seg;
   }
   EXPECT_LT(worst_b, worst_a + 0.003);
-  for (const char* joint : {"shoulder_r", "shoulder_l"}) EXPECT_NE(std::find(b.released_joints.begin(), b.released_joints.end(), joint), b.released_joints.end()) << joint;
-  for (const char* joint : {"sacral", "lumbar", "hip_r", "knee_r"}) EXPECT_EQ(std::find(b.released_joints.begin(), b.released_joints.end(), joint), b.released_joints.end()) << joint;
+  for (const char* joint : {"shoulder_r", "shoulder_l"})
+    EXPECT_NE(std::find(b.released_joints.begin(), b.released_joints.end(), joint), b.released_joints.end()) << joint;
+  for (const char* joint : {"sacral", "lumbar", "hip_r", "knee_r"})
+    EXPECT_EQ(std::find(b.released_joints.begin(), b.released_joints.end(), joint), b.released_joints.end()) << joint;
   EXPECT_TRUE(a.released_joints.empty());
   EXPECT_TRUE(b.bound_pulls.empty());
   for (const Diagnostic& d : b.diagnostics.items()) EXPECT_NE(d.code, "scale_at_bound") << d.message;

@@ -19,9 +19,9 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/pose_lowpass.h"
 #include "hdm/fit/pose_fitter.h"
-#include "hdm/synth/synthetic_trial.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
+#include "hdm/synth/synthetic_trial.h"
 #include "support/test_support.h"
 
 namespace hdm {
@@ -116,12 +116,29 @@ void expect_model_agrees(const BodyModel& model, const std::string& name) {
     worst_r = std::max(worst_r, r);
   }
   const auto [p0, r0] = kinematics_error(model, m.get(), d.get(), reference_pose(model));
-  std::printf("%s: MuJoCo against hdm's forward kinematics over 100 random poses: bodies and %zu marker sites within %.2e m, "
-              "orientations within %.2e; reference pose %.2e m\n",
-              name.c_str(), model.markers().size(), worst_p, worst_r, p0);
+  std::printf(
+      "%s: MuJoCo against hdm's forward kinematics over 100 random poses: bodies and %zu marker sites within %.2e m, "
+      "orientations within %.2e; reference pose %.2e m\n",
+      name.c_str(), model.markers().size(), worst_p, worst_r, p0);
   EXPECT_LT(worst_p, 1e-6);
   EXPECT_LT(worst_r, 1e-9);
   EXPECT_LT(p0, 1e-9);
+}
+
+// CMU 02_01 and the subject calibrated from it at 70 kg, made once for the tests that need them.
+struct CmuSubject {
+  Trial trial;
+  ModelSpec spec;
+};
+const CmuSubject& cmu_subject(const std::string& path) {
+  static const CmuSubject subject = [&] {
+    CmuSubject c{read_trial(path), {}};
+    CalibrationOptions co;
+    co.mass_kg = 70.0;
+    c.spec = calibrate_subject(default_model_spec(), c.trial.markers, nullptr, Params{}, co).spec;
+    return c;
+  }();
+  return subject;
 }
 
 TEST(MjcfExport, MuJoCoPlacesTheDefaultModelAsHdmDoes) {
@@ -131,11 +148,7 @@ TEST(MjcfExport, MuJoCoPlacesTheDefaultModelAsHdmDoes) {
 // A calibrated subject: scaled segments, moved joint centres and marker offsets.
 TEST(MjcfExport, MuJoCoPlacesACalibratedSubjectAsHdmDoes) {
   HDM_SHARED_FILE_OR_SKIP(path, "cmu-02_01-walk/examples/cooper-motion.c3d");
-  const Trial trial = read_trial(path);
-  CalibrationOptions co;
-  co.mass_kg = 70.0;
-  const CalibrationResult cal = calibrate_subject(default_model_spec(), trial.markers, nullptr, Params{}, co);
-  expect_model_agrees(BodyModel::compile(cal.spec), "cmu_subject");
+  expect_model_agrees(BodyModel::compile(cmu_subject(path).spec), "cmu_subject");
 }
 
 // hdm's inverse dynamics (no floor: --support residual, the full 6-DOF residual at the pelvis) against
@@ -151,7 +164,6 @@ struct GroupAgreement {
   double rms_difference = 0.0, rms_torque = 0.0;
   int samples = 0;
 };
-
 
 std::vector<GroupAgreement> torque_agreement(const BodyModel& model, const PoseTrack& track) {
   const Params params;
@@ -298,12 +310,9 @@ TEST(MjcfExport, MuJoCoInverseDynamicsGivesHdmsTorquesOnTheRangeOfMotionTrial) {
 // at 4 x 120 Hz every group is within the 1%.
 TEST(MjcfExport, MuJoCoInverseDynamicsGivesHdmsTorquesOnTheCmuWalk) {
   HDM_SHARED_FILE_OR_SKIP(path, "cmu-02_01-walk/examples/cooper-motion.c3d");
-  const Trial trial = read_trial(path);
-  CalibrationOptions co;
-  co.mass_kg = 70.0;
-  const CalibrationResult cal = calibrate_subject(default_model_spec(), trial.markers, nullptr, Params{}, co);
-  const BodyModel model = BodyModel::compile(cal.spec);
-  const FitResult fit = fit_poses(model, trial.markers, Params{}, FitOptions{});
+  const CmuSubject& cmu = cmu_subject(path);
+  const BodyModel model = BodyModel::compile(cmu.spec);
+  const FitResult fit = fit_poses(model, cmu.trial.markers, Params{}, FitOptions{});
   const PoseTrack filtered = lowpass_poses(fit.track, 6.0);
   const std::vector<GroupAgreement> at_1 = expect_torques_agree(model, filtered, "CMU 02_01 walk at its 120 Hz", 0.0);
   const std::vector<GroupAgreement> at_2 = expect_torques_agree(model, upsample(filtered, 2), "the same at 240 Hz", 0.0);

@@ -29,7 +29,9 @@ std::string side_of(const std::string& name) {
   if (name.ends_with("_r")) return "right";
   return "";
 }
-std::string base_of(const std::string& name) { return side_of(name).empty() ? name : name.substr(0, name.size() - 2); }
+std::string base_of(const std::string& name) {
+  return side_of(name).empty() ? name : name.substr(0, name.size() - 2);
+}
 
 // Linear interpolation of (t, v) at time x; NaN outside [t.front(), t.back()] or next to a NaN.
 double interpolate(const std::vector<double>& t, const std::vector<double>& v, double x) {
@@ -44,29 +46,21 @@ double interpolate(const std::vector<double>& t, const std::vector<double>& v, d
   return (1.0 - w) * v[i - 1] + w * v[i];
 }
 
-// The first event of `label` and side after `after` and before `before` (times on the track's clock).
 bool is_event(const Event& e, const std::string& label, const std::string& side) {
   if (e.label != label) return false;
   std::string ctx = e.context;
   std::transform(ctx.begin(), ctx.end(), ctx.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ctx == side;
 }
+
+// The first (or, with last, the last) event of `label` and side strictly between after and before
+// (times on the track's clock).
 std::optional<double> event_between(const std::vector<Event>& events, const std::string& label, const std::string& side, double after,
-                                    double before) {
+                                    double before, bool last = false) {
   std::optional<double> best;
   for (const Event& e : events) {
-    if (!is_event(e, label, side)) continue;
-    if (e.time_s > after && e.time_s < before && (!best || e.time_s < *best)) best = e.time_s;
-  }
-  return best;
-}
-// The last event of `label` and side before `before` and after `after`.
-std::optional<double> last_event_between(const std::vector<Event>& events, const std::string& label, const std::string& side, double after,
-                                         double before) {
-  std::optional<double> best;
-  for (const Event& e : events) {
-    if (!is_event(e, label, side)) continue;
-    if (e.time_s > after && e.time_s < before && (!best || e.time_s > *best)) best = e.time_s;
+    if (!is_event(e, label, side) || !(e.time_s > after && e.time_s < before)) continue;
+    if (!best || (last ? e.time_s > *best : e.time_s < *best)) best = e.time_s;
   }
   return best;
 }
@@ -75,15 +69,18 @@ struct Foot {
   int group = -1, heel = -1, toes = -1;
 };
 
-// Segment centres of the feet at every frame, and each frame's pose angles.
+// Segment centres of the feet at every frame.
 struct TrackGeometry {
   std::vector<double> t;
   std::vector<Vec3> heel[2], toes[2];  // [0] left, [1] right
-  std::vector<Vec3> pelvis_angles;     // tilt, list, rotation (rad), rotation unwrapped
 };
 
-int side_index(const std::string& side) { return side == "left" ? 0 : 1; }
-std::string other_side(const std::string& side) { return side == "left" ? "right" : "left"; }
+int side_index(const std::string& side) {
+  return side == "left" ? 0 : 1;
+}
+std::string other_side(const std::string& side) {
+  return side == "left" ? "right" : "left";
+}
 
 Vec3 at_time(const std::vector<double>& t, const std::vector<Vec3>& p, double x) {
   std::vector<double> c(t.size());
@@ -95,7 +92,9 @@ Vec3 at_time(const std::vector<double>& t, const std::vector<Vec3>& p, double x)
   return out;
 }
 
-Vec3 horizontal(const Vec3& v) { return {v.x(), v.y(), 0.0}; }
+Vec3 horizontal(const Vec3& v) {
+  return {v.x(), v.y(), 0.0};
+}
 
 // One stride of a signal at 0..100% of its duration.
 std::vector<double> resample_stride(const std::vector<double>& t, const std::vector<double>& v, const Stride& s) {
@@ -105,23 +104,31 @@ std::vector<double> resample_stride(const std::vector<double>& t, const std::vec
   return y;
 }
 
+// Every spatiotemporal parameter: its summary.json key, its summary and its per-stride value.
+struct SpatiotemporalField {
+  const char* key;
+  GaitStat Spatiotemporal::*stat;
+  double StrideParameters::*value;
+};
+constexpr SpatiotemporalField kSpatiotemporalFields[] = {
+    {"speed_m_s", &Spatiotemporal::speed_m_s, &StrideParameters::speed_m_s},
+    {"cadence_steps_per_min", &Spatiotemporal::cadence_steps_per_min, &StrideParameters::cadence_steps_per_min},
+    {"stride_time_s", &Spatiotemporal::stride_time_s, &StrideParameters::stride_time_s},
+    {"stride_length_m", &Spatiotemporal::stride_length_m, &StrideParameters::stride_length_m},
+    {"step_length_m", &Spatiotemporal::step_length_m, &StrideParameters::step_length_m},
+    {"step_width_m", &Spatiotemporal::step_width_m, &StrideParameters::step_width_m},
+    {"foot_off_percent", &Spatiotemporal::foot_off_percent, &StrideParameters::foot_off_percent},
+    {"stance_percent", &Spatiotemporal::stance_percent, &StrideParameters::stance_percent},
+    {"swing_percent", &Spatiotemporal::swing_percent, &StrideParameters::swing_percent},
+    {"double_support_percent", &Spatiotemporal::double_support_percent, &StrideParameters::double_support_percent},
+    {"foot_progression_deg", &Spatiotemporal::foot_progression_deg, &StrideParameters::foot_progression_deg}};
+
 void summarise(const std::vector<const StrideParameters*>& strides, Spatiotemporal& out) {
-  auto collect = [&](double StrideParameters::* field) {
+  for (const SpatiotemporalField& f : kSpatiotemporalFields) {
     std::vector<double> v;
-    for (const StrideParameters* s : strides) v.push_back(s->*field);
-    return gait_stat(v);
-  };
-  out.speed_m_s = collect(&StrideParameters::speed_m_s);
-  out.cadence_steps_per_min = collect(&StrideParameters::cadence_steps_per_min);
-  out.stride_time_s = collect(&StrideParameters::stride_time_s);
-  out.stride_length_m = collect(&StrideParameters::stride_length_m);
-  out.step_length_m = collect(&StrideParameters::step_length_m);
-  out.step_width_m = collect(&StrideParameters::step_width_m);
-  out.foot_off_percent = collect(&StrideParameters::foot_off_percent);
-  out.stance_percent = collect(&StrideParameters::stance_percent);
-  out.swing_percent = collect(&StrideParameters::swing_percent);
-  out.double_support_percent = collect(&StrideParameters::double_support_percent);
-  out.foot_progression_deg = collect(&StrideParameters::foot_progression_deg);
+    for (const StrideParameters* s : strides) v.push_back(s->*f.value);
+    out.*f.stat = gait_stat(v);
+  }
 }
 
 std::vector<double> to_vector(const Eigen::MatrixXd& m, Eigen::Index c, double scale) {
@@ -130,24 +137,22 @@ std::vector<double> to_vector(const Eigen::MatrixXd& m, Eigen::Index c, double s
   return v;
 }
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-nlohmann::json stat_json(const GaitStat& s) { return {{"mean", number(s.mean)}, {"sd", number(s.sd)}, {"n", s.n}}; }
-
-nlohmann::json spatiotemporal_json(const Spatiotemporal& s) {
-  return {{"speed_m_s", stat_json(s.speed_m_s)},
-          {"cadence_steps_per_min", stat_json(s.cadence_steps_per_min)},
-          {"stride_time_s", stat_json(s.stride_time_s)},
-          {"stride_length_m", stat_json(s.stride_length_m)},
-          {"step_length_m", stat_json(s.step_length_m)},
-          {"step_width_m", stat_json(s.step_width_m)},
-          {"foot_off_percent", stat_json(s.foot_off_percent)},
-          {"stance_percent", stat_json(s.stance_percent)},
-          {"swing_percent", stat_json(s.swing_percent)},
-          {"double_support_percent", stat_json(s.double_support_percent)},
-          {"foot_progression_deg", stat_json(s.foot_progression_deg)}};
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+nlohmann::json stat_json(const GaitStat& s) {
+  return {{"mean", number(s.mean)}, {"sd", number(s.sd)}, {"n", s.n}};
 }
 
-std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); }
+nlohmann::json spatiotemporal_json(const Spatiotemporal& s) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const SpatiotemporalField& f : kSpatiotemporalFields) j[f.key] = stat_json(s.*f.stat);
+  return j;
+}
+
+std::string csv_number(double v) {
+  return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string();
+}
 
 }  // namespace
 
@@ -198,8 +203,7 @@ const Spatiotemporal& GaitAnalysis::side(const std::string& name) const {
 
 GaitCurve gait_cycle_curve(const std::string& quantity, const std::string& side, const std::string& unit, const std::vector<double>& time_s,
                            const std::vector<double>& values, const std::vector<Stride>& strides) {
-  if (time_s.size() != values.size())
-    fail("gait cycle of {}: {} times but {} values", quantity, time_s.size(), values.size());
+  if (time_s.size() != values.size()) fail("gait cycle of {}: {} times but {} values", quantity, time_s.size(), values.size());
   GaitCurve c{quantity, side, unit, {}, {}, {}, {}};
   for (const Stride& s : strides)
     if (s.side == side) c.strides.push_back(resample_stride(time_s, values, s));
@@ -244,24 +248,12 @@ GaitAnalysis analyze_gait(const GaitInput& in) {
   TrackGeometry geo;
   geo.t = track.times_s();
   SegmentPoses sp;
-  double unwrap = 0.0, previous = 0.0;
-  for (int k = 0; k < track.frames(); ++k) {
-    const Pose& q = track.poses[static_cast<std::size_t>(k)];
+  for (const Pose& q : track.poses) {
     forward_kinematics(model, q, sp);
     for (int s = 0; s < 2; ++s) {
       geo.heel[s].push_back(sp.p_W[static_cast<std::size_t>(feet[s].heel)]);
       geo.toes[s].push_back(sp.p_W[static_cast<std::size_t>(feet[s].toes)]);
     }
-    Vec3 a = pelvis_angles(q.root_orientation_W);
-    if (k > 0) {
-      const double step = std::remainder(a.z() - previous, 2.0 * std::numbers::pi);
-      unwrap += step;
-    } else {
-      unwrap = a.z();
-    }
-    previous = a.z();
-    a.z() = unwrap;
-    geo.pelvis_angles.push_back(a);
   }
 
   // Spatiotemporal parameters of each stride.
@@ -293,7 +285,7 @@ GaitAnalysis analyze_gait(const GaitInput& in) {
       // Double support: the other foot's last off before its strike in this stride, and that strike.
       const auto t_ostrike = event_between(in.events, "Foot Strike", o, t0, t1);
       if (t_ostrike) {
-        const auto t_ooff = last_event_between(in.events, "Foot Off", o, t0 - T, *t_ostrike);
+        const auto t_ooff = event_between(in.events, "Foot Off", o, t0 - T, *t_ostrike, true);
         if (t_ooff) {
           const double initial = *t_ooff > t0 ? std::min(*t_ooff, *t_off) - t0 : 0.0;
           const double terminal = *t_ostrike < *t_off ? *t_off - *t_ostrike : 0.0;
@@ -341,11 +333,13 @@ GaitAnalysis analyze_gait(const GaitInput& in) {
       add(base_of(name) + suffix, s, unit, t, v);
     }
   };
+  // The angles of angles.mot (fit_output.h): pelvis tilt, list and rotation (unwrapped), then every DOF.
+  const TimeSeriesTable angles = joint_angle_table(model, track, false);
+  const auto column = [&](int c, double scale) { return to_vector(angles.values, c, scale); };
+  add_sided("pelvis_tilt", "_angle", "deg", geo.t, column(3, kDeg));
+  add_sided("pelvis_list", "_angle", "deg", geo.t, column(4, kDeg));
   {
-    std::vector<double> tilt, list, rot;
-    for (const Vec3& a : geo.pelvis_angles) tilt.push_back(kDeg * a.x()), list.push_back(kDeg * a.y()), rot.push_back(a.z());
-    add_sided("pelvis_tilt", "_angle", "deg", geo.t, tilt);
-    add_sided("pelvis_list", "_angle", "deg", geo.t, list);
+    const std::vector<double> rot = column(5, 1.0);
     // The pelvis rotation against each stride's direction: heading 0 faces +y (docs/model.md).
     for (const char* side : {"left", "right"}) {
       GaitCurve c{"pelvis_rotation_angle", side, "deg", {}, {}, {}, {}};
@@ -361,11 +355,8 @@ GaitAnalysis analyze_gait(const GaitInput& in) {
       g.curves.push_back(std::move(c));
     }
   }
-  for (int i = 0; i < model.dof_count(); ++i) {
-    std::vector<double> v;
-    for (const Pose& q : track.poses) v.push_back(kDeg * q.q[i]);
-    add_sided(model.dofs()[static_cast<std::size_t>(i)].name, "_angle", "deg", geo.t, v);
-  }
+  for (int i = 0; i < model.dof_count(); ++i)
+    add_sided(model.dofs()[static_cast<std::size_t>(i)].name, "_angle", "deg", geo.t, column(6 + i, kDeg));
   const double mass = in.body_mass_kg;
   if (in.id != nullptr && mass > 0) {
     const IdResult& id = *in.id;
@@ -400,8 +391,7 @@ GaitAnalysis analyze_gait(const GaitInput& in) {
     for (std::size_t i = 0; i < pw.dof_names.size() && static_cast<Eigen::Index>(i) < e.dof_power_w.cols(); ++i)
       add_sided(pw.dof_names[i], "_power", "W/kg", pw.time_s, to_vector(e.dof_power_w, static_cast<Eigen::Index>(i), 1.0 / mass));
     for (std::size_t j = 0; j < pw.joint_names.size() && static_cast<Eigen::Index>(j) < e.joint_power_w.cols(); ++j)
-      add_sided(pw.joint_names[j], "_joint_power", "W/kg", pw.time_s,
-                to_vector(e.joint_power_w, static_cast<Eigen::Index>(j), 1.0 / mass));
+      add_sided(pw.joint_names[j], "_joint_power", "W/kg", pw.time_s, to_vector(e.joint_power_w, static_cast<Eigen::Index>(j), 1.0 / mass));
   }
 
   // Peaks, per stride over a part of the cycle, then across the side's strides.
@@ -491,10 +481,11 @@ nlohmann::json gait_summary_json(const GaitAnalysis& g) {
                        {"foot_off_percent", number(s.foot_off_percent)},
                        {"double_support_percent", number(s.double_support_percent)},
                        {"foot_progression_deg", number(s.foot_progression_deg)}});
-  nlohmann::json j = {{"spatiotemporal", {{"left", spatiotemporal_json(g.left)}, {"right", spatiotemporal_json(g.right)},
-                                          {"both", spatiotemporal_json(g.both)}}},
-                      {"peaks", peaks},
-                      {"gait_strides", strides}};
+  nlohmann::json j = {
+      {"spatiotemporal",
+       {{"left", spatiotemporal_json(g.left)}, {"right", spatiotemporal_json(g.right)}, {"both", spatiotemporal_json(g.both)}}},
+      {"peaks", peaks},
+      {"gait_strides", strides}};
   if (!g.note.empty()) j["gait_note"] = g.note;
   return j;
 }

@@ -7,6 +7,7 @@
 #include "hdm/core/file_util.h"
 #include "hdm/core/rotation.h"
 #include "hdm/core/version.h"
+#include "hdm/model/xml_text_internal.h"
 
 namespace hdm {
 
@@ -19,31 +20,17 @@ void depth_first(const BodyModel& model, int segment, std::vector<int>& out) {
     depth_first(model, model.joints()[static_cast<std::size_t>(j)].child, out);
 }
 
-std::string num(double v) { return fmt::format("{:.17g}", v); }
-std::string vec(const Vec3& v) { return fmt::format("{} {} {}", num(v.x()), num(v.y()), num(v.z())); }
-
-std::string escape_attribute(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
-
 std::string geom(const ShapeSpec& s) {
   switch (s.type) {
     case ShapeType::kSphere:
-      return fmt::format(R"(<geom type="sphere" size="{}"/>)", num(s.radius_m));
+      return fmt::format(R"(<geom type="sphere" size="{}"/>)", xml_text::number(s.radius_m));
     case ShapeType::kBox:
-      return fmt::format(R"(<geom type="box" size="{}"/>)", vec(0.5 * s.size_m));
+      return fmt::format(R"(<geom type="box" size="{}"/>)", xml_text::vec(0.5 * s.size_m));
     case ShapeType::kCapsule: {
       Vec3 half = Vec3::Zero();
       half[s.axis] = 0.5 * s.length_m;
-      return fmt::format(R"(<geom type="capsule" size="{}" fromto="{} {}"/>)", num(s.radius_m), vec(-half), vec(half));
+      return fmt::format(R"(<geom type="capsule" size="{}" fromto="{} {}"/>)", xml_text::number(s.radius_m), xml_text::vec(-half),
+                         xml_text::vec(half));
     }
   }
   return "";
@@ -57,28 +44,32 @@ void write_body(const BodyModel& model, int segment, int depth, std::string& out
     const Joint& j = model.joints()[static_cast<std::size_t>(seg.parent_joint)];
     pos = j.anchor_parent_S - j.anchor_child_S;
   }
-  out += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", indent, escape_attribute(seg.name), vec(pos));
+  out += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", indent, xml_text::attribute(seg.name), xml_text::vec(pos));
   if (seg.parent_joint < 0) {
     out += indent + "  <freejoint name=\"root\"/>\n";
   } else {
     const Joint& j = model.joints()[static_cast<std::size_t>(seg.parent_joint)];
     if (j.type == JointType::kBall) {
-      out += fmt::format("{}  <joint name=\"{}\" type=\"ball\" pos=\"{}\"/>\n", indent, escape_attribute(j.name), vec(j.anchor_child_S));
+      out += fmt::format("{}  <joint name=\"{}\" type=\"ball\" pos=\"{}\"/>\n", indent, xml_text::attribute(j.name),
+                         xml_text::vec(j.anchor_child_S));
     } else {
       for (int d = 0; d < j.dof_count; ++d) {
         const Dof& dof = model.dofs()[static_cast<std::size_t>(j.first_dof + d)];
         out += fmt::format("{}  <joint name=\"{}\" type=\"hinge\" pos=\"{}\" axis=\"{}\" range=\"{} {}\"/>\n", indent,
-                           escape_attribute(dof.name), vec(j.anchor_child_S), vec(dof.axis), num(dof.lo_rad), num(dof.hi_rad));
+                           xml_text::attribute(dof.name), xml_text::vec(j.anchor_child_S), xml_text::vec(dof.axis),
+                           xml_text::number(dof.lo_rad), xml_text::number(dof.hi_rad));
       }
     }
   }
   const Mat3& I = seg.mass.inertia_kg_m2;
-  out += fmt::format("{}  <inertial pos=\"0 0 0\" mass=\"{}\" fullinertia=\"{} {} {} {} {} {}\"/>\n", indent, num(seg.mass.mass_kg),
-                     num(I(0, 0)), num(I(1, 1)), num(I(2, 2)), num(I(0, 1)), num(I(0, 2)), num(I(1, 2)));
+  out += fmt::format("{}  <inertial pos=\"0 0 0\" mass=\"{}\" fullinertia=\"{} {} {} {} {} {}\"/>\n", indent,
+                     xml_text::number(seg.mass.mass_kg), xml_text::number(I(0, 0)), xml_text::number(I(1, 1)), xml_text::number(I(2, 2)),
+                     xml_text::number(I(0, 1)), xml_text::number(I(0, 2)), xml_text::number(I(1, 2)));
   out += indent + "  " + geom(seg.shape) + "\n";
   for (const Marker& m : model.markers())
     if (m.segment == segment)
-      out += fmt::format("{}  <site name=\"marker_{}\" pos=\"{}\" size=\"0.008\"/>\n", indent, escape_attribute(m.name), vec(m.offset_S));
+      out += fmt::format("{}  <site name=\"marker_{}\" pos=\"{}\" size=\"0.008\"/>\n", indent, xml_text::attribute(m.name),
+                         xml_text::vec(m.offset_S));
   for (int j : seg.child_joints) write_body(model, model.joints()[static_cast<std::size_t>(j)].child, depth + 1, out);
   out += indent + "</body>\n";
 }
@@ -94,8 +85,8 @@ std::string mjcf_from_model(const BodyModel& model, const Vec3& gravity_m_s2) {
       "  <option gravity=\"{}\"/>\n"
       "  <default>\n    <geom contype=\"0\" conaffinity=\"0\" rgba=\"0.75 0.65 0.55 1\"/>\n  </default>\n"
       "  <worldbody>\n",
-      escape_attribute(model.name()), kVersion, escape_attribute(model.name()), model.segments().size(), model.dof_count(),
-      vec(gravity_m_s2));
+      xml_text::attribute(model.name()), kVersion, xml_text::attribute(model.name()), model.segments().size(), model.dof_count(),
+      xml_text::vec(gravity_m_s2));
   write_body(model, model.root_segment(), 0, out);
   out += "  </worldbody>\n</mujoco>\n";
   return out;
@@ -110,7 +101,8 @@ std::vector<double> mjcf_qpos(const BodyModel& model, const Pose& pose) {
   depth_first(model, model.root_segment(), order);
   std::vector<double> q;
   const Quat r = pose.root_orientation_W.normalized();
-  for (double v : {pose.root_position_W.x(), pose.root_position_W.y(), pose.root_position_W.z(), r.w(), r.x(), r.y(), r.z()}) q.push_back(v);
+  for (double v : {pose.root_position_W.x(), pose.root_position_W.y(), pose.root_position_W.z(), r.w(), r.x(), r.y(), r.z()})
+    q.push_back(v);
   for (int s : order) {
     const int ji = model.segments()[static_cast<std::size_t>(s)].parent_joint;
     if (ji < 0) continue;
