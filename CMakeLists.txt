@@ -20,6 +20,7 @@ endif()
 
 option(HDM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HDM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(HDM_BUILD_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
 option(HDM_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(HDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HDM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
@@ -43,6 +44,9 @@ endif()
 
 add_subdirectory(src)
 include(HdmInstall)
+if(HDM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(HDM_BUILD_TESTS)
   enable_testing()

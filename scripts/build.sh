@@ -10,3 +10,12 @@ elif [ $# -gt 0 ]; then
   cmake -S . -B build "$@"
 fi
 cmake --build build -j "$(nproc)"
+# The Python module (docs/python.md) where Debian's python3 finds it: /usr/local/lib/python3.X/dist-packages.
+if [ -d build/python/hdm ]; then
+  if [ "$(id -u)" -eq 0 ]; then
+    cmake --install build --component python --prefix /usr/local >/dev/null
+    echo "build: the Python module is installed for /usr/bin/python3 (import hdm)"
+  else
+    echo "build: the Python module is in build/python (PYTHONPATH=$PWD/build/python); as root, build.sh installs it for /usr/bin/python3"
+  fi
+fi

@@ -16,6 +16,10 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev        # MuJoCo 2.2.2: the independent check of the exported MJCF model (tests/model only)
+  # the Python module (docs/python.md): pybind11 for Debian's python3, numpy; pytest, matplotlib (the
+  # examples), pandas (to_dataframe) and mypy (stubtest) for its tests
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas mypy
+  python3-pip python3-venv python3-setuptools python3-wheel  # `pip install .` from the checkout
   # fuzzing and sanitizers (optional CMake targets)
   clang-14 libclang-rt-14-dev
   # report rendering check (headless browser for tests/report and scripts/render-report.sh)

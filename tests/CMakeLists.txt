@@ -47,3 +47,16 @@ add_test(NAME hdm_install_consumer
                  "-DHDM_EXE_LINKER_FLAGS=${HDM_CONSUMER_LINKER_FLAGS}"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake")
 set_tests_properties(hdm_install_consumer PROPERTIES LABELS install)
+
+# The Python module's pytest suite (tests/python, docs/python.md): one CTest test per file, so that they
+# run in parallel with the rest; they import the package from the build tree.
+if(HDM_BUILD_PYTHON)
+  file(GLOB HDM_PYTEST_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py")
+  foreach(file IN LISTS HDM_PYTEST_FILES)
+    get_filename_component(name "${file}" NAME_WE)
+    add_test(NAME python.${name} COMMAND "${HDM_PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${file}"
+             WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+    set_tests_properties(python.${name} PROPERTIES LABELS python
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;HDM_EXECUTABLE=$<TARGET_FILE:hdm_cli>;HDM_SOURCE_DIR=${PROJECT_SOURCE_DIR};HDM_DEFAULT_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
+  endforeach()
+endif()

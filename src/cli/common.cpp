@@ -16,6 +16,7 @@
 #include "hdm/model/default_model.h"
 #include "hdm/model/markerset_match.h"
 #include "hdm/model/model_file.h"
+#include "hdm/pipeline/stages.h"
 
 namespace hdm::cli {
 
@@ -44,19 +45,9 @@ ModelSpec load_model_spec(const ModelOptions& o, const Trial& trial, const Param
   ModelSpec spec = load_model_spec(o);
   chosen.clear();
   if (!o.markerset.empty()) return spec;
-  const std::string own = o.model_path.empty() ? std::string("cmu41") : "the markers of " + o.model_path;
-  // The default model's markers are the built-in cmu41 set: scored once, as that set.
-  const MarkersetChoice c = choose_markerset(trial.markers.labels, o.model_path.empty() ? std::vector<MarkerSpec>{} : spec.markers, own,
-                                             params.quality.min_markers_matched, params.quality.min_markers_matched_fraction,
-                                             trial.source_path);
-  spec.markers = c.markers;
-  if (c.builtin) spec.joint_centres = c.joint_centres;
+  const MarkersetChoice c = choose_trial_markerset(spec, o.model_path, trial, params);
   chosen = c.describe();
-  std::string others;
-  for (const MarkersetScore& s : c.candidates)
-    if (s.name != c.name) others += fmt::format("{}{} {}/{}", others.empty() ? "" : ", ", s.name, s.matched, s.size);
-  fmt::print(stderr, "marker set {} (chosen from the trial's labels{}; --markerset NAME|FILE to choose)\n", chosen,
-             others.empty() ? "" : "; others: " + others);
+  fmt::print(stderr, "{}\n", markerset_choice_text(c));
   return spec;
 }
 

@@ -13,7 +13,9 @@ bool is_trial_extension(const std::string& ext) {
   return ext == "c3d" || ext == "trc" || ext == "csv" || ext == "mot" || ext == "sto";
 }
 
-Trial read_trial(const std::string& path, const ReadOptions& options) {
+namespace {
+
+Trial read_by_extension(const std::string& path, const ReadOptions& options) {
   const std::string ext = file_extension(path);
   if (ext == "c3d") return read_c3d(path, options);
   if (ext == "trc") return read_trc(path, options);
@@ -22,7 +24,7 @@ Trial read_trial(const std::string& path, const ReadOptions& options) {
   fail("{}: unknown extension '.{}'; hdm reads .c3d, .trc, .csv, and ground reaction forces from .mot/.sto", path, ext);
 }
 
-void write_trial(const std::string& path, const Trial& trial, const WriteOptions& options) {
+void write_by_extension(const std::string& path, const Trial& trial, const WriteOptions& options) {
   const std::string ext = file_extension(path);
   if (ext == "c3d") {
     if (options.up == UpAxis::kY) fail("{}: hdm writes C3D z-up only (POINT:Y_SCREEN +Z); drop --out-up y", path);
@@ -35,6 +37,16 @@ void write_trial(const std::string& path, const Trial& trial, const WriteOptions
     return write_sto(path, grf_table(trial.force_plates, options.up, options.grf_min_force_n));
   }
   fail("{}: unknown extension '.{}'; hdm writes .c3d, .trc, .csv, and force plates as ground reaction forces to .mot", path, ext);
+}
+
+}  // namespace
+
+Trial read_trial(const std::string& path, const ReadOptions& options) {
+  return rethrow_as<InputError>([&] { return read_by_extension(path, options); });
+}
+
+void write_trial(const std::string& path, const Trial& trial, const WriteOptions& options) {
+  rethrow_as<InputError>([&] { write_by_extension(path, trial, options); });
 }
 
 }  // namespace hdm

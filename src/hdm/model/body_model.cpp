@@ -65,6 +65,10 @@ Vec3 unit_axis(const DofSpec& d, const JointSpec& j) {
 }  // namespace
 
 BodyModel BodyModel::compile(ModelSpec spec) {
+  return rethrow_as<ModelError>([&] { return compile_checked(std::move(spec)); });
+}
+
+BodyModel BodyModel::compile_checked(ModelSpec spec) {
   BodyModel m;
   const std::string file_at = spec.where.describe();
 

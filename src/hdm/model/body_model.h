@@ -97,6 +97,7 @@ class BodyModel {
 
  private:
   BodyModel() = default;
+  static BodyModel compile_checked(ModelSpec spec);  // compile() without the ModelError wrapping
 
   ModelSpec spec_;
   std::vector<Segment> segments_;

@@ -207,9 +207,7 @@ void append_joint_centres(std::string& out, const std::vector<JointCentreSpec>& 
 
 const char* axis_name(int axis) { return axis == 0 ? "x" : axis == 1 ? "y" : "z"; }
 
-}  // namespace
-
-ModelSpec parse_model(std::string_view text, const std::string& file_name) {
+ModelSpec parse_model_text(std::string_view text, const std::string& file_name) {
   const toml::table root = tomlio::parse_text(text, file_name);
   TableReader r(root, file_name, "");
   check_header(r, "hdm-model", kModelFormatVersion);
@@ -237,7 +235,15 @@ ModelSpec parse_model(std::string_view text, const std::string& file_name) {
   return spec;
 }
 
-ModelSpec read_model_file(const std::string& path) { return parse_model(read_text_file(path), path); }
+}  // namespace
+
+ModelSpec parse_model(std::string_view text, const std::string& file_name) {
+  return rethrow_as<ModelError>([&] { return parse_model_text(text, file_name); });
+}
+
+ModelSpec read_model_file(const std::string& path) {
+  return rethrow_as<ModelError>([&] { return parse_model(read_text_file(path), path); });
+}
 
 std::string format_model(const ModelSpec& spec) {
   std::string out;
@@ -284,7 +290,8 @@ std::string format_model(const ModelSpec& spec) {
 
 void write_model_file(const ModelSpec& spec, const std::string& path) { write_text_file(path, format_model(spec)); }
 
-MarkerSet parse_markerset(std::string_view text, const std::string& file_name) {
+namespace {
+MarkerSet parse_markerset_text(std::string_view text, const std::string& file_name) {
   const toml::table root = tomlio::parse_text(text, file_name);
   TableReader r(root, file_name, "");
   check_header(r, "hdm-markerset", kMarkerSetFormatVersion);
@@ -305,7 +312,15 @@ MarkerSet parse_markerset(std::string_view text, const std::string& file_name) {
   return set;
 }
 
-MarkerSet read_markerset_file(const std::string& path) { return parse_markerset(read_text_file(path), path); }
+}  // namespace
+
+MarkerSet parse_markerset(std::string_view text, const std::string& file_name) {
+  return rethrow_as<ModelError>([&] { return parse_markerset_text(text, file_name); });
+}
+
+MarkerSet read_markerset_file(const std::string& path) {
+  return rethrow_as<ModelError>([&] { return parse_markerset(read_text_file(path), path); });
+}
 
 std::string format_markerset(const MarkerSet& set) {
   std::string out = "# hdm marker set: marker name -> segment and offset in the segment frame (m).\n";
@@ -326,7 +341,7 @@ MarkerSet load_markerset(const std::string& name_or_path) {
   if (!std::filesystem::exists(name_or_path)) {
     std::string known;
     for (const auto& n : builtin_markersets()) known += (known.empty() ? "" : ", ") + n;
-    fail("{}: no such marker-set file, and no built-in marker set of that name (built-in: {})", name_or_path, known);
+    throw ModelError(fmt::format("{}: no such marker-set file, and no built-in marker set of that name (built-in: {})", name_or_path, known));
   }
   return read_markerset_file(name_or_path);
 }

@@ -39,6 +39,24 @@ bool is_angle_file(const std::string& path) {
   return ext == ".mot" || ext == ".sto";
 }
 
+MarkersetChoice choose_trial_markerset(ModelSpec& spec, const std::string& model_path, const Trial& trial, const Params& params) {
+  const std::string own = model_path.empty() ? std::string("cmu41") : "the markers of " + model_path;
+  // The default model's markers are the built-in cmu41 set: scored once, as that set.
+  MarkersetChoice c = choose_markerset(trial.markers.labels, model_path.empty() ? std::vector<MarkerSpec>{} : spec.markers, own,
+                                       params.quality.min_markers_matched, params.quality.min_markers_matched_fraction, trial.source_path);
+  spec.markers = c.markers;
+  if (c.builtin) spec.joint_centres = c.joint_centres;
+  return c;
+}
+
+std::string markerset_choice_text(const MarkersetChoice& choice) {
+  std::string others;
+  for (const MarkersetScore& s : choice.candidates)
+    if (s.name != choice.name) others += fmt::format("{}{} {}/{}", others.empty() ? "" : ", ", s.name, s.matched, s.size);
+  return fmt::format("marker set {} (chosen from the trial's labels{}; --markerset NAME|FILE to choose)", choice.describe(),
+                     others.empty() ? "" : "; others: " + others);
+}
+
 Provenance provenance_of(const Params& params, const std::vector<std::string>& inputs) {
   return make_provenance(format_params(params), inputs);
 }
@@ -58,14 +76,15 @@ CalibrateStageResult run_calibrate_stage(const ModelSpec& start, const Params& p
   if (!options.motion) read = read_trial(options.trial, options.read);
   const Trial& motion = options.motion ? *options.motion : read;
   check_marker_trial(start.markers, motion.markers, options.trial);
-  Trial still;
-  const bool has_static = !options.static_trial.empty();
-  if (has_static) still = read_trial(options.static_trial, options.read);
+  Trial read_still;
+  const bool has_static = options.still || !options.static_trial.empty();
+  if (has_static && !options.still) read_still = read_trial(options.static_trial, options.read);
+  const Trial* still = options.still ? options.still : has_static ? &read_still : nullptr;
   CalibrateStageResult r;
-  r.mass = choose_body_mass(options.calibration.mass_kg, motion, has_static ? &still : nullptr, params.world.gravity_m_s2.norm());
+  r.mass = choose_body_mass(options.calibration.mass_kg, motion, still, params.world.gravity_m_s2.norm());
   CalibrationOptions co = options.calibration;
   co.mass_kg = r.mass.mass_kg;
-  r.calibration = calibrate_subject(start, motion.markers, has_static ? &still.markers : nullptr, params, co,
+  r.calibration = calibrate_subject(start, motion.markers, still ? &still->markers : nullptr, params, co,
                                     [&](int round, int rounds, const std::string&) {
                                       if (progress) progress("calibration", round, rounds + 1);
                                     });

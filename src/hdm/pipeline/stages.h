@@ -20,6 +20,7 @@
 #include "hdm/model/opensim_coordinates.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/body_model.h"
+#include "hdm/model/markerset_match.h"
 #include "hdm/model/model_spec.h"
 #include "hdm/pipeline/body_mass.h"
 #include "hdm/pipeline/quality.h"
@@ -38,6 +39,14 @@ Provenance provenance_of(const Params& params, const std::vector<std::string>& i
 // distributed, residual).
 Support choose_support(const std::string& support, bool measured_forces);
 
+// Without a marker set given: the one whose names match the trial's labels best (model/markerset_match.h),
+// put into `spec` (its markers, and a built-in set's joint-centre rules). `model_path` names the file
+// `spec` came from ("" for the built-in default model, whose own markers are the cmu41 set and are scored
+// once, as that set). Throws hdm::Error naming the trial when no set matches well.
+MarkersetChoice choose_trial_markerset(ModelSpec& spec, const std::string& model_path, const Trial& trial, const Params& params);
+// The line the CLI prints about the choice: the set, and the others scored.
+std::string markerset_choice_text(const MarkersetChoice& choice);
+
 // True for the joint-angle tables `hdm id` takes instead of a marker trial (.mot, .sto).
 bool is_angle_file(const std::string& path);
 // The convention of the angle and moment files (params.output.coordinates, set by --coordinates);
@@ -51,6 +60,7 @@ struct CalibrateStageOptions {
   ReadOptions read;
   CalibrationOptions calibration;  // mass_kg: the given mass (unset: the file's record, else the volumes)
   const Trial* motion = nullptr;   // the movement trial already read (its path is `trial`); nullptr: read it
+  const Trial* still = nullptr;    // the static trial already read (its path is `static_trial`); nullptr: read it
 };
 struct CalibrateStageResult {
   CalibrationResult calibration;

@@ -27,7 +27,8 @@ std::string vformat(const char* fmt, va_list ap) {
 }
 
 [[noreturn]] void on_debug(int num, const char* msg, va_list ap) {
-  throw Error("ODE internal check " + std::to_string(num) + " failed: " + vformat(msg, ap) +
+  // An internal check fails when the state has gone non-finite or degenerate: the solver diverged.
+  throw ConvergenceError("ODE internal check " + std::to_string(num) + " failed: " + vformat(msg, ap) +
               " (the simulation reached an invalid state; check the input for NaN or extreme values)");
 }
 

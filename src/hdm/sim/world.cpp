@@ -33,6 +33,10 @@ struct World::Impl {
   SimMode mode;
   double time_s = 0.0;
   int quick_iterations = 0;
+  // An error was thrown out of an ODE step (an internal check on a state gone non-finite): the step's
+  // job list is left unfinished, and freeing the threading implementation would fail ODE's own check
+  // in a destructor and end the process, so it is left allocated.
+  bool step_failed = false;
 
   detail::OdeWorld ode;
   std::vector<dJointID> joints;
@@ -89,7 +93,7 @@ World::~World() {
     dWorldSetStepThreadingImplementation(m.ode.world, nullptr, nullptr);
     dWorldDestroy(m.ode.world);
   }
-  if (m.ode.threading) dThreadingFreeImplementation(m.ode.threading);
+  if (m.ode.threading && !m.step_failed) dThreadingFreeImplementation(m.ode.threading);
 }
 
 void World::Impl::build() {
@@ -400,8 +404,9 @@ void World::Impl::check_finite() const {
     const dReal* w = dBodyGetAngularVel(ode.bodies[i]);
     for (int k = 0; k < 3; ++k) {
       if (!std::isfinite(p[k]) || !std::isfinite(v[k]) || !std::isfinite(w[k]))
-        fail("simulation diverged at t = {:.4f} s: segment '{}' has a non-finite state (try a smaller time step or softer CFM)", time_s,
-             model.segments()[i].name);
+        throw ConvergenceError(fmt::format(
+            "simulation diverged at t = {:.4f} s: segment '{}' has a non-finite state (try a smaller time step or softer CFM)", time_s,
+            model.segments()[i].name));
     }
   }
 }
@@ -414,11 +419,16 @@ void World::step(double dt) {
   m.update_joint_motors(dt);
   m.residual->before_step(dt);
   m.ground->before_step(dt);
-  if (m.quick_iterations > 0) {
-    dRandSetSeed(0);  // the same shuffle every step: the same input gives the same answer, in any thread order
-    dWorldQuickStep(m.ode.world, dt);
-  } else {
-    dWorldStep(m.ode.world, dt);
+  try {
+    if (m.quick_iterations > 0) {
+      dRandSetSeed(0);  // the same shuffle every step: the same input gives the same answer, in any thread order
+      dWorldQuickStep(m.ode.world, dt);
+    } else {
+      dWorldStep(m.ode.world, dt);
+    }
+  } catch (...) {
+    m.step_failed = true;
+    throw;
   }
   m.ground->after_step();
   m.residual->after_step();
