@@ -30,6 +30,10 @@ include(HdmHelpers)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+# ZeroMQ for hdm stream: libzmq3-dev's library and cppzmq-dev's header, both in the system folders (its
+# pkg-config flags would add include folders the stream does not use).
+find_library(HDM_ZMQ_LIBRARY zmq REQUIRED)
+find_path(HDM_CPPZMQ_INCLUDE_DIR zmq.hpp REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -14,7 +14,9 @@ cmake --build build -j "$(nproc)"
 if [ -d build/python/hdm ]; then
   if [ "$(id -u)" -eq 0 ]; then
     cmake --install build --component python --prefix /usr/local >/dev/null
-    echo "build: the Python module is installed for /usr/bin/python3 (import hdm)"
+    # Checked from outside the tree, as a user would import it.
+    version=$(cd / && env -u PYTHONPATH /usr/bin/python3 -c "import hdm; print(hdm.__version__)")
+    echo "build: the Python module $version is installed for /usr/bin/python3 (import hdm)"
   else
     echo "build: the Python module is in build/python (PYTHONPATH=$PWD/build/python); as root, build.sh installs it for /usr/bin/python3"
   fi

@@ -12,6 +12,7 @@ packages=(
   libtomlplusplus-dev  # model and parameter files (TOML)
   nlohmann-json3-dev   # JSON summaries
   libcli11-dev         # command line
+  libzmq3-dev cppzmq-dev  # hdm stream: ZeroMQ sockets (docs/stream.md)
   libfmt-dev           # formatting
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
@@ -20,6 +21,7 @@ packages=(
   # examples), pandas (to_dataframe) and mypy (stubtest) for its tests
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas mypy
   python3-pip python3-venv python3-setuptools python3-wheel  # `pip install .` from the checkout
+  python3-zmq          # examples/stream: the sender and the effort trigger
   # fuzzing and sanitizers (optional CMake targets)
   clang-14 libclang-rt-14-dev
   # report rendering check (headless browser for tests/report and scripts/render-report.sh)

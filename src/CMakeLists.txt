@@ -28,7 +28,7 @@ target_compile_features(hdm PUBLIC cxx_std_20)
 # ODE is private: no public header includes it (its types live in sim/*_internal.h), so a consumer needs
 # ODE's library to link the archive, not its headers or its dDOUBLE.
 target_link_libraries(hdm PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
-                          PRIVATE PkgConfig::ODE tomlplusplus::tomlplusplus)
+                          PRIVATE PkgConfig::ODE "${HDM_ZMQ_LIBRARY}" tomlplusplus::tomlplusplus)
 target_compile_definitions(hdm PRIVATE dDOUBLE)
 hdm_set_warnings(hdm)
 
@@ -37,5 +37,5 @@ file(GLOB HDM_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(REMOVE_ITEM HDM_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp")
 target_sources(hdm_cli PRIVATE ${HDM_CLI_SOURCES})
 set_target_properties(hdm_cli PROPERTIES OUTPUT_NAME hdm RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
-target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11)
+target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11 "${HDM_ZMQ_LIBRARY}")
 hdm_set_warnings(hdm_cli)

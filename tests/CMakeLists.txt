@@ -60,3 +60,6 @@ if(HDM_BUILD_PYTHON)
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;HDM_EXECUTABLE=$<TARGET_FILE:hdm_cli>;HDM_SOURCE_DIR=${PROJECT_SOURCE_DIR};HDM_DEFAULT_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
   endforeach()
 endif()
+
+# The stream's tests speak ZeroMQ themselves (a publisher in the test).
+target_link_libraries(hdm_stream_tests PRIVATE "${HDM_ZMQ_LIBRARY}")

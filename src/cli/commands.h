@@ -20,5 +20,7 @@ void register_convert_command(CLI::App& app);
 void register_verify_command(CLI::App& app);
 void register_export_command(CLI::App& app);
 void register_export_motion_command(CLI::App& app);
+void register_stream_command(CLI::App& app);
+void register_stream_send_command(CLI::App& app);
 
 }  // namespace hdm::cli

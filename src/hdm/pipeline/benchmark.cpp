@@ -10,6 +10,7 @@
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
+#include "hdm/stream/stream_runner.h"
 #include "hdm/synth/synthetic_trial.h"
 
 namespace hdm {
@@ -101,40 +102,65 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
   int id_first_difference = -1;
   for (int k = 0; k < id_steps_compared && id_first_difference < 0; ++k)
     if (id_diff.row(k).maxCoeff() > 1.0) id_first_difference = k;
-  return nlohmann::json{{"trial", trial_name},
-                        {"calibrated", calibrated},
-                        {"id_fps", id_fps},
-                        {"id_fps_plain", id_fps_plain},
-                        {"id_speedup", id_fps / id_fps_plain},
-                        {"id_fps_distributed", id_fps_distributed},
-                        {"id_configuration", "dense dWorldStep, contact, tracking motors without force limit"},
-                        {"id_configuration_distributed", "the distributed contact model: two dense passes and a least-squares split"},
-                        {"id_configuration_plain", "dense dWorldStep, contact, force-limited tracking motors (the paper)"},
-                        {"id_max_torque_difference_nm", id_torque_diff},
-                        {"id_rms_torque_difference_nm", id_torque_diff_rms},
-                        {"id_first_step_differing_by_1_nm", id_first_difference},
-                        {"id_motor_over_limit_steps", is.motor_over_limit_steps},
-                        {"frames", markers.frames()},
-                        {"threads", 1},
-                        {"ik_fps", fps},
-                        {"ik_fps_plain", fps_plain},
-                        {"ik_speedup", fps / fps_plain},
-                        {"ik_configuration", "dense dWorldStep, pose springs on unmarked segments' joints (hdm ik and every stage)"},
-                        {"ik_configuration_plain", "dense dWorldStep, force-limited pose motors on all 48 DOF (the paper)"},
-                        {"ik_fps_dense", fps},  // the shipped configuration is the dense one
-                        {"ik_configuration_dense", "the shipped configuration"},
-                        {"ik_marker_rms_m_dense", fs.marker_rms_m},
-                        {"ik_synthetic_angle_error_rad_dense", err},
-                        {"ik_fps_quick", fps_quick},
-                        {"ik_quick_speedup", fps_quick / fps},
-                        {"ik_configuration_quick", fmt::format("dWorldQuickStep, {} iterations seeded every step, pose springs (--solver quick)",
-                                                               quick.solver_iterations)},
-                        {"ik_marker_rms_m_quick", fq.marker_rms_m},
-                        {"ik_synthetic_angle_error_rad_quick", err_quick},
-                        {"ik_marker_rms_m", fs.marker_rms_m},
-                        {"ik_marker_rms_m_plain", fp.marker_rms_m},
-                        {"ik_synthetic_angle_error_rad", err},
-                        {"ik_synthetic_angle_error_rad_plain", err_plain}};
+  // The live stream: the trial replayed in real time at 120, 240 and 480 Hz through hdm stream's loop
+  // (live analysis with the default support, every record serialized to JSON), 4 s at each rate.
+  nlohmann::json stream = nlohmann::json::object();
+  {
+    Trial replayed;
+    replayed.source_path = trial_name;
+    replayed.markers = markers;
+    for (const int rate : {120, 240, 480}) {
+      if (log) log(fmt::format("live stream at {} Hz...", rate));
+      auto source = replay_source(replayed, rate, true, false);
+      NullSink sink;
+      StreamOptions so;
+      so.max_frames = 4 * rate;
+      const StreamStats st = run_stream(model, params, so, *source, sink);
+      const std::string suffix = rate == 120 ? "" : fmt::format("_{}", rate);
+      stream["stream_p50_ms" + suffix] = st.percentile_ms(0.5);
+      stream["stream_p99_ms" + suffix] = st.percentile_ms(0.99);
+      stream["stream_max_ms" + suffix] = st.percentile_ms(1.0);
+      stream["stream_drops" + suffix] = st.dropped_queue + st.dropped_late;
+      stream["stream_start_drops" + suffix] = st.dropped_start;
+    }
+  }
+  nlohmann::json figures{
+      {"trial", trial_name},
+      {"calibrated", calibrated},
+      {"id_fps", id_fps},
+      {"id_fps_plain", id_fps_plain},
+      {"id_speedup", id_fps / id_fps_plain},
+      {"id_fps_distributed", id_fps_distributed},
+      {"id_configuration", "dense dWorldStep, contact, tracking motors without force limit"},
+      {"id_configuration_distributed", "the distributed contact model: two dense passes and a least-squares split"},
+      {"id_configuration_plain", "dense dWorldStep, contact, force-limited tracking motors (the paper)"},
+      {"id_max_torque_difference_nm", id_torque_diff},
+      {"id_rms_torque_difference_nm", id_torque_diff_rms},
+      {"id_first_step_differing_by_1_nm", id_first_difference},
+      {"id_motor_over_limit_steps", is.motor_over_limit_steps},
+      {"frames", markers.frames()},
+      {"threads", 1},
+      {"ik_fps", fps},
+      {"ik_fps_plain", fps_plain},
+      {"ik_speedup", fps / fps_plain},
+      {"ik_configuration", "dense dWorldStep, pose springs on unmarked segments' joints (hdm ik and every stage)"},
+      {"ik_configuration_plain", "dense dWorldStep, force-limited pose motors on all 48 DOF (the paper)"},
+      {"ik_fps_dense", fps},  // the shipped configuration is the dense one
+      {"ik_configuration_dense", "the shipped configuration"},
+      {"ik_marker_rms_m_dense", fs.marker_rms_m},
+      {"ik_synthetic_angle_error_rad_dense", err},
+      {"ik_fps_quick", fps_quick},
+      {"ik_quick_speedup", fps_quick / fps},
+      {"ik_configuration_quick",
+       fmt::format("dWorldQuickStep, {} iterations seeded every step, pose springs (--solver quick)", quick.solver_iterations)},
+      {"ik_marker_rms_m_quick", fq.marker_rms_m},
+      {"ik_synthetic_angle_error_rad_quick", err_quick},
+      {"ik_marker_rms_m", fs.marker_rms_m},
+      {"ik_marker_rms_m_plain", fp.marker_rms_m},
+      {"ik_synthetic_angle_error_rad", err},
+      {"ik_synthetic_angle_error_rad_plain", err_plain}};
+  figures.update(stream);
+  return figures;
 }
 
 std::string benchmark_text(const nlohmann::json& j, int repeats) {
@@ -162,6 +188,16 @@ std::string benchmark_text(const nlohmann::json& j, int repeats) {
       "than the plain limit; the rest is the contact split, which need not be unique)\n",
       j["id_speedup"].get<double>(), j["id_rms_torque_difference_nm"].get<double>(), j["id_max_torque_difference_nm"].get<double>(),
       j["id_first_step_differing_by_1_nm"].get<int>(), j["id_motor_over_limit_steps"].get<int>());
+  if (j.contains("stream_p50_ms"))
+    for (const char* suffix : {"", "_240", "_480"}) {
+      const std::string s(suffix);
+      const int rate = s.empty() ? 120 : std::stoi(s.substr(1));
+      out += fmt::format(
+          "live stream at {} Hz (replayed in real time, default support, JSON out): receive->publish p50 {:.3f} ms, p99 "
+          "{:.3f} ms, max {:.3f} ms; {} frames dropped after the start ({} during it)\n",
+          rate, j["stream_p50_ms" + s].get<double>(), j["stream_p99_ms" + s].get<double>(), j["stream_max_ms" + s].get<double>(),
+          j["stream_drops" + s].get<long>(), j["stream_start_drops" + s].get<long>());
+    }
   return out;
 }
 

@@ -16,7 +16,9 @@ struct BenchmarkOptions {
 };
 
 // The figures: ik_fps, ik_fps_plain, ik_speedup, ik_fps_dense, id_fps, id_fps_plain, id_speedup,
-// id_fps_distributed, their configurations, accuracy and torque differences. `log` gets progress lines.
+// id_fps_distributed, their configurations, accuracy and torque differences, and the live stream's
+// receive -> publish latency over a real-time replay: stream_p50_ms, stream_p99_ms, stream_max_ms,
+// stream_drops at 120 Hz and the same with _240 and _480. `log` gets progress lines.
 nlohmann::json run_benchmark(const BenchmarkOptions& options, const std::function<void(const std::string&)>& log = {});
 // The same as a few lines of text.
 std::string benchmark_text(const nlohmann::json& figures, int repeats);
