@@ -194,6 +194,14 @@ TEST(StreamRunner, AReplaySourceEndsAndPublishesEveryFrame) {
   const StreamStats stats = run_stream(model(), Params{}, o, *source, sink);
   EXPECT_EQ(stats.records_published, walk().markers.frames());
   EXPECT_EQ(sink.lines().front()["delay_frames"], 1);
+  // With a delay, too, the stream gives the offline causal run of the same options exactly.
+  const auto offline = live_analyze_trial(model(), Params{}, o.live, walk());
+  const auto frames = sink.frames();
+  ASSERT_EQ(frames.size(), offline.size());
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    const std::vector<double> tau = frames[k]["tau"];
+    for (int i = 0; i < offline[k].tau_nm.size(); ++i) ASSERT_EQ(tau[static_cast<std::size_t>(i)], offline[k].tau_nm[i]) << k;
+  }
   EXPECT_THROW(open_source("replay:/no/such.c3d"), InputError);
   EXPECT_THROW(open_source("tcp://x"), InputError);
   EXPECT_THROW(open_sink("jsonl:"), InputError);
