@@ -330,24 +330,33 @@ TEST_F(OutputsSlow, KillNineAtAnyMomentLeavesThePreviousOrTheNewResult) {
   ASSERT_FALSE(previous.empty());
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> at(0.0, 1.3 * seconds);  // past the end too, to catch the swap
-  int kept = 0, replaced = 0, finished = 0;
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    const double t = at(rng);
+  int kept = 0, replaced = 0, finished = 0, attempts = 0;
+  auto attempt = [&](double t) {
     const pid_t pid = spawn_hdm(args);
     std::this_thread::sleep_for(std::chrono::duration<double>(t));
     kill(pid, SIGKILL);
     const int status = wait_status(pid);
     finished += WIFEXITED(status);
     const std::string now = whole_manifest(out);
-    ASSERT_FALSE(now.empty()) << "try " << attempt << " (kill at " << t << " s): " << out << " is not a whole result";
+    ++attempts;
+    if (now.empty()) return false;
     if (now == previous) {
       ++kept;
     } else {
       ++replaced;
       previous = now;
     }
+    return true;
+  };
+  for (int i = 0; i < 50; ++i) {
+    const double t = at(rng);
+    ASSERT_TRUE(attempt(t)) << "try " << i << " (kill at " << t << " s): " << out << " is not a whole result";
   }
-  std::cout << "kill -9 over a " << seconds << " s run, 50 tries: " << kept << " left the previous result, " << replaced
+  // On a loaded machine the runs take longer than the unloaded one timed above, and every kill may come
+  // before the swap: later kills then, until one run got through (the new result must appear whole).
+  for (double t = 1.3 * seconds; replaced == 0 && t < 30 * seconds; t *= 1.5)
+    ASSERT_TRUE(attempt(t)) << "a late try (kill at " << t << " s): " << out << " is not a whole result";
+  std::cout << "kill -9 over a " << seconds << " s run, " << attempts << " tries: " << kept << " left the previous result, " << replaced
             << " the new one (" << finished << " had finished before the kill)\n";
   RecordProperty("kept", kept);
   RecordProperty("replaced", replaced);
