@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <span>
@@ -12,6 +13,7 @@
 #include "hdm/core/rotation.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/fit/marker_selection.h"
+#include "hdm/stream/live_analysis.h"
 
 namespace hdm::python {
 namespace {
@@ -230,6 +232,94 @@ void bind_solvers(py::module_& m) {
            "The step to the next pose. The pelvis velocity at the next pose defaults to the backward difference from the "
            "last pose given (causal); the whole-trial call passes the central difference (m/s, rad/s, world).")
       .def_property_readonly("steps_done", [](const PySolver& s) { return s.solver->steps_done(); });
+
+  struct PyLive {
+    std::shared_ptr<const BodyModel> model;
+    Params params;
+    std::unique_ptr<LiveAnalyzer> live;
+    std::mutex busy;
+    std::uint64_t next_frame = 0;
+  };
+  auto record_dict = [](const LiveRecord& r) {
+    py::dict d;
+    d["frame"] = r.frame;
+    d["capture_time_us"] = r.capture_time_us;
+    d["q"] = copy(r.pose.q);
+    d["root"] = py::make_tuple(copy(r.pose.root_position_W), quat_wxyz(r.pose.root_orientation_W));
+    d["has_dynamics"] = r.has_dynamics;
+    d["tau"] = copy(r.tau_nm);
+    std::vector<Vec3> grf, cop;
+    for (const PlateSample& f : r.feet) grf.push_back(f.force_W), cop.push_back(f.cop_W);
+    d["grf"] = copy(grf);
+    d["cop"] = copy(cop);
+    d["residual"] = copy(std::vector<double>(r.residual.begin(), r.residual.end()));
+    d["joint_power"] = copy(r.joint_power_w);
+    d["work_positive_j"] = copy(r.positive_work_j);
+    d["work_negative_j"] = copy(r.negative_work_j);
+    d["total_positive_work_j"] = r.total_positive_work_j;
+    d["total_negative_work_j"] = r.total_negative_work_j;
+    d["marker_rms_m"] = r.marker_rms_m;
+    return d;
+  };
+  py::class_<PyLive>(m, "LiveAnalyzer",
+                     "hdm stream's live analysis in-process (docs/stream.md): push(markers) per frame fits it, low-passes causally, "
+                     "steps inverse dynamics and integrates joint power; it returns the record now complete (a dict with q, tau, grf, "
+                     "cop, residual, joint_power, work_positive_j, ...), or None while the delay fills.")
+      .def(py::init([](const PyModel& model, const std::vector<std::string>& labels, double rate_hz, const py::object& params,
+                       int delay_frames, double filter_hz, const std::string& support) {
+             auto l = std::make_unique<PyLive>();
+             l->model = model.model;
+             l->params = params_or_default(params);
+             LiveOptions o;
+             o.delay_frames = delay_frames;
+             o.filter_hz = filter_hz;
+             o.support = rethrow_as<InputError>([&] { return parse_support(support); });
+             l->live = std::make_unique<LiveAnalyzer>(*l->model, l->params, o, labels, rate_hz);
+             return l;
+           }),
+           py::arg("model"), py::arg("labels"), py::arg("rate_hz"), py::arg("params") = py::none(), py::kw_only(),
+           py::arg("delay_frames") = 0, py::arg("filter_hz") = 8.0, py::arg("support") = "distributed")
+      .def(
+          "push",
+          [record_dict](PyLive& l, const py::object& markers, std::optional<std::uint64_t> frame,
+                        std::int64_t capture_time_us) -> py::object {
+            const auto a =
+                as_array(markers, {static_cast<py::ssize_t>(l.live->labels().size()), 3}, "LiveAnalyzer.push: markers (markers x 3, m)");
+            MarkerFrame f;
+            f.frame = frame ? *frame : l.next_frame;
+            f.capture_time_us = capture_time_us;
+            const double* p = a.data();
+            f.markers_W.resize(l.live->labels().size());
+            for (std::size_t i = 0; i < f.markers_W.size(); ++i) {
+              Vec3 v(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+              if (!v.allFinite()) v.setConstant(std::numeric_limits<double>::quiet_NaN());
+              f.markers_W[i] = v;
+            }
+            std::optional<LiveRecord> out;
+            {
+              py::gil_scoped_release release;
+              std::lock_guard<std::mutex> lock(l.busy);
+              if (const LiveRecord* r = l.live->push(f)) out = *r;
+            }
+            l.next_frame = f.frame + 1;
+            if (!out) return py::none();
+            return record_dict(*out);
+          },
+          py::arg("markers"), py::arg("frame") = py::none(), py::arg("capture_time_us") = 0,
+          "One frame (markers x 3, m, in the labels' order; NaN = missing), numbered `frame` (default: the next). A gap in the "
+          "numbers restarts inverse dynamics.")
+      .def(
+          "flush",
+          [record_dict](PyLive& l) {
+            py::list out;
+            for (const LiveRecord& r : l.live->flush()) out.append(record_dict(r));
+            return out;
+          },
+          "The records the delay still holds, at the end of a stream.")
+      .def_property_readonly("dof_names", [](const PyLive& l) { return l.live->dof_names(); })
+      .def_property_readonly("joint_names", [](const PyLive& l) { return l.live->joint_names(); })
+      .def_property_readonly("foot_names", [](const PyLive& l) { return l.live->foot_names(); })
+      .def_property_readonly("gaps", [](const PyLive& l) { return l.live->gaps(); });
 
   // The binding's overhead, measured: the same per-frame loop in C++ (no Python between frames), for
   // benchmarks that compare it with a Python loop over PoseFitter.step in the same process.
