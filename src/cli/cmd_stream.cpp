@@ -129,11 +129,19 @@ void register_stream_send_command(CLI::App& app) {
       const std::string rest = o->to.substr(6);
       const auto colon = rest.rfind(':');
       if (colon == std::string::npos) fail("--to {}: write udp://HOST:PORT", o->to);
-      udp = std::make_unique<UdpSender>(rest.substr(0, colon), std::stoi(rest.substr(colon + 1)));
+      const std::string port = rest.substr(colon + 1);
+      char* end = nullptr;
+      const long p = std::strtol(port.c_str(), &end, 10);
+      if (port.empty() || *end != '\0' || p < 1 || p > 65535) fail("--to {}: '{}' is not a port (1-65535)", o->to, port);
+      udp = std::make_unique<UdpSender>(rest.substr(0, colon), static_cast<int>(p));
     } else if (o->to.rfind("zmq+tcp://", 0) == 0) {
       context = std::make_unique<zmq::context_t>();
       pub = std::make_unique<zmq::socket_t>(*context, zmq::socket_type::pub);
-      pub->bind("tcp://" + o->to.substr(10));
+      try {
+        pub->bind("tcp://" + o->to.substr(10));
+      } catch (const zmq::error_t& e) {
+        fail("--to {}: cannot bind: {}", o->to, e.what());
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let subscribers connect (PUB drops before that)
     } else {
       fail("--to {}: udp://HOST:PORT or zmq+tcp://HOST:PORT", o->to);

@@ -79,6 +79,12 @@ TEST(StreamCli, MistakesAreRefusedByName) {
   const test::CliRun d = test::run_hdm("stream --in udp://127.0.0.1:0");
   EXPECT_EQ(d.status, 1);
   EXPECT_THAT(d.out, HasSubstr("--rate"));
+  const test::CliRun e = test::run_hdm("stream-send " + walk() + " --to udp://127.0.0.1:x");
+  EXPECT_EQ(e.status, 1);
+  EXPECT_THAT(e.out, HasSubstr("not a port"));
+  const test::CliRun z = test::run_hdm("stream-send " + walk() + " --to zmq+tcp://256.1.1.1:5");
+  EXPECT_EQ(z.status, 1);
+  EXPECT_THAT(z.out, HasSubstr("cannot bind"));
   const test::CliRun h = test::run_hdm("stream --help");
   EXPECT_EQ(h.status, 0);
   EXPECT_THAT(h.out, HasSubstr("--delay-frames"));
