@@ -37,5 +37,5 @@ file(GLOB HDM_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(REMOVE_ITEM HDM_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp")
 target_sources(hdm_cli PRIVATE ${HDM_CLI_SOURCES})
 set_target_properties(hdm_cli PROPERTIES OUTPUT_NAME hdm RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
-target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11 "${HDM_ZMQ_LIBRARY}")
+target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11)
 hdm_set_warnings(hdm_cli)

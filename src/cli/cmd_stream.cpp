@@ -8,7 +8,6 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
-#include <zmq.hpp>
 
 #include "cli/commands.h"
 #include "cli/common.h"
@@ -122,51 +121,15 @@ void register_stream_send_command(CLI::App& app) {
   cmd->callback([o] {
     const Trial trial = read_trial(o->trial);
     const double rate = o->rate_hz > 0 ? o->rate_hz : trial.markers.rate_hz;
-    std::unique_ptr<UdpSender> udp;
-    std::unique_ptr<zmq::context_t> context;
-    std::unique_ptr<zmq::socket_t> pub;
-    if (o->to.rfind("udp://", 0) == 0) {
-      const std::string rest = o->to.substr(6);
-      const auto colon = rest.rfind(':');
-      if (colon == std::string::npos) fail("--to {}: write udp://HOST:PORT", o->to);
-      const std::string port = rest.substr(colon + 1);
-      char* end = nullptr;
-      const long p = std::strtol(port.c_str(), &end, 10);
-      if (port.empty() || *end != '\0' || p < 1 || p > 65535) fail("--to {}: '{}' is not a port (1-65535)", o->to, port);
-      udp = std::make_unique<UdpSender>(rest.substr(0, colon), static_cast<int>(p));
-    } else if (o->to.rfind("zmq+tcp://", 0) == 0) {
-      context = std::make_unique<zmq::context_t>();
-      pub = std::make_unique<zmq::socket_t>(*context, zmq::socket_type::pub);
-      try {
-        pub->bind("tcp://" + o->to.substr(10));
-      } catch (const zmq::error_t& e) {
-        fail("--to {}: cannot bind: {}", o->to, e.what());
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let subscribers connect (PUB drops before that)
-    } else {
-      fail("--to {}: udp://HOST:PORT or zmq+tcp://HOST:PORT", o->to);
-    }
-    auto send = [&](const std::vector<std::uint8_t>& bytes) {
-      if (udp)
-        udp->send(bytes);
-      else
-        (void)pub->send(zmq::buffer(bytes), zmq::send_flags::none);
-    };
-    if (!o->no_labels) send(encode_labels(trial.markers.labels));
-    const int frames = trial.markers.frames();
-    const long total = o->frames >= 0 ? o->frames : (o->loop ? -1 : frames);
+    auto sender = open_packet_sender(o->to);
+    if (!o->no_labels) sender->send(encode_labels(trial.markers.labels));
+    const long total = o->frames >= 0 ? o->frames : (o->loop ? -1 : trial.markers.frames());
     const auto start = std::chrono::steady_clock::now();
     install_stop_handler();
-    MarkerFrame f;
     for (long k = 0; (total < 0 || k < total) && !g_stop; ++k) {
       std::this_thread::sleep_until(
           start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(k / rate)));
-      const int i = static_cast<int>(k % frames);
-      f.frame = static_cast<std::uint64_t>(k);
-      f.capture_time_us = static_cast<std::int64_t>(1e6 * static_cast<double>(k) / rate);
-      f.markers_W.assign(trial.markers.positions_W.begin() + static_cast<std::ptrdiff_t>(i) * trial.markers.markers(),
-                         trial.markers.positions_W.begin() + static_cast<std::ptrdiff_t>(i + 1) * trial.markers.markers());
-      send(encode_frame(f));
+      sender->send(encode_frame(trial_frame(trial.markers, static_cast<std::uint64_t>(k), rate)));
     }
     fmt::print(stderr, "stream-send: sent {} to {}\n", o->trial, o->to);
   });

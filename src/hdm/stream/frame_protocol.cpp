@@ -116,6 +116,16 @@ bool decode_packet(std::span<const std::uint8_t> bytes, StreamPacket& out, std::
   return false;
 }
 
+MarkerFrame trial_frame(const MarkerData& markers, std::uint64_t number, double rate_hz) {
+  MarkerFrame f;
+  f.frame = number;
+  f.capture_time_us = static_cast<std::int64_t>(std::llround(1e6 * static_cast<double>(number) / rate_hz));
+  const auto M = static_cast<std::ptrdiff_t>(markers.markers());
+  const auto k = static_cast<std::ptrdiff_t>(number % static_cast<std::uint64_t>(markers.frames()));
+  f.markers_W.assign(markers.positions_W.begin() + k * M, markers.positions_W.begin() + (k + 1) * M);
+  return f;
+}
+
 std::vector<std::uint8_t> encode_frame(const MarkerFrame& frame) {
   std::vector<std::uint8_t> out;
   out.reserve(kFrameHeaderBytes + 12 * frame.markers_W.size());

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hdm/core/rotation.h"
+#include "hdm/io/motion_data.h"
 
 namespace hdm {
 
@@ -32,6 +33,11 @@ struct MarkerFrame {
   std::int64_t capture_time_us = 0;
   std::vector<Vec3> markers_W;  // m, world, z up; NaN = missing
 };
+
+// Frame `number` of a stream that plays `markers` at rate_hz (looping past its end): that stored frame's
+// markers, captured at number / rate_hz (rounded to the microsecond). What a replay, hdm stream-send and
+// the offline causal run send.
+MarkerFrame trial_frame(const MarkerData& markers, std::uint64_t number, double rate_hz);
 
 enum class PacketKind { kFrame = 1, kLabels = 2 };
 

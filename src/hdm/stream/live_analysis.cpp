@@ -253,15 +253,10 @@ int LiveAnalyzer::gaps() const {
 std::vector<LiveRecord> live_analyze_trial(const BodyModel& model, const Params& params, const LiveOptions& options, const Trial& trial) {
   LiveAnalyzer live(model, params, options, trial.markers.labels, trial.markers.rate_hz);
   std::vector<LiveRecord> out;
-  const int M = trial.markers.markers();
-  MarkerFrame f;
   StreamPacket packet;
   std::string error;
   for (int k = 0; k < trial.markers.frames(); ++k) {
-    f.frame = static_cast<std::uint64_t>(k);
-    f.capture_time_us = static_cast<std::int64_t>(std::llround(1e6 * trial.markers.time_s(k)));
-    f.markers_W.assign(trial.markers.positions_W.begin() + static_cast<std::ptrdiff_t>(k) * M,
-                       trial.markers.positions_W.begin() + static_cast<std::ptrdiff_t>(k + 1) * M);
+    const MarkerFrame f = trial_frame(trial.markers, static_cast<std::uint64_t>(k), trial.markers.rate_hz);
     // Through the wire's own encoding (float32 metres, a non-finite coordinate making the marker missing).
     if (!decode_packet(encode_frame(f), packet, error)) fail("live analysis of {}: frame {}: {}", trial.source_path, k, error);
     if (const LiveRecord* r = live.push(packet.frame)) out.push_back(*r);

@@ -191,13 +191,7 @@ class ReplaySource final : public PacketSource {
       }
       std::this_thread::sleep_until(due);
     }
-    const int frames = trial_.markers.frames();
-    const int k = static_cast<int>(next_ % static_cast<std::uint64_t>(frames));
-    MarkerFrame f;
-    f.frame = next_;
-    f.capture_time_us = static_cast<std::int64_t>(std::llround(1e6 * static_cast<double>(next_) / rate_));
-    f.markers_W.assign(trial_.markers.positions_W.begin() + static_cast<std::ptrdiff_t>(k) * trial_.markers.markers(),
-                       trial_.markers.positions_W.begin() + static_cast<std::ptrdiff_t>(k + 1) * trial_.markers.markers());
+    const MarkerFrame f = trial_frame(trial_.markers, next_, rate_);
     bytes = encode_frame(f);
     ++next_;
     return true;
@@ -283,7 +277,35 @@ class ZmqSink final : public RecordSink {
   zmq::socket_t socket_;
 };
 
+class ZmqSender final : public PacketSender {
+ public:
+  explicit ZmqSender(const std::string& url) : socket_(context_, zmq::socket_type::pub) {
+    const HostPort hp = parse_host_port(url, url.substr(10));
+    try {
+      socket_.bind(fmt::format("tcp://{}:{}", hp.host, hp.port));
+    } catch (const zmq::error_t& e) {
+      throw InputError(fmt::format("{}: cannot bind: {}", url, e.what()));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let subscribers connect (PUB drops before that)
+  }
+  void send(const std::vector<std::uint8_t>& bytes) override { (void)socket_.send(zmq::buffer(bytes), zmq::send_flags::none); }
+
+ private:
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+};
+
 }  // namespace
+
+std::unique_ptr<PacketSender> open_packet_sender(const std::string& url) {
+  if (url.rfind("udp://", 0) == 0) {
+    const HostPort hp = parse_host_port(url, url.substr(6));
+    if (hp.port == 0) throw InputError(fmt::format("{}: '0' is not a port to send to (1-65535)", url));
+    return std::make_unique<UdpSender>(hp.host, hp.port);
+  }
+  if (url.rfind("zmq+tcp://", 0) == 0) return std::make_unique<ZmqSender>(url);
+  throw InputError(fmt::format("--to '{}': udp://HOST:PORT or zmq+tcp://HOST:PORT", url));
+}
 
 std::unique_ptr<PacketSource> open_source(const std::string& url) {
   if (url.rfind("udp://", 0) == 0) return std::make_unique<UdpSource>(url);

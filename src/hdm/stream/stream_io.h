@@ -58,14 +58,26 @@ class NullSink final : public RecordSink {
 };
 std::unique_ptr<RecordSink> open_sink(const std::string& url);
 
-// A UDP sender of marker packets (the test and demo side of udp://): sends each packet as one datagram.
-class UdpSender {
+// The sending side of a source (hdm stream-send, the tests): marker packets to udp:// or zmq+tcp://.
+class PacketSender {
+ public:
+  virtual ~PacketSender() = default;
+  virtual void send(const std::vector<std::uint8_t>& bytes) = 0;
+};
+
+// udp://HOST:PORT (one datagram a packet) or zmq+tcp://HOST:PORT (a PUB socket bound there, given a
+// moment for subscribers to connect). Throws hdm::InputError naming the URL when it cannot be parsed
+// or opened.
+std::unique_ptr<PacketSender> open_packet_sender(const std::string& url);
+
+// A UDP sender of marker packets: sends each packet as one datagram.
+class UdpSender final : public PacketSender {
  public:
   UdpSender(const std::string& host, int port);
-  ~UdpSender();
+  ~UdpSender() override;
   UdpSender(const UdpSender&) = delete;
   UdpSender& operator=(const UdpSender&) = delete;
-  void send(const std::vector<std::uint8_t>& bytes);
+  void send(const std::vector<std::uint8_t>& bytes) override;
 
  private:
   int fd_ = -1;
