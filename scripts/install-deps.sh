@@ -14,6 +14,7 @@ packages=(
   libcli11-dev         # command line
   libzmq3-dev cppzmq-dev  # hdm stream: ZeroMQ sockets (docs/stream.md)
   libfmt-dev           # formatting
+  libexpat1-dev        # XML: reading OpenSim .osim models (io/xml_tree.h)
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev        # MuJoCo 2.2.2: the independent check of the exported MJCF model (tests/model only)

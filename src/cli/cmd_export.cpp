@@ -1,4 +1,4 @@
-// hdm export [MODEL] -o FILE.xml|FILE.urdf: the body model in another tool's format (MuJoCo MJCF, URDF).
+// hdm export [MODEL] -o FILE.osim|FILE.xml|FILE.urdf: the body model in another tool's format (OpenSim, MuJoCo MJCF, URDF).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -9,6 +9,7 @@
 #include "hdm/core/error.h"
 #include "hdm/core/output_folder.h"
 #include "hdm/model/mjcf_export.h"
+#include "hdm/model/osim_export.h"
 #include "hdm/model/urdf_export.h"
 
 namespace hdm::cli {
@@ -22,25 +23,36 @@ void register_export_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
       "export",
-      "write a body model in another tool's format: .xml is MuJoCo MJCF (bodies at the segments' centres of mass with exact masses and "
+      "write a body model in another tool's format: .osim is OpenSim 4 (a body per segment with exact mass and inertia in kg and "
+      "kg m^2, a CustomJoint per joint with the OpenSim coordinates of --coordinates opensim and their ranges in rad, markers; "
+      "replay it with the angles.mot that hdm ik, id or analyze write with --coordinates opensim); .xml is MuJoCo MJCF (bodies at the "
+      "segments' centres of mass with exact masses and "
       "inertias in kg and kg m^2, ball and hinge joints with the DOF's axes and ranges in rad, shapes in m, markers as sites); .urdf is "
-      "URDF (revolute joints, a ball joint as three in sequence with massless links between). SI units, z up. OpenSim .osim is not "
-      "written yet");
-  cmd->add_option("MODEL", o->model.model_path, "body model file (TOML, hdm-model format, e.g. the subject.toml of hdm calibrate); "
-                                                "default: the built-in model")
+      "URDF (revolute joints, a ball joint as three in sequence with massless links between). SI units; z up, but .osim is y up "
+      "as OpenSim's ground");
+  cmd->add_option("MODEL", o->model.model_path,
+                  "body model file (TOML, hdm-model format, e.g. the subject.toml of hdm calibrate); "
+                  "default: the built-in model")
       ->check(CLI::ExistingFile);
   cmd->add_option("--mass", o->model.mass_kg, "subject body mass (kg); segment masses are rescaled to it")->check(CLI::Range(1.0, 500.0));
   cmd->add_option("--markerset", o->model.markerset, "marker set: a built-in name (cmu41) or an hdm-markerset file");
-  cmd->add_option("-o,--output", o->out, "output file: FILE.xml (MuJoCo MJCF) or FILE.urdf")->required();
+  cmd->add_option("-o,--output", o->out, "output file: FILE.osim (OpenSim 4), FILE.xml (MuJoCo MJCF) or FILE.urdf")->required();
   add_param_options(cmd, o->params);
   cmd->callback([o] {
     const std::string ext = std::filesystem::path(o->out).extension().string();
-    if (ext != ".xml" && ext != ".urdf")
-      fail("export: {} has the extension '{}'; hdm writes MuJoCo MJCF (.xml) and URDF (.urdf). OpenSim .osim export is not built yet",
-           o->out, ext);
+    if (ext != ".xml" && ext != ".urdf" && ext != ".osim")
+      fail("export: {} has the extension '{}'; hdm writes OpenSim (.osim), MuJoCo MJCF (.xml) and URDF (.urdf)", o->out, ext);
     check_output_files({o->out}, input_files(o->model, o->params));
     const BodyModel model = load_model(o->model);
     const Params params = load_params(o->params);
+    if (ext == ".osim") {
+      write_osim(o->out, model, params.world.gravity_m_s2);
+      fmt::print(
+          "wrote {} (OpenSim 4: {} bodies, {} custom joints, {} coordinates, {} markers, {:.2f} kg); replay it with the angles.mot "
+          "of hdm ik, id or analyze --coordinates opensim\n",
+          o->out, model.segments().size(), model.joints().size() + 1, model.dof_count() + 6, model.markers().size(), model.total_mass_kg());
+      return;
+    }
     if (ext == ".urdf") {
       write_urdf(o->out, model);
       fmt::print("wrote {} (URDF: {} segment links, {} revolute joints, {:.2f} kg)\n", o->out, model.segments().size(), model.dof_count(),

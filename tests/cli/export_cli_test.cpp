@@ -1,11 +1,17 @@
-// hdm export: the MJCF file of a model, its help, and the formats not built yet refused by name.
+// hdm export: the MJCF, URDF and OpenSim files of a model, its help, and other formats refused by name; an OpenSim
+// export with hdm ik's angles.mot (--coordinates opensim) replays the fitted markers.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "hdm/io/axes.h"
+#include "hdm/io/sto.h"
+#include "hdm/io/trial_io.h"
+#include "hdm/model/osim_model.h"
 #include "support/test_support.h"
 
 namespace hdm {
@@ -26,14 +32,53 @@ TEST(ExportCli, WritesMjcfOfTheDefaultAndOfAModelFile) {
   const test::CliRun b = test::run_hdm("export " + dir + "/subject.toml -o " + dir + "/subject.xml");
   ASSERT_EQ(b.status, 0) << b.out;
   EXPECT_THAT(b.out, HasSubstr("60.00 kg"));
-  const test::CliRun osim = test::run_hdm("export -o " + dir + "/subject.osim");
-  EXPECT_EQ(osim.status, 1);
-  EXPECT_THAT(osim.out, HasSubstr("subject.osim has the extension '.osim'"));
+  const test::CliRun bad = test::run_hdm("export -o " + dir + "/subject.sdf");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.out, HasSubstr("subject.sdf has the extension '.sdf'"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/subject.sdf"));
   const test::CliRun urdf = test::run_hdm("export " + dir + "/subject.toml -o " + dir + "/subject.urdf");
   ASSERT_EQ(urdf.status, 0) << urdf.out;
   EXPECT_THAT(urdf.out, HasSubstr("URDF: 21 segment links, 48 revolute joints, 60.00 kg"));
-  EXPECT_FALSE(std::filesystem::exists(dir + "/subject.osim"));
   EXPECT_THAT(test::run_hdm("export --help").out, HasSubstr("MuJoCo MJCF"));
+}
+
+// The OpenSim user's path: hdm ik --coordinates opensim, hdm export -o model.osim, then the model driven by
+// angles.mot (read here by hdm's own .osim reader, as OpenSim would load them) puts every marker where
+// hdm ik's model_markers.trc has it.
+TEST(ExportCli, TheOsimModelReplaysIksAnglesMot) {
+  const std::string dir = test::temp_dir("export_osim_cli");
+  ASSERT_EQ(test::run_hdm("synth --motion walk --strides 1 -o " + dir + "/walk.c3d").status, 0);
+  ASSERT_EQ(test::run_hdm("ik " + dir + "/walk.c3d --coordinates opensim -o " + dir + "/ik").status, 0);
+  const test::CliRun r = test::run_hdm("export -o " + dir + "/model.osim");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("OpenSim 4: 21 bodies, 21 custom joints, 54 coordinates, 41 markers"));
+  const OsimModel osim = OsimModel::read(dir + "/model.osim");
+  const TimeSeriesTable angles = read_sto(dir + "/ik/angles.mot");
+  ASSERT_TRUE(angles.in_degrees);
+  const Trial fitted = read_trial(dir + "/ik/model_markers.trc");
+  ASSERT_EQ(fitted.markers.frames(), angles.rows());
+  std::vector<int> column;
+  for (const OsimCoordinate& c : osim.coordinates()) {
+    const auto k = angles.find(c.name);
+    ASSERT_TRUE(k) << c.name << " is not a column of angles.mot";
+    column.push_back(*k);
+  }
+  const Mat3 R_WG = R_world_from_file(UpAxis::kY);
+  double worst = 0;
+  for (int f = 0; f < angles.rows(); ++f) {
+    std::vector<double> q;
+    for (std::size_t c = 0; c < column.size(); ++c)
+      q.push_back(angles.values(f, column[c]) * (osim.coordinates()[c].rotational ? 3.14159265358979323846 / 180.0 : 1.0));
+    const std::vector<Vec3> at = osim.marker_positions(osim.place(q));
+    for (std::size_t m = 0; m < at.size(); ++m) {
+      const auto k = fitted.markers.find(osim.markers()[m].name);
+      ASSERT_TRUE(k) << osim.markers()[m].name;
+      worst = std::max(worst, (R_WG * at[m] - fitted.markers.at(f, *k)).norm());
+    }
+  }
+  std::printf("hdm ik's angles.mot on the exported .osim: markers within %.2e m of model_markers.trc over %d frames\n", worst,
+              angles.rows());
+  EXPECT_LT(worst, 1e-6);  // angles.mot and the TRC hold 9 significant digits
 }
 
 // hdm export-motion: an hdm ik folder's angles as BVH, read back to the same angles by the library.

@@ -93,8 +93,12 @@ TEST(OpenSimCoordinates, EachMotionReadsAsItselfOnBothSides) {
     const auto c = coordinates_of(with(k.hdm));
     EXPECT_NEAR(c.at(k.coordinate), k.expected_deg, 1e-6) << k.coordinate;
     // Nothing else moves (but the pelvis' heading and position).
-    for (const auto& [name, v] : c)
-      if (name != k.coordinate && !name.starts_with("pelvis")) EXPECT_NEAR(v, 0.0, 1e-6) << k.coordinate << " moved " << name;
+    const OpenSimCoordinates map(model());
+    for (int i = 0; i < map.standard_count(); ++i) {
+      const std::string& name = map.names()[static_cast<std::size_t>(i)];
+      if (name == k.coordinate || name.starts_with("pelvis")) continue;
+      EXPECT_NEAR(c.at(name), 0.0, 1e-6) << k.coordinate << " moved " << name;
+    }
   }
 }
 

@@ -95,8 +95,10 @@ OpenSimCoordinates::OpenSimCoordinates(const BodyModel& model) : model_(&model) 
     items_.push_back(item);
   };
   const int pelvis = segment("pelvis");
-  for (int k : {0, 1, 2}) add(std::array{"pelvis_tilt", "pelvis_list", "pelvis_rotation"}[static_cast<std::size_t>(k)], {Kind::kPelvisRotation, k});
-  for (int k : {0, 1, 2}) add(std::array{"pelvis_tx", "pelvis_ty", "pelvis_tz"}[static_cast<std::size_t>(k)], {Kind::kPelvisTranslation, k});
+  for (int k : {0, 1, 2})
+    add(std::array{"pelvis_tilt", "pelvis_list", "pelvis_rotation"}[static_cast<std::size_t>(k)], {Kind::kPelvisRotation, k});
+  for (int k : {0, 1, 2})
+    add(std::array{"pelvis_tx", "pelvis_ty", "pelvis_tz"}[static_cast<std::size_t>(k)], {Kind::kPelvisTranslation, k});
   auto cardan = [&](const std::array<std::string, 3>& names, int parent, int child, int torque_joint, bool left) {
     for (int k = 0; k < 3; ++k) {
       Item it{Kind::kCardan, k, (left && k > 0) ? -1.0 : 1.0, parent, child, torque_joint};
@@ -127,6 +129,29 @@ OpenSimCoordinates::OpenSimCoordinates(const BodyModel& model) : model_(&model) 
     one("wrist_flex_" + s, "wrist_flexion_" + s);
     one("wrist_dev_" + s, "wrist_deviation_" + s);
   }
+  standard_count_ = static_cast<int>(items_.size());
+  // The coordinates that complete hdm's body (the header).
+  for (std::size_t ji = 0; ji < model.joints().size() && missing.empty(); ++ji) {
+    const Joint& j = model.joints()[ji];
+    if (j.type == JointType::kBall) {
+      const bool spanned = std::any_of(items_.begin(), items_.end(), [&](const Item& it) {
+        return it.kind == Kind::kCardan && it.parent == j.parent && it.child == j.child;
+      });
+      if (spanned) continue;
+      const bool sided = j.name.size() > 2 && (j.name.ends_with("_r") || j.name.ends_with("_l"));
+      const std::string base = sided ? j.name.substr(0, j.name.size() - 2) : j.name;
+      const std::string side = sided ? j.name.substr(j.name.size() - 2) : "";
+      cardan({base + "_rz" + side, base + "_rx" + side, base + "_ry" + side}, j.parent, j.child, static_cast<int>(ji), side == "_l");
+      continue;
+    }
+    for (int d = j.first_dof; d < j.first_dof + j.dof_count; ++d) {
+      const bool covered = std::any_of(items_.begin(), items_.end(), [&](const Item& it) { return it.kind == Kind::kDof && it.dof == d; });
+      if (covered) continue;
+      Item it{Kind::kDof};
+      it.dof = d;
+      add(model.dofs()[static_cast<std::size_t>(d)].name, it);
+    }
+  }
   if (!missing.empty())
     fail("--coordinates opensim needs the default body's segments, joints and DOF; model '{}' lacks {}", model.name(),
          fmt::join(missing, ", "));
@@ -149,11 +174,18 @@ void OpenSimCoordinates::coordinates(const Pose& pose, const SegmentPoses& sp, d
   for (std::size_t i = 0; i < items_.size(); ++i) {
     const Item& it = items_[i];
     switch (it.kind) {
-      case Kind::kPelvisRotation: out[i] = pelvis_angles[it.component]; break;
-      case Kind::kPelvisTranslation: out[i] = pelvis_position[it.component]; break;
-      case Kind::kDof: out[i] = pose.q[it.dof]; break;
+      case Kind::kPelvisRotation:
+        out[i] = pelvis_angles[it.component];
+        break;
+      case Kind::kPelvisTranslation:
+        out[i] = pelvis_position[it.component];
+        break;
+      case Kind::kDof:
+        out[i] = pose.q[it.dof];
+        break;
       case Kind::kCardan: {
-        const Mat3 R = C.transpose() * sp.R_W[static_cast<std::size_t>(it.parent)].transpose() * sp.R_W[static_cast<std::size_t>(it.child)] * C;
+        const Mat3 R =
+            C.transpose() * sp.R_W[static_cast<std::size_t>(it.parent)].transpose() * sp.R_W[static_cast<std::size_t>(it.child)] * C;
         out[i] = it.sign * cardan_zxy(R)[it.component];
         break;
       }
@@ -161,8 +193,8 @@ void OpenSimCoordinates::coordinates(const Pose& pose, const SegmentPoses& sp, d
   }
 }
 
-void OpenSimCoordinates::forces(const SegmentPoses& sp, const double* joint_torque_W, const double* tau,
-                                const Vec3& residual_force_W, const Vec3& residual_torque_W, double* out) const {
+void OpenSimCoordinates::forces(const SegmentPoses& sp, const double* joint_torque_W, const double* tau, const Vec3& residual_force_W,
+                                const Vec3& residual_torque_W, double* out) const {
   const Mat3& C = os_axes();
   const Mat3& G = ground_from_world();
   const auto root = static_cast<std::size_t>(model_->root_segment());
@@ -172,9 +204,15 @@ void OpenSimCoordinates::forces(const SegmentPoses& sp, const double* joint_torq
   for (std::size_t i = 0; i < items_.size(); ++i) {
     const Item& it = items_[i];
     switch (it.kind) {
-      case Kind::kPelvisRotation: out[i] = pelvis_axes_W.col(it.component).dot(residual_torque_W); break;
-      case Kind::kPelvisTranslation: out[i] = residual_force_G[it.component]; break;
-      case Kind::kDof: out[i] = tau[it.dof]; break;
+      case Kind::kPelvisRotation:
+        out[i] = pelvis_axes_W.col(it.component).dot(residual_torque_W);
+        break;
+      case Kind::kPelvisTranslation:
+        out[i] = residual_force_G[it.component];
+        break;
+      case Kind::kDof:
+        out[i] = tau[it.dof];
+        break;
       case Kind::kCardan: {
         const Mat3& R_P = sp.R_W[static_cast<std::size_t>(it.parent)];
         const Mat3 R = C.transpose() * R_P.transpose() * sp.R_W[static_cast<std::size_t>(it.child)] * C;

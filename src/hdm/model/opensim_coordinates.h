@@ -21,6 +21,14 @@
 // mtp_angle = tarsal_dorsiflexion, elbow_flex = elbow_flexion, pro_sup = elbow_pronation (+ pronation),
 // wrist_flex = wrist_flexion, wrist_dev = wrist_deviation (+ radial deviation).
 //
+// hdm's body has more than OpenSim's models: after OpenSim's coordinates come those that complete it, so
+// that the coordinates place every segment (and an exported .osim model, model/osim_export.h, replays
+// angles.mot exactly): each ball joint that no Cardan coordinate above spans on its own (sacral, lumbar,
+// thoracic, cervical, clavicle, shoulder) as Z-X-Y Cardan angles of its child relative to its parent,
+// named "<joint>_rz", "<joint>_rx", "<joint>_ry" ("clavicle_rz_r": the side stays last), left sides
+// mirrored as above; and each DOF of another joint that none above is (knee_rotation_r/l), by its hdm
+// name. OpenSim's own coordinates are the first standard_count().
+//
 // Generalized forces ("<coordinate>_moment", "<translation>_force", as OpenSim's ID writes them): for
 // a Cardan coordinate, the net joint torque on the child projected on that coordinate's rate axis
 // (so that sum(moment * rate) is the joint's power); the lumbar moments take the torque hdm's sacral
@@ -58,6 +66,8 @@ class OpenSimCoordinates {
   explicit OpenSimCoordinates(const BodyModel& model);
 
   [[nodiscard]] int size() const { return static_cast<int>(items_.size()); }
+  // OpenSim's gait2392/Rajagopal coordinates come first; the rest complete hdm's body.
+  [[nodiscard]] int standard_count() const { return standard_count_; }
   [[nodiscard]] const std::vector<std::string>& names() const { return names_; }
   [[nodiscard]] bool is_translation(int i) const;
   // "<name>_moment" for rotations, "<name>_force" for translations.
@@ -71,7 +81,7 @@ class OpenSimCoordinates {
   void forces(const SegmentPoses& segments, const double* joint_torque_W, const double* tau, const Vec3& residual_force_W,
               const Vec3& residual_torque_W, double* out) const;
 
- private:
+  // What a coordinate is made of.
   enum class Kind { kPelvisRotation, kPelvisTranslation, kCardan, kDof };
   struct Item {
     Kind kind = Kind::kDof;
@@ -81,7 +91,11 @@ class OpenSimCoordinates {
     int torque_joint = -1;        // the hdm joint whose torque the coordinate's moment projects (Cardan)
     int dof = -1;                 // hdm DOF (kDof)
   };
+  [[nodiscard]] const Item& item(int i) const { return items_[static_cast<std::size_t>(i)]; }
+
+ private:
   const BodyModel* model_;
+  int standard_count_ = 0;
   std::vector<Item> items_;
   std::vector<std::string> names_;
 };
