@@ -155,14 +155,18 @@ void bind_io(py::module_& m) {
 
   m.def(
       "read",
-      [](const std::string& path, const std::string& up, bool strict) {
-        const ReadOptions ro = read_options(up, strict);
+      [](const std::string& path, const std::string& up, bool strict, const std::string& skeleton, double amc_rate_hz) {
+        ReadOptions ro = read_options(up, strict);
+        ro.skeleton = skeleton;
+        ro.amc_rate_hz = amc_rate_hz;
         return without_gil([&] { return std::make_shared<Trial>(read_trial(path, ro)); });
       },
-      py::arg("path"), py::kw_only(), py::arg("up") = "auto", py::arg("strict") = false,
-      "Reads a trial (.c3d, .trc, .csv; .mot/.sto: ground reaction forces) into SI units and the z-up world frame. `up`: the "
-      "file's vertical axis, 'auto' (from its metadata or the markers), 'y' or 'z'. `strict`: data warnings become errors. "
-      "Raises hdm.InputError naming the file and byte or line.");
+      py::arg("path"), py::kw_only(), py::arg("up") = "auto", py::arg("strict") = false, py::arg("skeleton") = "",
+      py::arg("amc_rate_hz") = 120.0,
+      "Reads a trial (.c3d, .trc, .csv; .mot/.sto: ground reaction forces; .amc and .bvh: the cmu41 markers placed on the "
+      "skeleton) into SI units and the z-up world frame. `up`: the file's vertical axis, 'auto' (from its metadata or the "
+      "markers), 'y' or 'z'. `strict`: data warnings become errors. `skeleton`: an .amc file's .asf (default: found beside it); "
+      "`amc_rate_hz`: its rate (AMC files have none). Raises hdm.InputError naming the file and byte or line.");
   m.def(
       "write",
       [](const std::string& path, const Trial& trial, const std::string& up) {

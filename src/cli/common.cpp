@@ -81,12 +81,21 @@ void add_trial_options(CLI::App* app, TrialOptions& o) {
       ->check(CLI::IsMember({"auto", "y", "z"}))
       ->capture_default_str();
   app->add_flag("--strict", o.strict, "treat data warnings (gaps, jumps, unmarked segments, odd headers) as errors");
+  app->add_option("--skeleton", o.skeleton,
+                  "an .amc trial's ASF skeleton (default: <name>.asf beside it, CMU's <subject>.asf for <subject>_<trial>.amc, or the "
+                  "folder's only .asf); .amc and .bvh trials are read as the cmu41 markers placed on the skeleton (docs/io.md)")
+      ->check(CLI::ExistingFile);
+  app->add_option("--amc-rate", o.amc_rate_hz, "an .amc trial's frame rate (Hz; AMC files have none)")
+      ->check(CLI::Range(1.0, 10000.0))
+      ->capture_default_str();
 }
 
 ReadOptions read_options(const TrialOptions& o) {
   ReadOptions r;
   r.up = parse_up_axis(o.up);
   r.strict = o.strict;
+  r.skeleton = o.skeleton;
+  r.amc_rate_hz = o.amc_rate_hz;
   return r;
 }
 
@@ -108,7 +117,8 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
   app->add_flag(
       "--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },
       "use the paper's force-limited pose motors on every DOF instead of pose springs on unmarked joints only");
-  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (with --solver quick; default 50)")->check(CLI::Range(1, 10000));
+  app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (with --solver quick; default 50)")
+      ->check(CLI::Range(1, 10000));
   app->add_option("--first", fit.first_frame, "first frame to fit (0-based)")->check(CLI::NonNegativeNumber);
   app->add_option("--last", fit.last_frame, "last frame to fit (0-based, inclusive; default: the last)");
   app->add_option("--jump-speed", fit.jump_speed_m_s, "marker speed (m/s) above which a frame is flagged as a jump and the marker released")
@@ -222,10 +232,11 @@ void add_accept_poor_option(CLI::App* app, bool& accept_poor) {
 void enforce_quality(QualityReport& report, bool accept_poor, const std::string& what) {
   if (report.passed()) return;
   if (!accept_poor)
-    throw PoorQuality(fmt::format("{}: the result fails the quality gate, so nothing was written:\n{}"
-                                  "(the limits are the [quality] parameters, `hdm params show`; --accept-poor writes the result "
-                                  "anyway, marked as poor)",
-                                  what, quality_text(report)));
+    throw PoorQuality(
+        fmt::format("{}: the result fails the quality gate, so nothing was written:\n{}"
+                    "(the limits are the [quality] parameters, `hdm params show`; --accept-poor writes the result "
+                    "anyway, marked as poor)",
+                    what, quality_text(report)));
   report.accepted_poor = true;
   fmt::print(stderr, "hdm: warning: {}: POOR RESULT written because of --accept-poor:\n{}", what, quality_text(report));
 }

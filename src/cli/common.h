@@ -47,6 +47,8 @@ Params load_params(const ParamOptions& options);
 struct TrialOptions {
   std::string up = "auto";  // auto | y | z
   bool strict = false;
+  std::string skeleton;  // .amc: its .asf
+  double amc_rate_hz = 120.0;
 };
 void add_trial_options(CLI::App* app, TrialOptions& options);
 ReadOptions read_options(const TrialOptions& options);

@@ -3,6 +3,7 @@
 // subject01 walk the angles lie beside OpenSim's IK.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -59,13 +60,29 @@ TEST(OpenSimCoordinatesCli, IkAndIdWriteOpenSimTablesAndKeepTheHdmAnglesForId) {
   const int ty = *t.find("pelvis_ty");
   EXPECT_NEAR(t.values.col(ty).mean(), 0.9, 0.15);
 
-  // hdm id refuses the OpenSim table (it does not carry every DOF) and names the file to give it.
-  const test::CliRun refused = test::run_hdm("id " + dir + "/ik/angles.mot -o " + dir + "/id_refused");
-  EXPECT_EQ(refused.status, 1);
-  EXPECT_NE(refused.out.find("angles_hdm.mot"), std::string::npos) << refused.out;
   const test::CliRun id = test::run_hdm("id " + dir + "/ik/angles_hdm.mot --coordinates opensim --support residual -o " + dir + "/id");
   ASSERT_EQ(id.status, 0) << id.out;
   const TimeSeriesTable m = read_sto(dir + "/id/joint_torques.sto");
+  // The OpenSim table carries every segment (its completing coordinates), so hdm id reads it too, to the
+  // same torques as from the hdm angles (both files hold 9 significant digits).
+  const test::CliRun id_os = test::run_hdm("id " + dir + "/ik/angles.mot --coordinates opensim --support residual -o " + dir + "/id_os");
+  ASSERT_EQ(id_os.status, 0) << id_os.out;
+  const TimeSeriesTable m_os = read_sto(dir + "/id_os/joint_torques.sto");
+  ASSERT_EQ(m_os.columns, m.columns);
+  const double diff = (m_os.values - m.values).cwiseAbs().maxCoeff(), scale = m.values.cwiseAbs().maxCoeff();
+  std::printf("hdm id from angles.mot (OpenSim coordinates) against angles_hdm.mot: largest torque difference %.2e of %.1f\n", diff, scale);
+  EXPECT_LT(diff, 1e-4 * scale);
+  // An OpenSim model's own IK result lacks the completing coordinates: refused, naming them and the way out.
+  TimeSeriesTable partial = t;
+  const int keep = static_cast<int>(std::find(t.columns.begin(), t.columns.end(), "wrist_dev_l") - t.columns.begin()) + 1;
+  partial.columns.resize(static_cast<std::size_t>(keep));
+  partial.units.resize(static_cast<std::size_t>(keep));
+  partial.values = Eigen::MatrixXd(t.values.leftCols(keep));
+  write_sto(dir + "/opensim_only.mot", partial);
+  const test::CliRun refused = test::run_hdm("id " + dir + "/opensim_only.mot -o " + dir + "/id_refused");
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.out.find("sacral_rz"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("angles_hdm.mot"), std::string::npos) << refused.out;
   for (const char* c : {"pelvis_tilt_moment", "pelvis_tx_force", "hip_flexion_r_moment", "knee_angle_r_moment", "lumbar_extension_moment"})
     EXPECT_TRUE(m.find(c)) << c;
   EXPECT_TRUE(std::filesystem::exists(dir + "/id/joint_torques_hdm.sto"));
@@ -102,10 +119,10 @@ TEST(OpenSimCoordinatesCli, Subject01AnglesBesideOpenSimsIk) {
     bool asserted;
   };
   const Target targets[] = {
-      {"hip_flexion_r", 1, 3, 0.99, true},      {"hip_flexion_l", 1, 3, 0.99, true},      {"knee_angle_r", -1, 3, 0.99, true},
-      {"knee_angle_l", -1, 3, 0.99, true},      {"ankle_angle_r", 1, 3, 0.99, false},     {"ankle_angle_l", 1, 3, 0.99, false},
-      {"hip_adduction_r", 1, -1, 0.8, false},   {"hip_adduction_l", 1, -1, 0.8, true},   {"hip_rotation_r", 1, -1, 0.8, false},
-      {"hip_rotation_l", 1, -1, 0.8, false},    {"pelvis_tilt", 1, 3, 0.0, true},         {"pelvis_list", 1, -1, 0.0, false},
+      {"hip_flexion_r", 1, 3, 0.99, true},     {"hip_flexion_l", 1, 3, 0.99, true},   {"knee_angle_r", -1, 3, 0.99, true},
+      {"knee_angle_l", -1, 3, 0.99, true},     {"ankle_angle_r", 1, 3, 0.99, false},  {"ankle_angle_l", 1, 3, 0.99, false},
+      {"hip_adduction_r", 1, -1, 0.8, false},  {"hip_adduction_l", 1, -1, 0.8, true}, {"hip_rotation_r", 1, -1, 0.8, false},
+      {"hip_rotation_l", 1, -1, 0.8, false},   {"pelvis_tilt", 1, 3, 0.0, true},      {"pelvis_list", 1, -1, 0.0, false},
       {"lumbar_extension", 1, -1, 0.0, false},
   };
   for (const Target& g : targets) {
@@ -128,7 +145,9 @@ TEST(OpenSimCoordinatesCli, Subject01AnglesBesideOpenSimsIk) {
     if (g.max_bias >= 0) target += " |bias| <= " + std::to_string(static_cast<int>(g.max_bias));
     if (g.min_r > 0) target += " r >= " + std::to_string(g.min_r).substr(0, 4);
     std::printf("  %-18s bias %+6.2f deg, r %.3f  (target%s: %s)\n", g.coordinate, a.bias, a.r, target.empty() ? " none" : target.c_str(),
-                target.empty() ? "-" : meets ? "met" : "NOT met");
+                target.empty() ? "-"
+                : meets        ? "met"
+                               : "NOT met");
     if (!g.asserted) continue;
     if (g.max_bias >= 0) EXPECT_LE(std::abs(a.bias), g.max_bias) << g.coordinate;
     EXPECT_GE(a.r, g.min_r) << g.coordinate;

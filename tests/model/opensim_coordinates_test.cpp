@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <numbers>
 #include <random>
@@ -29,7 +30,9 @@ std::map<std::string, double> coordinates_of(const Pose& pose) {
   std::vector<double> q(static_cast<std::size_t>(map.size()));
   map.coordinates(pose, forward_kinematics(model(), pose), q.data());
   std::map<std::string, double> out;
-  for (int i = 0; i < map.size(); ++i) out[map.names()[static_cast<std::size_t>(i)]] = map.is_translation(i) ? q[static_cast<std::size_t>(i)] : q[static_cast<std::size_t>(i)] / kDeg;
+  for (int i = 0; i < map.size(); ++i)
+    out[map.names()[static_cast<std::size_t>(i)]] =
+        map.is_translation(i) ? q[static_cast<std::size_t>(i)] : q[static_cast<std::size_t>(i)] / kDeg;
   return out;
 }
 
@@ -41,9 +44,9 @@ Pose with(std::initializer_list<std::pair<const char*, double>> dofs_deg) {
 
 TEST(OpenSimCoordinates, NamesFollowOpenSimsModels) {
   const OpenSimCoordinates map(model());
-  const std::vector<std::string> first{"pelvis_tilt",    "pelvis_list",     "pelvis_rotation", "pelvis_tx",        "pelvis_ty",
-                                       "pelvis_tz",      "hip_flexion_r",   "hip_adduction_r", "hip_rotation_r",   "knee_angle_r",
-                                       "ankle_angle_r",  "subtalar_angle_r", "mtp_angle_r",     "hip_flexion_l"};
+  const std::vector<std::string> first{"pelvis_tilt",   "pelvis_list",      "pelvis_rotation", "pelvis_tx",      "pelvis_ty",
+                                       "pelvis_tz",     "hip_flexion_r",    "hip_adduction_r", "hip_rotation_r", "knee_angle_r",
+                                       "ankle_angle_r", "subtalar_angle_r", "mtp_angle_r",     "hip_flexion_l"};
   ASSERT_GE(map.size(), static_cast<int>(first.size()));
   for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(map.names()[i], first[i]);
   for (const char* name : {"lumbar_extension", "lumbar_bending", "lumbar_rotation", "arm_flex_r", "arm_add_r", "arm_rot_r", "elbow_flex_r",
@@ -76,17 +79,25 @@ TEST(OpenSimCoordinates, EachMotionReadsAsItselfOnBothSides) {
     double expected_deg;
   };
   const Case cases[] = {
-      {{{"hip_flexion_r", 30}}, "hip_flexion_r", 30},        {{{"hip_flexion_l", 30}}, "hip_flexion_l", 30},
-      {{{"hip_adduction_r", 10}}, "hip_adduction_r", 10},    {{{"hip_adduction_l", 10}}, "hip_adduction_l", 10},
-      {{{"hip_rotation_r", 15}}, "hip_rotation_r", 15},      {{{"hip_rotation_l", 15}}, "hip_rotation_l", 15},
-      {{{"knee_flexion_r", 50}}, "knee_angle_r", 50},        {{{"ankle_dorsiflexion_l", 12}}, "ankle_angle_l", 12},
-      {{{"ankle_inversion_r", 8}}, "subtalar_angle_r", 8},   {{{"tarsal_dorsiflexion_r", 9}}, "mtp_angle_r", 9},
+      {{{"hip_flexion_r", 30}}, "hip_flexion_r", 30},
+      {{{"hip_flexion_l", 30}}, "hip_flexion_l", 30},
+      {{{"hip_adduction_r", 10}}, "hip_adduction_r", 10},
+      {{{"hip_adduction_l", 10}}, "hip_adduction_l", 10},
+      {{{"hip_rotation_r", 15}}, "hip_rotation_r", 15},
+      {{{"hip_rotation_l", 15}}, "hip_rotation_l", 15},
+      {{{"knee_flexion_r", 50}}, "knee_angle_r", 50},
+      {{{"ankle_dorsiflexion_l", 12}}, "ankle_angle_l", 12},
+      {{{"ankle_inversion_r", 8}}, "subtalar_angle_r", 8},
+      {{{"tarsal_dorsiflexion_r", 9}}, "mtp_angle_r", 9},
       {{{"sacral_flexion", 10}, {"lumbar_flexion", 15}}, "lumbar_extension", -25},
       {{{"sacral_bending", 5}, {"lumbar_bending", 5}}, "lumbar_bending", 10},
       {{{"sacral_rotation", 12}}, "lumbar_rotation", 12},
-      {{{"shoulder_flexion_r", 40}}, "arm_flex_r", 40},      {{{"shoulder_flexion_l", 40}}, "arm_flex_l", 40},
-      {{{"shoulder_abduction_r", 30}}, "arm_add_r", -30},    {{{"shoulder_abduction_l", 30}}, "arm_add_l", -30},
-      {{{"shoulder_rotation_r", 20}}, "arm_rot_r", 20},      {{{"shoulder_rotation_l", 20}}, "arm_rot_l", 20},
+      {{{"shoulder_flexion_r", 40}}, "arm_flex_r", 40},
+      {{{"shoulder_flexion_l", 40}}, "arm_flex_l", 40},
+      {{{"shoulder_abduction_r", 30}}, "arm_add_r", -30},
+      {{{"shoulder_abduction_l", 30}}, "arm_add_l", -30},
+      {{{"shoulder_rotation_r", 20}}, "arm_rot_r", 20},
+      {{{"shoulder_rotation_l", 20}}, "arm_rot_l", 20},
       {{{"elbow_flexion_r", 70}}, "elbow_flex_r", 70},
   };
   for (const Case& k : cases) {
@@ -133,9 +144,9 @@ TEST(OpenSimCoordinates, CardanZxyRoundTrips) {
     const Vec3 abc(u(rng) * 3.0, u(rng) * 1.5, u(rng) * 3.0);
     const Mat3 R = from_cardan_zxy(abc);
     EXPECT_LT((cardan_zxy(R) - abc).cwiseAbs().maxCoeff(), 1e-9);
-    const Mat3 expected = (Eigen::AngleAxisd(abc[0], Vec3::UnitZ()) * Eigen::AngleAxisd(abc[1], Vec3::UnitX()) *
-                           Eigen::AngleAxisd(abc[2], Vec3::UnitY()))
-                              .toRotationMatrix();
+    const Mat3 expected =
+        (Eigen::AngleAxisd(abc[0], Vec3::UnitZ()) * Eigen::AngleAxisd(abc[1], Vec3::UnitX()) * Eigen::AngleAxisd(abc[2], Vec3::UnitY()))
+            .toRotationMatrix();
     EXPECT_LT((R - expected).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
@@ -198,7 +209,8 @@ TEST(OpenSimCoordinates, MomentsTimesRatesAreTheJointsPower) {
   }
   // The pelvis: the residual torque's power with the pelvis' angular velocity in the world.
   double power = 0.0;
-  for (const char* name : {"pelvis_tilt", "pelvis_list", "pelvis_rotation"}) power += f[index(name)] * (c2[index(name)] - c0[index(name)]) / (2 * h);
+  for (const char* name : {"pelvis_tilt", "pelvis_list", "pelvis_rotation"})
+    power += f[index(name)] * (c2[index(name)] - c0[index(name)]) / (2 * h);
   const auto root = static_cast<std::size_t>(m.root_segment());
   const Vec3 w_W = log_so3(s2.R_W[root] * s0.R_W[root].transpose()) / (2 * h);
   EXPECT_NEAR(power, residual_torque.dot(w_W), 1e-4 * (1 + std::abs(power)));
@@ -221,6 +233,33 @@ TEST(OpenSimCoordinates, AModelWithoutTheirSegmentsIsAClearError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("segment upper_torso"), std::string::npos) << e.what();
   }
+}
+
+// The completing coordinates make the set whole: from the coordinates of 100 random poses inside the
+// ranges, pose() gives back poses whose segments sit where the originals' do.
+TEST(OpenSimCoordinates, TheCoordinatesGiveThePoseBack) {
+  const OpenSimCoordinates map(model());
+  EXPECT_EQ(map.standard_count(), 37);
+  EXPECT_EQ(map.size(), 37 + 26);
+  for (const char* name : {"sacral_rz", "lumbar_rx", "cervical_ry", "clavicle_rz_r", "shoulder_rx_l", "knee_rotation_r"})
+    EXPECT_NE(std::find(map.names().begin(), map.names().end(), name), map.names().end()) << name;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = 0;
+  for (int k = 0; k < 100; ++k) {
+    Pose p = reference_pose(model());
+    for (int i = 0; i < model().dof_count(); ++i) {
+      const Dof& d = model().dofs()[static_cast<std::size_t>(i)];
+      p.q[i] = d.lo_rad + (d.hi_rad - d.lo_rad) * u(rng);
+    }
+    p.root_orientation_W = Quat(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+    const SegmentPoses a = forward_kinematics(model(), p);
+    std::vector<double> v(static_cast<std::size_t>(map.size()));
+    map.coordinates(p, a, v.data());
+    const SegmentPoses b = forward_kinematics(model(), map.pose(v.data()));
+    for (std::size_t s = 0; s < a.p_W.size(); ++s) worst = std::max({worst, (a.p_W[s] - b.p_W[s]).norm(), (a.R_W[s] - b.R_W[s]).norm()});
+  }
+  EXPECT_LT(worst, 1e-9);
 }
 
 }  // namespace

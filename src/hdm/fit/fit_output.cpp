@@ -99,15 +99,57 @@ TimeSeriesTable opensim_angle_table(const BodyModel& model, const PoseTrack& tra
   return t;
 }
 
+namespace {
+
+// An OpenSim-coordinates table (--coordinates opensim) back to poses: it carries every segment through
+// the coordinates that complete hdm's body (opensim_coordinates.h).
+PoseTrack track_from_opensim_table(const BodyModel& model, const TimeSeriesTable& table, const std::string& name) {
+  const OpenSimCoordinates map(model);
+  std::vector<int> column(static_cast<std::size_t>(map.size()), -1);
+  std::vector<std::string> missing;
+  for (int i = 0; i < map.size(); ++i) {
+    const auto c = table.find(map.names()[static_cast<std::size_t>(i)]);
+    if (c) column[static_cast<std::size_t>(i)] = *c;
+    if (!c && i >= map.standard_count()) missing.push_back(map.names()[static_cast<std::size_t>(i)]);
+    if (!c && i < map.standard_count() && !map.names()[static_cast<std::size_t>(i)].starts_with("lumbar_") &&
+        !map.names()[static_cast<std::size_t>(i)].starts_with("arm_"))
+      missing.push_back(map.names()[static_cast<std::size_t>(i)]);
+  }
+  if (!missing.empty())
+    fail(
+        "{}: holds OpenSim coordinates without {} of those that place every hdm segment ({}); an OpenSim model's own IK carries "
+        "fewer joints than hdm's body. Give hdm the angles_hdm.mot written beside it, or the marker trial",
+        name, missing.size(), fmt::join(missing, ", "));
+  if (table.rows() < 2 || table.time_s.size() < 2) fail("{}: needs at least 2 rows of joint angles, has {}", name, table.rows());
+  const double span_s = table.time_s.back() - table.time_s.front();
+  if (!(span_s > 0.0) || !std::isfinite(span_s))
+    fail("{}: the time column runs from {} to {} s; it must increase", name, table.time_s.front(), table.time_s.back());
+  PoseTrack track;
+  track.rate_hz = static_cast<double>(table.time_s.size() - 1) / span_s;
+  track.start_s = table.time_s.front();
+  const double k = table.in_degrees ? std::numbers::pi / 180.0 : 1.0;
+  std::vector<double> v(static_cast<std::size_t>(map.size()), 0.0);
+  for (int r = 0; r < table.rows(); ++r) {
+    for (int i = 0; i < map.size(); ++i) {
+      const int c = column[static_cast<std::size_t>(i)];
+      v[static_cast<std::size_t>(i)] = c < 0 ? 0.0 : table.values(r, c) * (map.is_translation(i) ? 1.0 : k);
+      if (!std::isfinite(v[static_cast<std::size_t>(i)]))
+        fail("{}: row {} (t = {} s) holds a NaN or infinite {}; fill or trim the gap", name, r + 1,
+             table.time_s[static_cast<std::size_t>(r)], map.names()[static_cast<std::size_t>(i)]);
+    }
+    track.poses.push_back(map.pose(v.data()));
+  }
+  return track;
+}
+
+}  // namespace
+
 PoseTrack track_from_angle_table(const BodyModel& model, const TimeSeriesTable& table, const std::string& name, Diagnostics& diagnostics) {
   {
     const auto it = table.metadata.find("coordinates");
     const bool opensim = (it != table.metadata.end() && it->second == "opensim") ||
                          (table.find("knee_angle_r") && !table.find("knee_flexion_r") && model.find_dof("knee_flexion_r"));
-    if (opensim)
-      fail("{}: holds OpenSim coordinates (written with --coordinates opensim), which do not carry every hdm DOF; give hdm the "
-           "angles_hdm.mot written beside it, or the marker trial",
-           name);
+    if (opensim) return track_from_opensim_table(model, table, name);
   }
   if (table.rows() < 2 || table.time_s.size() < 2) fail("{}: needs at least 2 rows of joint angles, has {}", name, table.rows());
   const double span_s = table.time_s.back() - table.time_s.front();

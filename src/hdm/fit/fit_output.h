@@ -30,8 +30,11 @@ TimeSeriesTable joint_angle_table(const BodyModel& model, const PoseTrack& track
 TimeSeriesTable opensim_angle_table(const BodyModel& model, const PoseTrack& track);
 // Back from such a table (degrees when table.in_degrees) to a track: its rate from the time column
 // (rows - 1 over the time span), its start the first time; absent DOF columns are zero (a warning) and
-// a table without pelvis columns leaves the root at the origin. Throws naming `name` for fewer than two
-// rows, a time column that does not increase, no DOF column, or a non-finite value.
+// a table without pelvis columns leaves the root at the origin. A table in OpenSim's coordinates
+// (opensim_angle_table's) is read through them (OpenSimCoordinates::pose), and needs the coordinates
+// that complete hdm's body (an OpenSim model's own IK result lacks them: refused, naming them). Throws
+// naming `name` for fewer than two rows, a time column that does not increase, no DOF column, or a
+// non-finite value.
 PoseTrack track_from_angle_table(const BodyModel& model, const TimeSeriesTable& table, const std::string& name, Diagnostics& diagnostics);
 
 TimeSeriesTable root_pose_table(const FitResult& fit);

@@ -6,6 +6,7 @@
 #include "hdm/io/csv.h"
 #include "hdm/io/sto.h"
 #include "hdm/io/trc.h"
+#include "hdm/model/skeleton_markers.h"
 
 namespace hdm {
 
@@ -21,7 +22,13 @@ Trial read_by_extension(const std::string& path, const ReadOptions& options) {
   if (ext == "trc") return read_trc(path, options);
   if (ext == "csv") return read_csv(path, options);
   if (ext == "mot" || ext == "sto") return read_grf_trial(path, options);
-  fail("{}: unknown extension '.{}'; hdm reads .c3d, .trc, .csv, and ground reaction forces from .mot/.sto", path, ext);
+  // Skeleton motions become virtual markers (model/skeleton_markers.h: the one read that needs the body model).
+  if (ext == "amc") return read_amc_trial(path, options.skeleton, options.amc_rate_hz, options.up);
+  if (ext == "bvh") return read_bvh_trial(path, options.up);
+  fail(
+      "{}: unknown extension '.{}'; hdm reads .c3d, .trc, .csv, ground reaction forces from .mot/.sto, and skeleton motions from .amc "
+      "(with its .asf) and .bvh",
+      path, ext);
 }
 
 void write_by_extension(const std::string& path, const Trial& trial, const WriteOptions& options) {

@@ -6,6 +6,8 @@
 //   .csv          markers, one row per frame, name_x,name_y,name_z columns (csv.h)
 //   .mot / .sto   read: ground reaction forces in OpenSim's column sets (sto.h);
 //                 write: the trial's force plates as an OpenSim GRF table
+//   .amc / .bvh   read: virtual markers (the built-in body's cmu41 set) on the skeleton of a CMU ASF/AMC
+//                 motion or of any BVH (model/skeleton_markers.h)
 #include <string>
 
 #include "hdm/io/axes.h"
@@ -16,6 +18,10 @@ namespace hdm {
 struct ReadOptions {
   UpAxis up = UpAxis::kAuto;  // which axis of the file is vertical (axes.h for the rules)
   bool strict = false;        // turn data warnings (gaps in headers, clamped counts, ...) into errors
+  // .amc: its ASF skeleton ("" = found beside it, model/skeleton_markers.h), and its rate (AMC files
+  // have none; CMU's are 120 Hz).
+  std::string skeleton;
+  double amc_rate_hz = 120.0;
 };
 
 struct WriteOptions {

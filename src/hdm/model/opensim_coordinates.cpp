@@ -193,6 +193,41 @@ void OpenSimCoordinates::coordinates(const Pose& pose, const SegmentPoses& sp, d
   }
 }
 
+Pose OpenSimCoordinates::pose(const double* values) const {
+  const Mat3& C = os_axes();
+  const Mat3& G = ground_from_world();
+  const BodyModel& model = *model_;
+  Pose p = reference_pose(model);
+  Vec3 pelvis_angles = Vec3::Zero(), pelvis_position = Vec3::Zero();
+  std::vector<Vec3> cardan(model.joints().size(), Vec3::Zero());
+  for (std::size_t i = 0; i < items_.size(); ++i) {
+    const Item& it = items_[i];
+    switch (it.kind) {
+      case Kind::kPelvisRotation:
+        pelvis_angles[it.component] = values[i];
+        break;
+      case Kind::kPelvisTranslation:
+        pelvis_position[it.component] = values[i];
+        break;
+      case Kind::kDof:
+        p.q[it.dof] = values[i];
+        break;
+      case Kind::kCardan:
+        for (std::size_t j = 0; j < model.joints().size(); ++j)
+          if (model.joints()[j].parent == it.parent && model.joints()[j].child == it.child) cardan[j][it.component] = it.sign * values[i];
+        break;
+    }
+  }
+  p.root_position_W = G.transpose() * pelvis_position;
+  p.root_orientation_W = Quat(Mat3(G.transpose() * from_cardan_zxy(pelvis_angles) * C.transpose())).normalized();
+  for (std::size_t j = 0; j < model.joints().size(); ++j) {
+    const Joint& joint = model.joints()[j];
+    if (joint.type != JointType::kBall) continue;
+    joint_angles(model, joint, C * from_cardan_zxy(cardan[j]) * C.transpose(), p.q.data() + joint.first_dof);
+  }
+  return p;
+}
+
 void OpenSimCoordinates::forces(const SegmentPoses& sp, const double* joint_torque_W, const double* tau, const Vec3& residual_force_W,
                                 const Vec3& residual_torque_W, double* out) const {
   const Mat3& C = os_axes();

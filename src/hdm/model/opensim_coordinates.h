@@ -75,6 +75,12 @@ class OpenSimCoordinates {
 
   // The coordinates of placed segments and their pose: rad, and m in the OpenSim ground (y up).
   void coordinates(const Pose& pose, const SegmentPoses& segments, double* out) const;
+  // The pose of coordinate values (rad, m; in names() order), the inverse of coordinates(): the pelvis
+  // from its six, each joint from its own coordinates (a ball joint from its Z-X-Y Cardan angles,
+  // through joint_angles). OpenSim's lumbar_* and arm_* are not read: the completing coordinates
+  // carry what they span.
+  [[nodiscard]] Pose pose(const double* values) const;
+
   // Their generalized forces (N m, N) for one inverse-dynamics step: `joint_torque_W` holds 3 values
   // per joint (the net torque on the child about the joint centre, world frame), `tau` the DOF's
   // generalized torques, and the residual wrench on the pelvis (world frame).
