@@ -37,5 +37,23 @@ file(GLOB HDM_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(REMOVE_ITEM HDM_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp")
 target_sources(hdm_cli PRIVATE ${HDM_CLI_SOURCES})
 set_target_properties(hdm_cli PROPERTIES OUTPUT_NAME hdm RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
-target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11)
+target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11 PkgConfig::HTTPLIB)
+
+# hdm view's front end (docs/view.md): web/src and the npm packages' files it imports (three.js, uPlot;
+# installed into web/node_modules by scripts/install-deps.sh), copied into the build tree's web/ folder,
+# where the hdm binary beside it finds them.
+set(HDM_WEB_OUT "${PROJECT_BINARY_DIR}/web")
+foreach(f index.html app.js style.css)
+  configure_file("${PROJECT_SOURCE_DIR}/web/src/${f}" "${HDM_WEB_OUT}/${f}" COPYONLY)
+endforeach()
+set(HDM_NPM "${PROJECT_SOURCE_DIR}/web/node_modules")
+set(HDM_NPM_FILES three/build/three.module.min.js three/examples/jsm/controls/OrbitControls.js uplot/dist/uPlot.esm.js uplot/dist/uPlot.min.css)
+foreach(f IN LISTS HDM_NPM_FILES)
+  get_filename_component(name "${f}" NAME)
+  if(EXISTS "${HDM_NPM}/${f}")
+    configure_file("${HDM_NPM}/${f}" "${HDM_WEB_OUT}/${name}" COPYONLY)
+  else()
+    message(WARNING "hdm view: ${HDM_NPM}/${f} is missing; run scripts/install-deps.sh (npm ci in web/) and configure again")
+  endif()
+endforeach()
 hdm_set_warnings(hdm_cli)

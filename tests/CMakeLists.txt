@@ -32,6 +32,17 @@ find_library(HDM_MUJOCO_LIBRARY mujoco REQUIRED)
 target_include_directories(hdm_model_tests SYSTEM PRIVATE "${HDM_MUJOCO_INCLUDE_DIR}")
 target_link_libraries(hdm_model_tests PRIVATE "${HDM_MUJOCO_LIBRARY}")
 
+# hdm view (docs/view.md): the API tests speak to the server with cpp-httplib's client; the end-to-end
+# test drives Debian's chromium with Playwright (web/node_modules/playwright-core) on CMU 02_01 and keeps
+# its screenshots in tests/view-screenshots/ of the build tree. A missing chromium or node fails it.
+target_link_libraries(hdm_view_tests PRIVATE PkgConfig::HTTPLIB)
+find_program(HDM_NODE node REQUIRED)
+add_test(NAME view.e2e
+         COMMAND "${HDM_NODE}" "${CMAKE_CURRENT_SOURCE_DIR}/view/view_e2e.cjs" "$<TARGET_FILE:hdm_cli>"
+                 "${PROJECT_SOURCE_DIR}/../shared/data/cmu-02_01-walk/examples/cooper-motion.c3d"
+                 "${CMAKE_CURRENT_BINARY_DIR}/view-e2e" "${PROJECT_SOURCE_DIR}/web")
+set_tests_properties(view.e2e PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # The installed package: consumer/run.cmake installs this build into a fresh prefix, then builds and runs
 # the project in consumer/ against it. A sanitized libhdm.a needs the sanitizer runtimes at the link.
 set(HDM_CONSUMER_LINKER_FLAGS "")

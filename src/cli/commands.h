@@ -22,5 +22,6 @@ void register_export_command(CLI::App& app);
 void register_export_motion_command(CLI::App& app);
 void register_stream_command(CLI::App& app);
 void register_stream_send_command(CLI::App& app);
+void register_view_command(CLI::App& app);
 
 }  // namespace hdm::cli

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   hdm::cli::register_export_motion_command(app);
   hdm::cli::register_stream_command(app);
   hdm::cli::register_stream_send_command(app);
+  hdm::cli::register_view_command(app);
 
   hdm::cli::set_command_line(argc, argv);
   hdm::cli::install_interrupt_cleanup();

@@ -1,0 +1,180 @@
+#include "cli/view_server.h"
+
+#include <fmt/format.h>
+#include <httplib.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hdm/core/error.h"
+#include "hdm/core/file_util.h"
+
+namespace hdm::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The front end's files: request name -> (file in the web folder, content type).
+const std::map<std::string, std::pair<std::string, std::string>>& assets() {
+  static const std::map<std::string, std::pair<std::string, std::string>> m{
+      {"app.js", {"app.js", "text/javascript"}},
+      {"style.css", {"style.css", "text/css"}},
+      {"three.module.js", {"three.module.min.js", "text/javascript"}},
+      {"OrbitControls.js", {"OrbitControls.js", "text/javascript"}},
+      {"uPlot.esm.js", {"uPlot.esm.js", "text/javascript"}},
+      {"uPlot.min.css", {"uPlot.min.css", "text/css"}},
+  };
+  return m;
+}
+
+}  // namespace
+
+std::string resolve_inside(const std::string& root, const std::string& relative) {
+  if (relative.empty() || relative.front() == '/' || relative.find('\0') != std::string::npos) return {};
+  const fs::path rel(relative);
+  for (const auto& part : rel)
+    if (part == "..") return {};
+  std::error_code ec;
+  const fs::path base = fs::canonical(root, ec);
+  if (ec) return {};
+  const fs::path target = fs::canonical(base / rel, ec);  // follows symlinks
+  if (ec) return {};
+  const std::string b = base.string() + "/", t = target.string();
+  if (t.compare(0, b.size(), b) != 0) return {};
+  if (!fs::is_regular_file(target, ec)) return {};
+  return t;
+}
+
+std::string find_web_dir() {
+  std::vector<std::string> tried;
+  auto ok = [&](const fs::path& p) {
+    tried.push_back(p.string());
+    return fs::exists(p / "index.html");
+  };
+  if (const char* env = std::getenv("HDM_WEB_DIR"); env != nullptr && *env != '\0' && ok(env)) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    if (ok(exe.parent_path() / "web")) return (exe.parent_path() / "web").string();
+    if (ok(exe.parent_path() / "../share/hdm/web")) return (exe.parent_path() / "../share/hdm/web").string();
+  }
+  std::string where;
+  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
+  fail(
+      "hdm view: the front end is not built (no index.html in {}); build the project (cmake, which copies web/ and its npm "
+      "packages, installed by scripts/install-deps.sh), or set HDM_WEB_DIR",
+      where.empty() ? std::string("the web folder") : where);
+}
+
+struct ViewServer::Impl {
+  ViewSession session;
+  ViewServerOptions options;
+  httplib::Server server;
+  std::string description;  // JSON
+  std::string frames;       // float32 blob
+  nlohmann::json series;    // view_series
+  int port = 0;
+
+  bool authorized(const httplib::Request& req) const {
+    if (options.token.empty()) return true;
+    if (req.has_param("token") && req.get_param_value("token") == options.token) return true;
+    if (req.get_header_value("Authorization") == "Bearer " + options.token) return true;
+    // The page's own requests (its scripts, styles and API calls) carry the cookie the page was given.
+    return req.get_header_value("Cookie").find("hdm_token=" + options.token) != std::string::npos;
+  }
+};
+
+ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.session = std::move(session);
+  s.options = std::move(options);
+  s.description = view_description(s.session).dump();
+  s.frames = view_frames_blob(s.session);
+  s.series = view_series(s.session);
+  s.server.set_payload_max_length(s.options.max_request_bytes);
+  s.server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (impl_->authorized(req)) return httplib::Server::HandlerResponse::Unhandled;
+    res.status = 401;
+    res.set_content("hdm view: this server needs its access token (printed when it started): add ?token=...", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  auto file = [this](const std::string& path, const std::string& type, httplib::Response& res) {
+    try {
+      res.set_content(read_text_file(path), type);
+    } catch (const Error& e) {
+      res.status = 404;
+      res.set_content(e.what(), "text/plain");
+    }
+  };
+  s.server.Get("/", [this, file](const httplib::Request&, httplib::Response& res) {
+    file((fs::path(impl_->options.web_dir) / "index.html").string(), "text/html", res);
+    if (!impl_->options.token.empty())
+      res.set_header("Set-Cookie", "hdm_token=" + impl_->options.token + "; HttpOnly; SameSite=Strict; Path=/");
+  });
+  s.server.Get(R"(/assets/([A-Za-z.]+))", [this, file](const httplib::Request& req, httplib::Response& res) {
+    const auto it = assets().find(req.matches[1].str());
+    if (it == assets().end()) {
+      res.status = 404;
+      res.set_content("no such asset", "text/plain");
+      return;
+    }
+    file((fs::path(impl_->options.web_dir) / it->second.first).string(), it->second.second, res);
+  });
+  s.server.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
+  s.server.Get("/api/session",
+               [this](const httplib::Request&, httplib::Response& res) { res.set_content(impl_->description, "application/json"); });
+  s.server.Get("/api/frames",
+               [this](const httplib::Request&, httplib::Response& res) { res.set_content(impl_->frames, "application/octet-stream"); });
+  // One series: ?name=<kind>:<name>, e.g. angle_deg:knee_flexion_r.
+  s.server.Get("/api/series", [this](const httplib::Request& req, httplib::Response& res) {
+    const std::string name = req.get_param_value("name");
+    const auto colon = name.find(':');
+    const nlohmann::json& all = impl_->series;
+    if (colon == std::string::npos || !all.contains(name.substr(0, colon)) ||
+        !all[name.substr(0, colon)].contains(name.substr(colon + 1))) {
+      res.status = 404;
+      res.set_content(fmt::format("hdm view: no series '{}'; /api/session lists them", name), "text/plain");
+      return;
+    }
+    const nlohmann::json out{{"name", name}, {"time_s", all["time_s"]}, {"values", all[name.substr(0, colon)][name.substr(colon + 1)]}};
+    res.set_content(out.dump(), "application/json");
+  });
+  s.server.Get(R"(/files/(.+))", [this, file](const httplib::Request& req, httplib::Response& res) {
+    const std::string path = resolve_inside(impl_->session.results_dir, req.matches[1].str());
+    if (path.empty()) {
+      res.status = 404;
+      res.set_content("hdm view: no such file in the results folder", "text/plain");
+      return;
+    }
+    file(path, "application/octet-stream", res);
+  });
+}
+
+ViewServer::~ViewServer() = default;
+
+int ViewServer::bind() {
+  Impl& s = *impl_;
+  s.port = s.options.port == 0 ? s.server.bind_to_any_port(s.options.host)
+                               : (s.server.bind_to_port(s.options.host, s.options.port) ? s.options.port : -1);
+  if (s.port <= 0)
+    fail("hdm view: cannot listen on {}:{} (in use, or not an address of this machine); give another --port or --host", s.options.host,
+         s.options.port);
+  return s.port;
+}
+
+void ViewServer::run() {
+  impl_->server.listen_after_bind();
+}
+
+void ViewServer::stop() {
+  impl_->server.stop();
+}
+
+}  // namespace hdm::cli

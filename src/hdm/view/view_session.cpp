@@ -1,0 +1,181 @@
+#include "hdm/view/view_session.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+
+#include "hdm/core/diagnostics.h"
+#include "hdm/core/error.h"
+#include "hdm/core/file_util.h"
+#include "hdm/fit/fit_output.h"
+#include "hdm/io/sto.h"
+#include "hdm/io/trial_io.h"
+#include "hdm/model/kinematics.h"
+#include "hdm/model/model_file.h"
+
+namespace hdm {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string first_existing(const fs::path& dir, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (fs::exists(dir / n)) return (dir / n).string();
+  return {};
+}
+
+}  // namespace
+
+ViewSession load_view_session(const std::string& results_dir) {
+  const fs::path dir(results_dir);
+  if (!fs::is_directory(dir)) fail("hdm view: {} is not a folder; give an hdm analyze results folder", results_dir);
+  ViewSession s;
+  s.results_dir = results_dir;
+  const fs::path subject = dir / "subject.toml";
+  if (!fs::exists(subject)) fail("hdm view: {} has no subject.toml; is it an hdm analyze results folder?", results_dir);
+  s.model = std::make_shared<const BodyModel>(BodyModel::compile(read_model_file(subject.string())));
+  const std::string angles = first_existing(dir, {"ik/angles_hdm.mot", "ik/angles.mot"});
+  if (angles.empty()) fail("hdm view: {} has no ik/angles.mot; is it an hdm analyze results folder?", results_dir);
+  Diagnostics diagnostics;
+  s.track = track_from_angle_table(*s.model, read_sto(angles), angles, diagnostics);
+  if (fs::exists(dir / "summary.json")) s.summary = nlohmann::json::parse(read_text_file((dir / "summary.json").string()));
+  if (s.summary.contains("trial") && s.summary["trial"].is_string()) s.trial_path = s.summary["trial"].get<std::string>();
+  if (!s.trial_path.empty() && fs::exists(s.trial_path)) {
+    // The trial's markers at the track's frames (frame k of the file is at k / rate, the first at 0).
+    const Trial trial = read_trial(s.trial_path);
+    const MarkerData& m = trial.markers;
+    s.measured.labels = m.labels;
+    s.measured.rate_hz = s.track.rate_hz;
+    const auto nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    for (int f = 0; f < s.frames(); ++f) {
+      const double t = s.track.start_s + f * s.track.dt();
+      const auto k = static_cast<int>(std::lround(t * m.rate_hz));
+      for (int j = 0; j < m.markers(); ++j) s.measured.positions_W.push_back(k >= 0 && k < m.frames() ? m.at(k, j) : nan);
+    }
+  }
+  if (fs::exists(dir / "id/grf.mot")) s.feet = read_trial((dir / "id/grf.mot").string()).force_plates;
+  if (const std::string t = first_existing(dir, {"id/joint_torques_hdm.sto", "id/joint_torques.sto"}); !t.empty()) s.torques = read_sto(t);
+  if (fs::exists(dir / "power.sto")) s.power = read_sto((dir / "power.sto").string());
+  return s;
+}
+
+nlohmann::json view_series(const ViewSession& s) {
+  const BodyModel& model = *s.model;
+  // The plotted series, per frame: angles (deg), torques (N m), powers (W).
+  nlohmann::json series;
+  series["time_s"] = s.track.times_s();
+  for (int d = 0; d < model.dof_count(); ++d) {
+    std::vector<double> v;
+    for (const Pose& p : s.track.poses) v.push_back(p.q[d] * 180 / std::numbers::pi);
+    series["angle_deg"][model.dofs()[static_cast<std::size_t>(d)].name] = v;
+  }
+  auto table_series = [&](const TimeSeriesTable& t, const char* key) {
+    for (int c = 0; c < t.cols(); ++c) {
+      std::vector<double> v(static_cast<std::size_t>(s.frames()), 0.0);
+      for (int r = 0; r < std::min(t.rows(), s.frames()); ++r) v[static_cast<std::size_t>(r)] = t.values(r, c);
+      series[key][t.columns[static_cast<std::size_t>(c)]] = v;
+    }
+  };
+  table_series(s.torques, "torque_nm");
+  table_series(s.power, "power_w");
+  for (std::size_t f = 0; f < s.feet.size(); ++f) {
+    std::vector<double> v(static_cast<std::size_t>(s.frames()), 0.0);
+    for (int r = 0; r < std::min(s.feet[f].samples(), s.frames()); ++r)
+      v[static_cast<std::size_t>(r)] = s.feet[f].force_W[static_cast<std::size_t>(r)].z();
+    series["grf_n"][f == 0 ? "right_vertical" : "left_vertical"] = v;
+  }
+  return series;
+}
+
+nlohmann::json view_description(const ViewSession& s) {
+  const BodyModel& model = *s.model;
+  nlohmann::json j;
+  nlohmann::json segments = nlohmann::json::array();
+  for (const Segment& seg : model.segments()) {
+    const ShapeSpec& sh = seg.shape;
+    nlohmann::json shape{{"type", to_string(sh.type)},
+                         {"radius_m", sh.radius_m},
+                         {"length_m", sh.length_m},
+                         {"axis", sh.axis},
+                         {"size_m", {sh.size_m.x(), sh.size_m.y(), sh.size_m.z()}}};
+    segments.push_back(
+        {{"name", seg.name},
+         {"parent",
+          seg.parent_joint < 0
+              ? std::string()
+              : model.segments()[static_cast<std::size_t>(model.joints()[static_cast<std::size_t>(seg.parent_joint)].parent)].name},
+         {"mass_kg", seg.mass.mass_kg},
+         {"shape", shape}});
+  }
+  nlohmann::json markers = nlohmann::json::array();
+  for (const Marker& m : model.markers())
+    markers.push_back({{"name", m.name}, {"segment", model.segments()[static_cast<std::size_t>(m.segment)].name}});
+  nlohmann::json dofs = nlohmann::json::array();
+  for (const Dof& d : model.dofs())
+    dofs.push_back({{"name", d.name}, {"lo_deg", d.lo_rad * 180 / std::numbers::pi}, {"hi_deg", d.hi_rad * 180 / std::numbers::pi}});
+  j["model"] = {{"name", model.name()}, {"mass_kg", model.total_mass_kg()}, {"segments", segments}, {"markers", markers}, {"dofs", dofs}};
+  j["results_dir"] = s.results_dir;
+  j["trial"] = s.trial_path;
+  j["frames"] = s.frames();
+  j["rate_hz"] = s.track.rate_hz;
+  j["start_s"] = s.track.start_s;
+  j["measured_labels"] = s.measured.labels;
+  nlohmann::json links = nlohmann::json::array();
+  for (const std::string& label : s.measured.labels) {
+    const auto k = model.find_marker(label);
+    links.push_back(k ? *k : -1);
+  }
+  j["links"] = links;  // per measured marker, the model marker it is linked to (-1: none)
+  j["feet"] = s.feet.size() == 2 ? nlohmann::json::array({"right", "left"}) : nlohmann::json::array();
+  // The plotted series' names, by kind (view_series holds their values).
+  nlohmann::json names;
+  const nlohmann::json all = view_series(s);
+  for (const auto& [kind, group] : all.items())
+    if (kind != "time_s")
+      for (const auto& [name, values] : group.items()) names[kind].push_back(name);
+  j["series"] = names;
+  const int per_frame = 7 * static_cast<int>(model.segments().size()) + 3 * static_cast<int>(model.markers().size()) +
+                        3 * s.measured.markers() + 6 * static_cast<int>(s.feet.size());
+  j["layout"] = {{"segments", model.segments().size()},
+                 {"model_markers", model.markers().size()},
+                 {"measured_markers", s.measured.markers()},
+                 {"feet", s.feet.size()},
+                 {"floats_per_frame", per_frame}};
+  for (const char* key : {"marker_rms_m", "mass_kg", "spatiotemporal", "support", "hdm_version"})
+    if (s.summary.contains(key)) j["summary"][key] = s.summary[key];
+  return j;
+}
+
+std::string view_frames_blob(const ViewSession& s) {
+  const BodyModel& model = *s.model;
+  std::vector<float> out;
+  SegmentPoses sp;
+  for (int f = 0; f < s.frames(); ++f) {
+    forward_kinematics(model, s.track.poses[static_cast<std::size_t>(f)], sp);
+    for (std::size_t k = 0; k < sp.p_W.size(); ++k) {
+      const Quat q(sp.R_W[k]);
+      for (double v : {sp.p_W[k].x(), sp.p_W[k].y(), sp.p_W[k].z(), q.w(), q.x(), q.y(), q.z()}) out.push_back(static_cast<float>(v));
+    }
+    for (const Vec3& m : marker_positions(model, sp))
+      for (int i = 0; i < 3; ++i) out.push_back(static_cast<float>(m[i]));
+    for (int j = 0; j < s.measured.markers(); ++j)
+      for (int i = 0; i < 3; ++i) out.push_back(static_cast<float>(s.measured.at(f, j)[i]));
+    for (const ForcePlate& foot : s.feet) {
+      const bool have = f < foot.samples();
+      const Vec3 F = have ? foot.force_W[static_cast<std::size_t>(f)] : Vec3::Zero();
+      const Vec3 c = have ? foot.cop_W[static_cast<std::size_t>(f)] : Vec3::Zero();
+      for (int i = 0; i < 3; ++i) out.push_back(static_cast<float>(F[i]));
+      for (int i = 0; i < 3; ++i) out.push_back(static_cast<float>(std::isfinite(c[i]) ? c[i] : 0.0));
+    }
+  }
+  std::string blob(out.size() * sizeof(float), '\0');
+  std::memcpy(blob.data(), out.data(), blob.size());
+  return blob;
+}
+
+}  // namespace hdm

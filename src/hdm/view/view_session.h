@@ -1,0 +1,51 @@
+#pragma once
+// What hdm view shows of an analysis (docs/view.md): a results folder of hdm analyze read back through
+// the library (the subject model, the fitted angles, the measured markers of the trial it names, the
+// ground forces, torques and powers), and laid out for the browser: a JSON description (the model's
+// segments and shapes, marker names, DOF names, the plotted series) and one binary block of every
+// frame's segment poses, model markers, measured markers and per-foot ground forces, as float32.
+// Everything here is the library's own: the poses are forward kinematics of the written angles.
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hdm/io/motion_data.h"
+#include "hdm/model/body_model.h"
+#include "hdm/model/pose_track.h"
+
+namespace hdm {
+
+struct ViewSession {
+  std::string results_dir;
+  std::shared_ptr<const BodyModel> model;
+  PoseTrack track;
+  std::string trial_path;          // the analysed trial, from summary.json ("" when absent)
+  MarkerData measured;             // its markers at the track's frames (empty when the trial is gone)
+  std::vector<ForcePlate> feet;    // id/grf.mot per foot: right, left (empty when absent)
+  TimeSeriesTable torques, power;  // id/joint_torques(_hdm).sto and power.sto (empty when absent)
+  nlohmann::json summary;          // summary.json
+
+  [[nodiscard]] int frames() const { return track.frames(); }
+};
+
+// Reads an hdm analyze folder. Throws hdm::Error naming the folder and what is missing (subject.toml,
+// ik/angles.mot) or cannot be read; a trial, force or power file that is absent only leaves that part
+// out (the description says which).
+ViewSession load_view_session(const std::string& results_dir);
+
+// The description the front end starts from; its "series" holds the plottable series' names by kind
+// (angle_deg, torque_nm, power_w, grf_n).
+nlohmann::json view_description(const ViewSession& session);
+// Every plottable series, per frame: {"time_s": [...], "angle_deg": {dof: [...]}, "torque_nm": {column:
+// [...]}, "power_w": {...}, "grf_n": {"right_vertical": [...], "left_vertical": [...]}}.
+nlohmann::json view_series(const ViewSession& session);
+
+// Every frame, float32 little-endian, frame after frame: per segment its position (m) and orientation
+// quaternion (w x y z) in the world (z up), then each model marker (x y z), each measured marker
+// (x y z, NaN where not seen), then per foot its ground force (N) and centre of pressure (m). The
+// description's "layout" gives the counts.
+std::string view_frames_blob(const ViewSession& session);
+
+}  // namespace hdm

@@ -1,0 +1,144 @@
+// hdm view end to end (docs/view.md): Playwright (playwright-core from web/node_modules) drives
+// Debian's chromium, headless, against `hdm view` serving an hdm analyze folder of CMU 02_01.
+// Usage: node view_e2e.cjs HDM_EXE CMU_C3D WORK_DIR WEB_DIR (analyses the trial into WORK_DIR/analysis,
+// screenshots into WORK_DIR/screenshots; exits 77, a skip, only when the shared trial is absent)
+// Checks: the page loads the session; the scene has the model's 21 segments; scrubbing to a frame
+// moves a marker on screen, and the pixel there is the marker's colour; clicking the plot seeks; the
+// token is enforced when serving beyond loopback. It prints playback frames per second (a measurement,
+// not an assertion) and saves screenshots.
+'use strict';
+const { spawn } = require('child_process');
+const path = require('path');
+const fs = require('fs');
+
+const [hdm, trial, work, webDir] = process.argv.slice(2);
+if (!fs.existsSync(trial)) {
+  console.log(`shared data ${trial} is absent; this test needs it`);
+  process.exit(77);
+}
+const results = path.join(work, 'analysis'), shots = path.join(work, 'screenshots');
+{
+  const { spawnSync } = require('child_process');
+  fs.rmSync(results, { recursive: true, force: true });
+  const r = spawnSync(hdm, ['analyze', trial, '-o', results], { encoding: 'utf8' });
+  if (r.status !== 0) {
+    console.error(`hdm analyze ${trial} failed: ${r.stdout}${r.stderr}`);
+    process.exit(1);
+  }
+}
+const { chromium } = require(path.join(webDir, 'node_modules', 'playwright-core'));
+const failures = [];
+function check(ok, what) {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+  if (!ok) failures.push(what);
+}
+
+function serve(args) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(hdm, ['view', results, '--port', '0', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`hdm view printed no URL: ${out}`)), 20000);
+    p.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/\S+/);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ proc: p, url: m[0], out });
+      }
+    });
+    p.stderr.on('data', (d) => (out += d));
+    p.on('exit', (code) => reject(new Error(`hdm view exited ${code}: ${out}`)));
+  });
+}
+
+(async () => {
+  fs.mkdirSync(shots, { recursive: true });
+  const browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
+  });
+  const server = await serve([]);
+  try {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 800 } });
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(String(e)));
+    const t0 = Date.now();
+    await page.goto(server.url);
+    await page.waitForFunction(() => window.hdmView && window.hdmView.ready, null, { timeout: 20000 });
+    const openMs = Date.now() - t0;
+    const t = await page.evaluate(() => window.hdmView.timings);
+    console.log(`first frame shown ${openMs} ms after the page was asked for (in the page: script start ${t.start.toFixed(0)} ms, data in ${(t.fetched - t.start).toFixed(0)} ms, scene drawn ${(t.ready - t.fetched).toFixed(0)} ms later)`);
+    check(errors.length === 0, `no page errors (${errors.join('; ')})`);
+    check(await page.evaluate(() => window.hdmView.segmentCount) === 21, 'the scene has the 21 segments of the model');
+    check(await page.evaluate(() => window.hdmView.frames) === 343, 'the session has the 343 frames of CMU 02_01');
+    await page.screenshot({ path: path.join(shots, 'view-frame1.png') });
+
+    // Scrub with the slider to frame 200 and look at a marker there.
+    await page.evaluate(() => {
+      const s = document.getElementById('scrub');
+      s.value = 199;
+      s.dispatchEvent(new Event('input'));
+    });
+    check(await page.evaluate(() => window.hdmView.frame()) === 199, 'the slider takes the view to frame 200');
+    const before = await page.evaluate(() => { window.hdmView.setFrame(0); return window.hdmView.markerOnScreen('LFHD', 'model'); });
+    const after = await page.evaluate(() => { window.hdmView.setFrame(199); return window.hdmView.markerOnScreen('LFHD', 'model'); });
+    const canvas = await page.$('#scene canvas');
+    const box = await canvas.boundingBox();
+    check(after.x > box.x && after.x < box.x + box.width && after.y > box.y && after.y < box.y + box.height, `LFHD is on the canvas at frame 200 (${after.x.toFixed(0)}, ${after.y.toFixed(0)})`);
+    check(Math.hypot(after.x - before.x, after.y - before.y) > 2, 'LFHD moved on screen between frames 1 and 200');
+    // The pixel at the model marker's projection is its blue (with follow on, the camera tracks the pelvis).
+    const png = await page.screenshot({ path: path.join(shots, 'view-frame200.png') });
+    const pixel = await page.evaluate(async ({ x, y }) => {
+      const c = document.querySelector('#scene canvas');
+      const r = c.getBoundingClientRect();
+      const gl = c.getContext('webgl2') || c.getContext('webgl');
+      const px = new Uint8Array(4);
+      const sx = Math.round((x - r.left) * c.width / r.width), sy = Math.round(c.height - (y - r.top) * c.height / r.height);
+      gl.readPixels(sx, sy, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      return Array.from(px);
+    }, after);
+    // A marker's colour: the model's blue, or the measured marker's red drawn over it (they are millimetres apart).
+    const blue = pixel[2] > pixel[1] + 60 && pixel[2] > pixel[0] + 60, red = pixel[0] > pixel[1] + 60 && pixel[0] > pixel[2] + 60;
+    check(blue || red, `the pixel under LFHD is a marker's colour, not the body's or the background's (rgba ${pixel.join(',')})`);
+
+    // Click the plot at its middle: the view seeks there.
+    await page.waitForFunction(() => window.hdmView.plotReady, null, { timeout: 20000 });
+    const plot = await page.$('#plot .u-over');
+    const pb = await plot.boundingBox();
+    await page.mouse.click(pb.x + pb.width / 2, pb.y + pb.height / 2);
+    const seeked = await page.evaluate(() => window.hdmView.frame());
+    check(Math.abs(seeked - 171) < 20, `clicking the plot's middle seeks to the middle of the trial (frame ${seeked + 1})`);
+    await page.screenshot({ path: path.join(shots, 'view-plot-seek.png') });
+
+    const fps = await page.evaluate(() => window.hdmView.measureFps(3));
+    console.log(`playback: ${fps.toFixed(1)} frames drawn per second in headless chromium (software GL), full scene`);
+  } finally {
+    server.proc.kill('SIGTERM');
+  }
+
+  // Beyond loopback a token is printed and required.
+  const open = await serve(['--host', '0.0.0.0']);
+  try {
+    const token = (open.out.match(/access token: ([0-9a-f]+)/) || [])[1];
+    check(!!token, 'serving on 0.0.0.0 prints an access token');
+    const bare = open.url.replace(/\?token=.*/, '');
+    const page = await browser.newPage();
+    const denied = await page.goto(bare + 'api/session');
+    check(denied.status() === 401, `without the token the API answers 401 (got ${denied.status()})`);
+    await page.goto(open.url);
+    await page.waitForFunction(() => window.hdmView && window.hdmView.ready, null, { timeout: 20000 });
+    check(true, 'with the token the page loads (its assets and API calls carry the cookie it was given)');
+  } finally {
+    open.proc.kill('SIGTERM');
+  }
+  await browser.close();
+  if (failures.length) {
+    console.log(`${failures.length} check(s) failed`);
+    process.exit(1);
+  }
+  console.log('all checks passed');
+})().catch((e) => {
+  console.error(e);
+  process.exit(1);
+});
