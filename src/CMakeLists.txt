@@ -37,7 +37,8 @@ file(GLOB HDM_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(REMOVE_ITEM HDM_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp")
 target_sources(hdm_cli PRIVATE ${HDM_CLI_SOURCES})
 set_target_properties(hdm_cli PROPERTIES OUTPUT_NAME hdm RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
-target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11 PkgConfig::HTTPLIB)
+find_package(ZLIB REQUIRED)  # hdm view gzips its page's files once
+target_link_libraries(hdm_cli PRIVATE hdm::hdm CLI11::CLI11 PkgConfig::HTTPLIB ZLIB::ZLIB)
 
 # hdm view's front end (docs/view.md): web/src and the npm packages' files it imports (three.js, uPlot;
 # installed into web/node_modules by scripts/install-deps.sh), copied into the build tree's web/ folder,

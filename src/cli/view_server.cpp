@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <httplib.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <array>
 #include <cstdlib>
@@ -32,6 +33,36 @@ const std::map<std::string, std::pair<std::string, std::string>>& assets() {
       {"uPlot.min.css", {"uPlot.min.css", "text/css"}},
   };
   return m;
+}
+
+// gzip of a text, made once at start: httplib would otherwise compress each answer anew, with brotli
+// at its slowest setting when the browser accepts it (2 s for three.js).
+std::string gzipped(const std::string& text) {
+  z_stream z{};
+  if (deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK) return {};
+  std::string out(deflateBound(&z, static_cast<uLong>(text.size())) + 32, '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+  z.avail_in = static_cast<uInt>(text.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  const int rc = deflate(&z, Z_FINISH);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  return rc == Z_STREAM_END ? out : std::string();
+}
+
+struct Asset {
+  std::string content, gzip, type;
+};
+
+void send(const Asset& a, const httplib::Request& req, httplib::Response& res) {
+  if (!a.gzip.empty() && req.get_header_value("Accept-Encoding").find("gzip") != std::string::npos) {
+    res.set_header("Content-Encoding", "gzip");
+    res.set_content(a.gzip, a.type);
+  } else {
+    res.set_header("Content-Encoding", "identity");  // keeps httplib from compressing it again
+    res.set_content(a.content, a.type);
+  }
 }
 
 }  // namespace
@@ -77,9 +108,10 @@ struct ViewServer::Impl {
   ViewSession session;
   ViewServerOptions options;
   httplib::Server server;
-  std::string description;  // JSON
-  std::string frames;       // float32 blob
-  nlohmann::json series;    // view_series
+  std::string description;             // JSON
+  std::string frames;                  // float32 blob
+  nlohmann::json series;               // view_series
+  std::map<std::string, Asset> files;  // the page and its assets, read and compressed once
   int port = 0;
 
   bool authorized(const httplib::Request& req) const {
@@ -99,13 +131,22 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
   s.frames = view_frames_blob(s.session);
   s.series = view_series(s.session);
   s.server.set_payload_max_length(s.options.max_request_bytes);
+  auto load = [&](const std::string& key, const std::string& file, const std::string& type) {
+    Asset a;
+    a.content = read_text_file((fs::path(s.options.web_dir) / file).string());
+    a.gzip = gzipped(a.content);
+    a.type = type;
+    s.files[key] = std::move(a);
+  };
+  load("index.html", "index.html", "text/html");
+  for (const auto& [name, file] : assets()) load(name, file.first, file.second);
   s.server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     if (impl_->authorized(req)) return httplib::Server::HandlerResponse::Unhandled;
     res.status = 401;
     res.set_content("hdm view: this server needs its access token (printed when it started): add ?token=...", "text/plain");
     return httplib::Server::HandlerResponse::Handled;
   });
-  auto file = [this](const std::string& path, const std::string& type, httplib::Response& res) {
+  auto file = [](const std::string& path, const std::string& type, httplib::Response& res) {
     try {
       res.set_content(read_text_file(path), type);
     } catch (const Error& e) {
@@ -113,19 +154,19 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
       res.set_content(e.what(), "text/plain");
     }
   };
-  s.server.Get("/", [this, file](const httplib::Request&, httplib::Response& res) {
-    file((fs::path(impl_->options.web_dir) / "index.html").string(), "text/html", res);
+  s.server.Get("/", [this](const httplib::Request& req, httplib::Response& res) {
+    send(impl_->files.at("index.html"), req, res);
     if (!impl_->options.token.empty())
       res.set_header("Set-Cookie", "hdm_token=" + impl_->options.token + "; HttpOnly; SameSite=Strict; Path=/");
   });
-  s.server.Get(R"(/assets/([A-Za-z.]+))", [this, file](const httplib::Request& req, httplib::Response& res) {
-    const auto it = assets().find(req.matches[1].str());
-    if (it == assets().end()) {
+  s.server.Get(R"(/assets/([A-Za-z.]+))", [this](const httplib::Request& req, httplib::Response& res) {
+    const auto it = impl_->files.find(req.matches[1].str());
+    if (it == impl_->files.end() || it->first == "index.html") {
       res.status = 404;
       res.set_content("no such asset", "text/plain");
       return;
     }
-    file((fs::path(impl_->options.web_dir) / it->second.first).string(), it->second.second, res);
+    send(it->second, req, res);
   });
   s.server.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
   s.server.Get("/api/session",

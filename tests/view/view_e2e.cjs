@@ -26,7 +26,7 @@ const results = path.join(work, 'analysis'), shots = path.join(work, 'screenshot
     process.exit(1);
   }
 }
-const { chromium } = require(path.join(webDir, 'node_modules', 'playwright-core'));
+const { chromium } = require(path.resolve(webDir, 'node_modules', 'playwright-core'));
 const failures = [];
 function check(ok, what) {
   console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
@@ -69,6 +69,10 @@ function serve(args) {
     const openMs = Date.now() - t0;
     const t = await page.evaluate(() => window.hdmView.timings);
     console.log(`first frame shown ${openMs} ms after the page was asked for (in the page: script start ${t.start.toFixed(0)} ms, data in ${(t.fetched - t.start).toFixed(0)} ms, scene drawn ${(t.ready - t.fetched).toFixed(0)} ms later)`);
+    const t1 = Date.now();
+    await page.reload();
+    await page.waitForFunction(() => window.hdmView && window.hdmView.ready, null, { timeout: 20000 });
+    console.log(`reloaded, the first frame shown after ${Date.now() - t1} ms`);
     check(errors.length === 0, `no page errors (${errors.join('; ')})`);
     check(await page.evaluate(() => window.hdmView.segmentCount) === 21, 'the scene has the 21 segments of the model');
     check(await page.evaluate(() => window.hdmView.frames) === 343, 'the session has the 343 frames of CMU 02_01');

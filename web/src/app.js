@@ -37,7 +37,9 @@ document.getElementById('title').textContent = `${desc.trial || desc.results_dir
 
 // --- Scene --------------------------------------------------------------------------------------
 const host = document.getElementById('scene');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// No multisampling and one pixel per CSS pixel at most 2x: the software renderers of servers and CI
+// draw the scene several times faster so.
+const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 host.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
@@ -88,20 +90,25 @@ for (const seg of desc.model.segments) {
   pickable.push(mesh);
 }
 // Markers are drawn over the body (no depth test), as the paper's GUI shows them; a measured marker is
-// smaller than a model marker, so that each shows around the other where they meet.
-function markerMeshes(names, color, kind, radius) {
-  const geometry = new THREE.SphereGeometry(radius, 12, 8);
-  return names.map((name) => {
-    const m = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({ color, depthTest: false }));
-    m.renderOrder = kind === 'model marker' ? 10 : 11;
-    m.userData = { kind, name };
-    scene.add(m);
-    pickable.push(m);
-    return m;
-  });
+// smaller than a model marker, so that each shows around the other where they meet. One instanced mesh
+// per kind keeps it to two draw calls.
+function markerSet(names, color, kind, radius) {
+  const mesh = new THREE.InstancedMesh(new THREE.SphereGeometry(radius, 10, 6), new THREE.MeshBasicMaterial({ color, depthTest: false }), Math.max(1, names.length));
+  mesh.count = names.length;
+  mesh.renderOrder = kind === 'model marker' ? 10 : 11;
+  mesh.frustumCulled = false;
+  mesh.userData = { kind, names };
+  scene.add(mesh);
+  pickable.push(mesh);
+  return { mesh, names, positions: names.map(() => new THREE.Vector3()), seen: names.map(() => true) };
 }
-const modelMarkers = markerMeshes(desc.model.markers.map((m) => m.name), 0x1f4fd1, 'model marker', 0.014);
-const measuredMarkers = markerMeshes(desc.measured_labels, 0xdd3333, 'measured marker', 0.008);
+const placeMatrix = new THREE.Matrix4(), hidden = new THREE.Matrix4().makeScale(0, 0, 0);
+function placeMarkers(set) {
+  set.positions.forEach((p, i) => set.mesh.setMatrixAt(i, set.seen[i] ? placeMatrix.makeTranslation(p.x, p.y, p.z) : hidden));
+  set.mesh.instanceMatrix.needsUpdate = true;
+}
+const modelMarkers = markerSet(desc.model.markers.map((m) => m.name), 0x1f4fd1, 'model marker', 0.014);
+const measuredMarkers = markerSet(desc.measured_labels, 0xdd3333, 'measured marker', 0.008);
 const linkPairs = [];
 desc.links.forEach((k, j) => { if (k >= 0) linkPairs.push([j, k]); });
 const linkGeometry = new THREE.BufferGeometry();
@@ -132,13 +139,14 @@ function setFrame(k) {
     segmentGroups[s].position.set(data[o], data[o + 1], data[o + 2]);
     segmentGroups[s].quaternion.set(data[o + 4], data[o + 5], data[o + 6], data[o + 3]);
   }
-  for (let m = 0; m < nModel; ++m) modelMarkers[m].position.fromArray(data, b + offModel + 3 * m);
+  for (let m = 0; m < nModel; ++m) modelMarkers.positions[m].fromArray(data, b + offModel + 3 * m);
   for (let m = 0; m < nMeasured; ++m) {
     const o = b + offMeasured + 3 * m;
-    const seen = Number.isFinite(data[o]);
-    measuredMarkers[m].visible = seen;
-    if (seen) measuredMarkers[m].position.fromArray(data, o);
+    measuredMarkers.seen[m] = Number.isFinite(data[o]);
+    if (measuredMarkers.seen[m]) measuredMarkers.positions[m].fromArray(data, o);
   }
+  placeMarkers(modelMarkers);
+  placeMarkers(measuredMarkers);
   const pos = linkGeometry.attributes.position.array, col = linkGeometry.attributes.color.array;
   linkPairs.forEach(([j, k], i) => {
     v.fromArray(data, b + offMeasured + 3 * j);
@@ -212,8 +220,10 @@ const raycaster = new THREE.Raycaster();
 renderer.domElement.addEventListener('click', (e) => {
   const r = renderer.domElement.getBoundingClientRect();
   raycaster.setFromCamera(new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1), camera);
-  const hit = raycaster.intersectObjects(pickable.filter((o) => o.visible), false)[0];
-  select(hit ? hit.object.userData : null);
+  const hit = raycaster.intersectObjects(pickable, false)[0];
+  if (!hit) return select(null);
+  const u = hit.object.userData;
+  select(u.names ? { kind: u.kind, name: u.names[hit.instanceId] } : u);
 });
 function select(info) {
   const el = document.getElementById('selection');
@@ -295,10 +305,10 @@ window.hdmView = {
   plotValue: () => seriesSelect.value,
   // A marker's position on the page (CSS pixels), kind 'model' or 'measured'.
   markerOnScreen(name, kind) {
-    const list = kind === 'measured' ? measuredMarkers : modelMarkers;
-    const m = list.find((x) => x.userData.name === name);
-    if (!m) return null;
-    const p = m.position.clone().project(camera);
+    const set = kind === 'measured' ? measuredMarkers : modelMarkers;
+    const i = set.names.indexOf(name);
+    if (i < 0) return null;
+    const p = set.positions[i].clone().project(camera);
     const r = renderer.domElement.getBoundingClientRect();
     return { x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height };
   },
