@@ -36,18 +36,7 @@ void register_export_motion_command(CLI::App& app) {
   cmd->callback([o] {
     namespace fs = std::filesystem;
     if (fs::path(o->out).extension() != ".bvh") fail("export-motion: {} must end in .bvh", o->out);
-    std::string angles = o->results;
-    if (fs::is_directory(o->results)) {
-      for (const char* candidate : {"ik/angles.mot", "angles.mot"})
-        if (fs::exists(fs::path(o->results) / candidate)) {
-          angles = (fs::path(o->results) / candidate).string();
-          break;
-        }
-      if (angles == o->results)
-        fail("export-motion: {} holds neither ik/angles.mot (hdm analyze) nor angles.mot (hdm ik)", o->results);
-      if (o->model.model_path.empty() && fs::exists(fs::path(o->results) / "subject.toml"))
-        o->model.model_path = (fs::path(o->results) / "subject.toml").string();
-    }
+    const std::string angles = results_angles("export-motion", o->results, o->model.model_path);
     check_output_files({o->out}, {angles, o->model.model_path});
     const BodyModel model = load_model(o->model);
     Diagnostics diagnostics;

@@ -90,6 +90,20 @@ void add_trial_options(CLI::App* app, TrialOptions& o) {
       ->capture_default_str();
 }
 
+std::string results_angles(const std::string& verb, const std::string& results, std::string& model_path) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(results)) return results;
+  std::string angles;
+  for (const char* candidate : {"ik/angles.mot", "angles.mot"})
+    if (fs::exists(fs::path(results) / candidate)) {
+      angles = (fs::path(results) / candidate).string();
+      break;
+    }
+  if (angles.empty()) fail("{}: {} holds neither ik/angles.mot (hdm analyze) nor angles.mot (hdm ik)", verb, results);
+  if (model_path.empty() && fs::exists(fs::path(results) / "subject.toml")) model_path = (fs::path(results) / "subject.toml").string();
+  return angles;
+}
+
 ReadOptions read_options(const TrialOptions& o) {
   ReadOptions r;
   r.up = parse_up_axis(o.up);

@@ -27,6 +27,10 @@ struct ModelOptions {
   std::string mass_model;  // empty: the model file's choice
 };
 void add_model_options(CLI::App* app, ModelOptions& options);
+// The angles file of RESULTS: an hdm analyze folder (ik/angles.mot), an hdm ik folder (angles.mot) or
+// an angles .mot file. A folder's subject.toml becomes `model_path` when none was given. Fails naming
+// `verb` and the folder when it holds neither.
+std::string results_angles(const std::string& verb, const std::string& results, std::string& model_path);
 ModelSpec load_model_spec(const ModelOptions& options);
 // The same for a trial: without --markerset, the marker set whose names match the trial's labels best
 // (markerset_match.h), said on stderr; `chosen` gets its description ("" when --markerset was given).

@@ -79,6 +79,25 @@ TEST(ExportCli, TheOsimModelReplaysIksAnglesMot) {
   std::printf("hdm ik's angles.mot on the exported .osim: markers within %.2e m of model_markers.trc over %d frames\n", worst,
               angles.rows());
   EXPECT_LT(worst, 1e-6);  // angles.mot and the TRC hold 9 significant digits
+
+  // --motion writes the motion beside the model: the same table as ik's angles.mot, from its hdm angles.
+  const test::CliRun m = test::run_hdm("export -o " + dir + "/with.osim --motion " + dir + "/ik");
+  ASSERT_EQ(m.status, 0) << m.out;
+  EXPECT_THAT(m.out, HasSubstr("with.mot (133 frames"));
+  const TimeSeriesTable again = read_sto(dir + "/with.mot");
+  ASSERT_EQ(again.columns, angles.columns);
+  EXPECT_LT((again.values - angles.values).cwiseAbs().maxCoeff(), 1e-6);
+  const test::CliRun q = test::run_hdm("export -o " + dir + "/with.xml --motion " + dir + "/ik/angles.mot");
+  ASSERT_EQ(q.status, 0) << q.out;
+  EXPECT_THAT(q.out, HasSubstr("with_qpos.csv (133 frames"));
+  std::ifstream qpos(dir + "/with_qpos.csv");
+  std::string header;
+  std::getline(qpos, header);
+  EXPECT_EQ(header.rfind("time_s,qpos_0,", 0), 0u);
+  int rows = 0;
+  for (std::string line; std::getline(qpos, line);) ++rows;
+  EXPECT_EQ(rows, 133);
+  EXPECT_EQ(test::run_hdm("export -o " + dir + "/with.urdf --motion " + dir + "/ik").status, 1);
 }
 
 // hdm export-motion: an hdm ik folder's angles as BVH, read back to the same angles by the library.
