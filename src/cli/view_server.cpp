@@ -6,11 +6,15 @@
 #include <zlib.h>
 
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <shared_mutex>
 #include <sstream>
 
 #include "hdm/core/error.h"
@@ -112,6 +116,14 @@ struct ViewServer::Impl {
   std::string frames;                  // float32 blob
   nlohmann::json series;               // view_series
   std::map<std::string, Asset> files;  // the page and its assets, read and compressed once
+  std::shared_mutex lock;              // readers share the session; a re-fit replaces it
+  std::atomic<bool> running{false};    // one run at a time
+
+  void rebuild() {
+    description = view_description(session).dump();
+    frames = view_frames_blob(session);
+    series = view_series(session);
+  }
   int port = 0;
 
   bool authorized(const httplib::Request& req) const {
@@ -127,9 +139,7 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
   Impl& s = *impl_;
   s.session = std::move(session);
   s.options = std::move(options);
-  s.description = view_description(s.session).dump();
-  s.frames = view_frames_blob(s.session);
-  s.series = view_series(s.session);
+  s.rebuild();
   s.server.set_payload_max_length(s.options.max_request_bytes);
   auto load = [&](const std::string& key, const std::string& file, const std::string& type) {
     Asset a;
@@ -169,14 +179,61 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
     send(it->second, req, res);
   });
   s.server.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
-  s.server.Get("/api/session",
-               [this](const httplib::Request&, httplib::Response& res) { res.set_content(impl_->description, "application/json"); });
-  s.server.Get("/api/frames",
-               [this](const httplib::Request&, httplib::Response& res) { res.set_content(impl_->frames, "application/octet-stream"); });
+  s.server.Get("/api/session", [this](const httplib::Request&, httplib::Response& res) {
+    const std::shared_lock read(impl_->lock);
+    res.set_content(impl_->description, "application/json");
+  });
+  s.server.Get("/api/frames", [this](const httplib::Request&, httplib::Response& res) {
+    const std::shared_lock read(impl_->lock);
+    res.set_content(impl_->frames, "application/octet-stream");
+  });
+  // Fit the poses again without some markers: {"detached": ["LKNE", ...]}. One run at a time (409
+  // while one runs); a bad request is 400 with the library's message.
+  s.server.Post("/api/fit", [this](const httplib::Request& req, httplib::Response& res) {
+    bool idle = false;
+    if (!impl_->running.compare_exchange_strong(idle, true)) {
+      res.status = 409;
+      res.set_content("hdm view: a fit is running; wait for it", "text/plain");
+      return;
+    }
+    struct Done {
+      std::atomic<bool>& flag;
+      ~Done() { flag = false; }
+    } done{impl_->running};
+    std::vector<std::string> detached;
+    try {
+      const nlohmann::json body = nlohmann::json::parse(req.body);
+      if (body.contains("detached")) detached = body.at("detached").get<std::vector<std::string>>();
+    } catch (const std::exception& e) {
+      res.status = 400;
+      res.set_content(fmt::format("hdm view: the fit request is not {{\"detached\": [marker names]}}: {}", e.what()), "text/plain");
+      return;
+    }
+    try {
+      const auto t0 = std::chrono::steady_clock::now();
+      ViewSession next;
+      {
+        const std::shared_lock read(impl_->lock);
+        next = impl_->session;
+      }
+      refit_view_session(next, detached);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::unique_lock write(impl_->lock);
+      impl_->session = std::move(next);
+      impl_->rebuild();
+      res.set_content(
+          nlohmann::json{{"run", impl_->session.run}, {"marker_rms_m", impl_->session.marker_rms_m}, {"seconds", seconds}}.dump(),
+          "application/json");
+    } catch (const Error& e) {
+      res.status = 400;
+      res.set_content(e.what(), "text/plain");
+    }
+  });
   // One series: ?name=<kind>:<name>, e.g. angle_deg:knee_flexion_r.
   s.server.Get("/api/series", [this](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.get_param_value("name");
     const auto colon = name.find(':');
+    const std::shared_lock read(impl_->lock);
     const nlohmann::json& all = impl_->series;
     if (colon == std::string::npos || !all.contains(name.substr(0, colon)) ||
         !all[name.substr(0, colon)].contains(name.substr(colon + 1))) {
@@ -184,7 +241,10 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
       res.set_content(fmt::format("hdm view: no series '{}'; /api/session lists them", name), "text/plain");
       return;
     }
-    const nlohmann::json out{{"name", name}, {"time_s", all["time_s"]}, {"values", all[name.substr(0, colon)][name.substr(colon + 1)]}};
+    nlohmann::json out{{"name", name}, {"time_s", all["time_s"]}, {"values", all[name.substr(0, colon)][name.substr(colon + 1)]}};
+    // The run before, for comparison (angles, once the poses were fitted again).
+    const std::string before = "previous_" + name.substr(0, colon);
+    if (all.contains(before) && all[before].contains(name.substr(colon + 1))) out["previous"] = all[before][name.substr(colon + 1)];
     res.set_content(out.dump(), "application/json");
   });
   s.server.Get(R"(/files/(.+))", [this, file](const httplib::Request& req, httplib::Response& res) {

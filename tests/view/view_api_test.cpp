@@ -228,6 +228,43 @@ TEST(ViewApi, BeyondLoopbackThePrintedTokenIsRequired) {
   EXPECT_EQ(asset->status, 200);
 }
 
+// A re-fit without a marker: a new run, the marker untied, the poses moved; bad requests are 400 with
+// the library's message.
+TEST(ViewApi, ReFittingWithoutAMarkerMakesANewRun) {
+  const Served s(results(), {});
+  ASSERT_GT(s.port, 0) << s.out;
+  httplib::Client c = s.client();
+  const auto first = c.Get("/api/frames");
+  ASSERT_TRUE(first);
+  const auto fit = c.Post("/api/fit", R"({"detached": ["RKNE", "LKNE"]})", "application/json");
+  ASSERT_TRUE(fit);
+  ASSERT_EQ(fit->status, 200) << fit->body;
+  const nlohmann::json r = nlohmann::json::parse(fit->body);
+  EXPECT_EQ(r["run"].get<int>(), 1);
+  std::printf("re-fit of the synthetic walk without RKNE and LKNE: %.3f s, marker RMS %.2f mm\n", r["seconds"].get<double>(),
+              r["marker_rms_m"].get<double>() * 1e3);
+  const nlohmann::json d = nlohmann::json::parse(c.Get("/api/session")->body);
+  EXPECT_EQ(d["run"].get<int>(), 1);
+  EXPECT_EQ(d["detached"], nlohmann::json::array({"RKNE", "LKNE"}));
+  EXPECT_FALSE(d["kinetics_current"].get<bool>());
+  const auto markers = d["model"]["markers"];
+  for (std::size_t k = 0; k < markers.size(); ++k)
+    if (markers[k]["name"] == "RKNE") EXPECT_TRUE(d["per_marker_rms_m"][k].is_null());
+  const auto second = c.Get("/api/frames");
+  ASSERT_TRUE(second);
+  ASSERT_EQ(second->body.size(), first->body.size());
+  EXPECT_NE(second->body, first->body);
+  const nlohmann::json knee = nlohmann::json::parse(c.Get("/api/series?name=angle_deg:knee_flexion_r")->body);
+  EXPECT_EQ(knee["previous"].size(), knee["values"].size());
+  for (const auto& [body, message] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"detached": ["NOPE"]})", "'NOPE' is not a marker"}, {"not json", "is not {\"detached\""}}) {
+    const auto bad = c.Post("/api/fit", body, "application/json");
+    ASSERT_TRUE(bad);
+    EXPECT_EQ(bad->status, 400);
+    EXPECT_THAT(bad->body, HasSubstr(message));
+  }
+}
+
 TEST(ViewApi, AFolderThatIsNotAnAnalysisIsAClearError) {
   const std::string empty = test::temp_dir("view_empty");
   const test::CliRun r = test::run_hdm("view " + empty + " --port 0");

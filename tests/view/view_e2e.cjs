@@ -115,6 +115,21 @@ function serve(args) {
     check(Math.abs(seeked - 171) < 20, `clicking the plot's middle seeks to the middle of the trial (frame ${seeked + 1})`);
     await page.screenshot({ path: path.join(shots, 'view-plot-seek.png') });
 
+    // Detach a marker, fit again on the server, and the plot changes (the run before drawn beside it).
+    const plotted = await page.evaluate(() => window.hdmView.seriesValues());
+    await page.locator('#markers tr[data-name="RKNE"] input').uncheck();
+    const t2 = Date.now();
+    await page.click('#refit');
+    await page.waitForFunction(() => window.hdmView.run() === 1, null, { timeout: 60000 });
+    await page.waitForFunction(() => /fit run 1/.test(document.getElementById('status').textContent), null, { timeout: 20000 });
+    console.log(`re-fit without RKNE: ${await page.textContent('#status')} (${Date.now() - t2} ms from the click to the new plot)`);
+    const refitted = await page.evaluate(() => window.hdmView.seriesValues());
+    const change = Math.max(...refitted.map((v, i) => Math.abs(v - plotted[i])));
+    check(change > 0.05, `the knee angle plot changed after the re-fit without RKNE (largest change ${change.toFixed(2)} deg)`);
+    check(await page.evaluate(() => window.hdmView.plotSeriesCount()) === 2, 'the plot shows the new run beside the run before');
+    check(/detached/.test(await page.getAttribute('#markers tr[data-name="RKNE"]', 'class')), 'the markers panel shows RKNE detached');
+    await page.screenshot({ path: path.join(shots, 'view-refit.png') });
+
     const fps = await page.evaluate(() => window.hdmView.measureFps(3));
     console.log(`playback: ${fps.toFixed(1)} frames drawn per second in headless chromium (software GL), full scene`);
   } finally {

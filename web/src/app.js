@@ -226,6 +226,7 @@ renderer.domElement.addEventListener('click', (e) => {
   select(u.names ? { kind: u.kind, name: u.names[hit.instanceId] } : u);
 });
 function select(info) {
+  document.querySelectorAll('#markers tr').forEach((tr) => tr.classList.toggle('selected', !!info && tr.dataset.name === info.name));
   const el = document.getElementById('selection');
   if (!info) { el.textContent = 'click a segment or a marker'; return; }
   el.textContent = info.kind === 'segment' ? `segment ${info.name} (${info.mass.toFixed(2)} kg)` : `${info.kind} ${info.name}`;
@@ -244,7 +245,7 @@ for (const [kind, names] of Object.entries(desc.series)) {
 }
 const preferred = ['angle_deg:knee_flexion_r', 'angle_deg:hip_flexion_r'].find((k) => [...seriesSelect.options].some((o) => o.value === k));
 if (preferred) seriesSelect.value = preferred;
-let plot = null, times = null;
+let plot = null, times = null, lastSeries = null, run = desc.run;
 async function showSeries() {
   const wanted = seriesSelect.value;
   const [kind, name] = wanted.split(/:(.*)/s);
@@ -252,21 +253,79 @@ async function showSeries() {
   if (seriesSelect.value !== wanted) return;
   times = r.time_s;
   const values = r.values;
+  lastSeries = r;
   const el = document.getElementById('plot');
   if (plot) plot.destroy();
+  const series = [{}, { label: run > 0 ? `${name}, run ${run}` : name, stroke: '#2a6fdb', width: 1.5 }];
+  const columns = [times, values];
+  if (r.previous) {  // the run before, for comparison
+    series.push({ label: `run ${run - 1}`, stroke: '#999', width: 1, dash: [4, 3] });
+    columns.push(r.previous);
+  }
   plot = new uPlot({
     width: 490, height: 240,
     scales: { x: { time: false } },
     axes: [{ label: 't (s)' }, { label: units[kind] || '' }],
-    series: [{}, { label: name, stroke: '#2a6fdb', width: 1.5 }],
+    series,
     cursor: { drag: { x: false, y: false } },
-  }, [times, values], el);
+  }, columns, el);
   plot.over.addEventListener('click', (e) => {
     const t = plot.posToVal(e.offsetX, 'x');
     setFrame((t - desc.start_s) * rate);
   });
 }
 seriesSelect.onchange = () => showSeries().then(() => setFrame(frame));
+
+// --- Markers panel: attach / detach, and fit the poses again on the server -----------------------
+const markerRows = document.querySelector('#markers tbody');
+function fillMarkers() {
+  markerRows.textContent = '';
+  desc.model.markers.forEach((m, i) => {
+    const tr = document.createElement('tr');
+    const rms = desc.per_marker_rms_m[i];
+    const attached = !desc.detached.includes(m.name);
+    tr.innerHTML = `<td><input type="checkbox" ${attached ? 'checked' : ''}></td><td>${m.name}</td><td>${m.segment}</td><td>${rms == null ? '–' : (rms * 1000).toFixed(1)}</td>`;
+    tr.dataset.name = m.name;
+    tr.className = attached ? '' : 'detached';
+    tr.querySelector('input').onchange = (e) => { tr.className = e.target.checked ? '' : 'detached'; };
+    tr.onclick = (e) => { if (e.target.tagName !== 'INPUT') select({ kind: 'model marker', name: m.name }); };
+    markerRows.appendChild(tr);
+  });
+  document.getElementById('fit-status').textContent = `· run ${desc.run}, marker RMS ${(desc.marker_rms_m * 1000).toFixed(1)} mm` +
+    (desc.kinetics_current ? '' : ' · torques, powers and forces are the analysis\' (re-run ID for these poses)');
+  document.getElementById('refit').disabled = !desc.can_refit;
+}
+function detachedNow() {
+  return [...markerRows.querySelectorAll('tr')].filter((tr) => !tr.querySelector('input').checked).map((tr) => tr.dataset.name);
+}
+document.getElementById('attach-all').onclick = () => markerRows.querySelectorAll('input').forEach((c) => { c.checked = true; c.closest('tr').className = ''; });
+document.getElementById('refit').onclick = async () => {
+  const button = document.getElementById('refit'), error = document.getElementById('fit-error');
+  button.disabled = true;
+  error.textContent = '';
+  status.textContent = 'fitting…';
+  try {
+    const q = new URLSearchParams();
+    if (token) q.set('token', token);
+    const r = await fetch(`api/fit${q.toString() ? '?' + q : ''}`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ detached: detachedNow() }) });
+    const text = await r.text();
+    if (!r.ok) throw new Error(text);
+    const result = JSON.parse(text);
+    [desc, data] = await Promise.all([get('api/session'), get('api/frames', true)]);
+    data = new Float32Array(data);
+    run = desc.run;
+    fillMarkers();
+    await showSeries();
+    setFrame(frame);
+    status.textContent = `fit run ${result.run}: marker RMS ${(result.marker_rms_m * 1000).toFixed(1)} mm in ${result.seconds.toFixed(2)} s`;
+  } catch (e) {
+    error.textContent = e.message;
+    status.textContent = 'the fit failed';
+  } finally {
+    button.disabled = !desc.can_refit;
+  }
+};
+fillMarkers();
 
 // --- Layout and start ---------------------------------------------------------------------------
 function resize() {
@@ -303,6 +362,9 @@ window.hdmView = {
   frame: () => frame,
   setFrame,
   plotValue: () => seriesSelect.value,
+  run: () => run,
+  seriesValues: () => (lastSeries ? lastSeries.values.slice() : null),
+  plotSeriesCount: () => (plot ? plot.series.length - 1 : 0),
   // A marker's position on the page (CSS pixels), kind 'model' or 'measured'.
   markerOnScreen(name, kind) {
     const set = kind === 'measured' ? measuredMarkers : modelMarkers;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
 #include "hdm/fit/fit_output.h"
+#include "hdm/fit/pose_fitter.h"
 #include "hdm/io/sto.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/kinematics.h"
@@ -45,10 +47,11 @@ ViewSession load_view_session(const std::string& results_dir) {
   s.track = track_from_angle_table(*s.model, read_sto(angles), angles, diagnostics);
   if (fs::exists(dir / "summary.json")) s.summary = nlohmann::json::parse(read_text_file((dir / "summary.json").string()));
   if (s.summary.contains("trial") && s.summary["trial"].is_string()) s.trial_path = s.summary["trial"].get<std::string>();
+  if (fs::exists(dir / "params.toml")) load_params_file(s.params, (dir / "params.toml").string());
   if (!s.trial_path.empty() && fs::exists(s.trial_path)) {
     // The trial's markers at the track's frames (frame k of the file is at k / rate, the first at 0).
-    const Trial trial = read_trial(s.trial_path);
-    const MarkerData& m = trial.markers;
+    s.trial = std::make_shared<const Trial>(read_trial(s.trial_path));
+    const MarkerData& m = s.trial->markers;
     s.measured.labels = m.labels;
     s.measured.rate_hz = s.track.rate_hz;
     const auto nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -57,6 +60,15 @@ ViewSession load_view_session(const std::string& results_dir) {
       const auto k = static_cast<int>(std::lround(t * m.rate_hz));
       for (int j = 0; j < m.markers(); ++j) s.measured.positions_W.push_back(k >= 0 && k < m.frames() ? m.at(k, j) : nan);
     }
+  }
+  if (s.summary.contains("marker_rms_m") && s.summary["marker_rms_m"].is_number()) s.marker_rms_m = s.summary["marker_rms_m"].get<double>();
+  s.per_marker_rms_m.assign(s.model->markers().size(), std::numeric_limits<double>::quiet_NaN());
+  if (fs::exists(dir / "ik/ik_summary.json")) {
+    const nlohmann::json ik = nlohmann::json::parse(read_text_file((dir / "ik/ik_summary.json").string()));
+    if (ik.contains("per_marker_rms_m") && ik["per_marker_rms_m"].is_object())
+      for (const auto& [name, v] : ik["per_marker_rms_m"].items())
+        if (const auto k = s.model->find_marker(name); k && v.is_number())
+          s.per_marker_rms_m[static_cast<std::size_t>(*k)] = v.get<double>();
   }
   if (fs::exists(dir / "id/grf.mot")) s.feet = read_trial((dir / "id/grf.mot").string()).force_plates;
   if (const std::string t = first_existing(dir, {"id/joint_torques_hdm.sto", "id/joint_torques.sto"}); !t.empty()) s.torques = read_sto(t);
@@ -73,6 +85,11 @@ nlohmann::json view_series(const ViewSession& s) {
     std::vector<double> v;
     for (const Pose& p : s.track.poses) v.push_back(p.q[d] * 180 / std::numbers::pi);
     series["angle_deg"][model.dofs()[static_cast<std::size_t>(d)].name] = v;
+    if (s.previous) {
+      std::vector<double> before;
+      for (const Pose& p : s.previous->poses) before.push_back(p.q[d] * 180 / std::numbers::pi);
+      series["previous_angle_deg"][model.dofs()[static_cast<std::size_t>(d)].name] = before;
+    }
   }
   auto table_series = [&](const TimeSeriesTable& t, const char* key) {
     for (int c = 0; c < t.cols(); ++c) {
@@ -131,12 +148,20 @@ nlohmann::json view_description(const ViewSession& s) {
     links.push_back(k ? *k : -1);
   }
   j["links"] = links;  // per measured marker, the model marker it is linked to (-1: none)
+  j["run"] = s.run;
+  j["kinetics_current"] = s.kinetics_current;
+  j["can_refit"] = s.trial != nullptr;
+  j["marker_rms_m"] = s.marker_rms_m;
+  j["detached"] = s.detached;
+  nlohmann::json rms = nlohmann::json::array();
+  for (double v : s.per_marker_rms_m) rms.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json());
+  j["per_marker_rms_m"] = rms;  // per model marker, null where the fit did not tie it
   j["feet"] = s.feet.size() == 2 ? nlohmann::json::array({"right", "left"}) : nlohmann::json::array();
   // The plotted series' names, by kind (view_series holds their values).
   nlohmann::json names;
   const nlohmann::json all = view_series(s);
   for (const auto& [kind, group] : all.items())
-    if (kind != "time_s")
+    if (kind != "time_s" && kind != "previous_angle_deg")
       for (const auto& [name, values] : group.items()) names[kind].push_back(name);
   j["series"] = names;
   const int per_frame = 7 * static_cast<int>(model.segments().size()) + 3 * static_cast<int>(model.markers().size()) +
@@ -176,6 +201,30 @@ std::string view_frames_blob(const ViewSession& s) {
   std::string blob(out.size() * sizeof(float), '\0');
   std::memcpy(blob.data(), out.data(), blob.size());
   return blob;
+}
+
+void refit_view_session(ViewSession& s, const std::vector<std::string>& detached) {
+  if (s.trial == nullptr) fail("hdm view: the analysed trial ({}) is not readable here, so the fit cannot run again", s.trial_path);
+  const BodyModel& model = *s.model;
+  for (const std::string& name : detached)
+    if (!model.find_marker(name)) fail("hdm view: '{}' is not a marker of model '{}'", name, model.name());
+  FitOptions options;
+  for (const Marker& m : model.markers())
+    if (std::find(detached.begin(), detached.end(), m.name) == detached.end() && s.trial->markers.find(m.name))
+      options.markers.push_back(m.name);
+  if (options.markers.empty()) fail("hdm view: with {} detached no marker of the trial is left to fit", detached.size());
+  const FitResult fit = fit_poses(model, s.trial->markers, s.params, options);
+  if (fit.frames() != s.frames())
+    fail("hdm view: the re-fit has {} frames where the analysis has {}; the trial changed since it was analysed", fit.frames(), s.frames());
+  s.previous = s.track;
+  s.track = fit.track;
+  s.detached = detached;
+  s.marker_rms_m = fit.marker_rms_m;
+  s.per_marker_rms_m.assign(model.markers().size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t k = 0; k < fit.model_marker.size(); ++k)
+    s.per_marker_rms_m[static_cast<std::size_t>(fit.model_marker[k])] = fit.per_marker_rms_m[k];
+  s.kinetics_current = false;
+  ++s.run;
 }
 
 }  // namespace hdm

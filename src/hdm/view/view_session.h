@@ -14,6 +14,7 @@
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/pose_track.h"
+#include "hdm/sim/params.h"
 
 namespace hdm {
 
@@ -26,6 +27,17 @@ struct ViewSession {
   std::vector<ForcePlate> feet;    // id/grf.mot per foot: right, left (empty when absent)
   TimeSeriesTable torques, power;  // id/joint_torques(_hdm).sto and power.sto (empty when absent)
   nlohmann::json summary;          // summary.json
+
+  // Re-fitting from the page (refit_view_session): the trial as read, the analysis' parameters, the
+  // markers the fit ties, and the run before the last one for comparison.
+  std::shared_ptr<const Trial> trial;
+  Params params;
+  std::vector<std::string> detached;     // model markers the last fit left untied
+  std::vector<double> per_marker_rms_m;  // per model marker, from the last fit (NaN: untied or unseen)
+  double marker_rms_m = 0.0;
+  int run = 0;                        // 0: the analysis as written; then each re-fit
+  std::optional<PoseTrack> previous;  // the track of the run before
+  bool kinetics_current = true;       // false once a re-fit has moved the poses from those the torques are of
 
   [[nodiscard]] int frames() const { return track.frames(); }
 };
@@ -47,5 +59,11 @@ nlohmann::json view_series(const ViewSession& session);
 // (x y z, NaN where not seen), then per foot its ground force (N) and centre of pressure (m). The
 // description's "layout" gives the counts.
 std::string view_frames_blob(const ViewSession& session);
+
+// Fits the poses again with the library's fit (fit_poses, the analysis' parameters) to the trial's
+// markers but `detached` ones, as hdm ik would; the run before becomes `previous`, the torques, powers
+// and forces stay those of the analysis (kinetics_current false). Throws hdm::Error naming an unknown
+// marker, or when the trial is gone or no marker would be left.
+void refit_view_session(ViewSession& session, const std::vector<std::string>& detached);
 
 }  // namespace hdm
