@@ -19,6 +19,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
+#include "hdm/sim/params.h"
 
 namespace hdm::cli {
 
@@ -228,6 +229,49 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
       res.status = 400;
       res.set_content(e.what(), "text/plain");
     }
+  });
+  // The parameters the next fit uses: every one with its unit, meaning and value (GET); one changed with
+  // a "section.key=value" assignment, validated by the library (POST {"set": ...}: 400 with its message);
+  // and the set as a TOML parameter file (GET params.toml, loadable by --params).
+  s.server.Get("/api/params", [this](const httplib::Request&, httplib::Response& res) {
+    const std::shared_lock read(impl_->lock);
+    const nlohmann::json values = params_to_json(impl_->session.params);
+    nlohmann::json out = nlohmann::json::array();
+    for (const ParamInfo& p : param_table()) {
+      const auto dot = p.key.find('.');
+      const nlohmann::json* v = nullptr;
+      if (dot != std::string::npos && values.contains(p.key.substr(0, dot)) && values[p.key.substr(0, dot)].contains(p.key.substr(dot + 1)))
+        v = &values[p.key.substr(0, dot)][p.key.substr(dot + 1)];
+      out.push_back({{"key", p.key}, {"unit", p.unit}, {"help", p.help}, {"value", v != nullptr ? *v : nlohmann::json()}});
+    }
+    res.set_content(out.dump(), "application/json");
+  });
+  s.server.Post("/api/params", [this](const httplib::Request& req, httplib::Response& res) {
+    std::string assignment;
+    try {
+      assignment = nlohmann::json::parse(req.body).at("set").get<std::string>();
+    } catch (const std::exception& e) {
+      res.status = 400;
+      res.set_content(fmt::format("hdm view: the request is not {{\"set\": \"section.key=value\"}}: {}", e.what()), "text/plain");
+      return;
+    }
+    const std::unique_lock write(impl_->lock);
+    Params next = impl_->session.params;
+    try {
+      apply_param_override(next, assignment);
+      validate(next);
+    } catch (const Error& e) {
+      res.status = 400;
+      res.set_content(e.what(), "text/plain");
+      return;
+    }
+    impl_->session.params = next;
+    res.set_content(nlohmann::json{{"set", assignment}}.dump(), "application/json");
+  });
+  s.server.Get("/api/params.toml", [this](const httplib::Request&, httplib::Response& res) {
+    const std::shared_lock read(impl_->lock);
+    res.set_header("Content-Disposition", "attachment; filename=\"params.toml\"");
+    res.set_content(format_params(impl_->session.params), "application/toml");
   });
   // One series: ?name=<kind>:<name>, e.g. angle_deg:knee_flexion_r.
   s.server.Get("/api/series", [this](const httplib::Request& req, httplib::Response& res) {

@@ -17,6 +17,7 @@ if (!fs.existsSync(trial)) {
   process.exit(77);
 }
 const results = path.join(work, 'analysis'), shots = path.join(work, 'screenshots');
+let fs_subject = null;
 {
   const { spawnSync } = require('child_process');
   fs.rmSync(results, { recursive: true, force: true });
@@ -58,6 +59,7 @@ function serve(args) {
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
       '--disable-component-update', '--disable-sync', '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
   });
+  fs_subject = fs.readFileSync(path.join(results, 'subject.toml'), 'utf8');
   const server = await serve([]);
   try {
     const page = await browser.newPage({ viewport: { width: 1400, height: 800 } });
@@ -129,6 +131,20 @@ function serve(args) {
     check(await page.evaluate(() => window.hdmView.plotSeriesCount()) === 2, 'the plot shows the new run beside the run before');
     check(/detached/.test(await page.getAttribute('#markers tr[data-name="RKNE"]', 'class')), 'the markers panel shows RKNE detached');
     await page.screenshot({ path: path.join(shots, 'view-refit.png') });
+
+    // An invalid CFM is refused with the library's message, shown beside the field.
+    await page.click('#params-panel summary');
+    const cfm = page.locator('#params tr[data-key="fit.marker_cfm"] input');
+    await cfm.fill('-1');
+    await cfm.press('Enter');
+    await page.waitForFunction(() => document.querySelector('#params tr[data-key="fit.marker_cfm"] .message').textContent.length > 0, null, { timeout: 10000 });
+    const message = await page.textContent('#params tr[data-key="fit.marker_cfm"] .message');
+    console.log(`fit.marker_cfm = -1: "${message}"`);
+    check(/marker_cfm/.test(message), 'an invalid CFM is refused with the library\'s message naming it');
+    await page.screenshot({ path: path.join(shots, 'view-params.png') });
+    // The model saved from the page is the library's file.
+    const saved = await page.evaluate(async () => (await fetch('files/subject.toml')).text());
+    check(saved === fs_subject, 'the model saved from the page is the subject.toml hdm analyze wrote');
 
     const fps = await page.evaluate(() => window.hdmView.measureFps(3));
     console.log(`playback: ${fps.toFixed(1)} frames drawn per second in headless chromium (software GL), full scene`);

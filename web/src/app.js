@@ -327,6 +327,32 @@ document.getElementById('refit').onclick = async () => {
 };
 fillMarkers();
 
+// --- Parameters panel: each edit goes through the library's validation ---------------------------
+async function fillParams() {
+  const rows = document.querySelector('#params tbody');
+  rows.textContent = '';
+  for (const p of await get('api/params')) {
+    if (p.value === null || typeof p.value === 'object') continue;  // vectors and tables are edited in a parameter file
+    const tr = document.createElement('tr');
+    tr.dataset.key = p.key;
+    tr.innerHTML = `<td title="${p.help.replace(/"/g, '&quot;')}">${p.key}</td><td><input value="${p.value}"></td><td>${p.unit}</td><td class="message"></td>`;
+    const input = tr.querySelector('input'), message = tr.querySelector('.message');
+    input.onchange = async () => {
+      const q = new URLSearchParams();
+      if (token) q.set('token', token);
+      const r = await fetch(`api/params${q.toString() ? '?' + q : ''}`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ set: `${p.key}=${input.value}` }) });
+      message.textContent = r.ok ? '' : await r.text();
+      input.classList.toggle('error', !r.ok);
+    };
+    rows.appendChild(tr);
+  }
+  if (token) {
+    document.getElementById('save-params').href = `api/params.toml?token=${encodeURIComponent(token)}`;
+    document.getElementById('save-model').href = `files/subject.toml?token=${encodeURIComponent(token)}`;
+  }
+}
+fillParams();
+
 // --- Layout and start ---------------------------------------------------------------------------
 function resize() {
   const wdt = host.clientWidth, hgt = host.clientHeight;
