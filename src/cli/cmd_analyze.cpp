@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "cli/analyze_run.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "hdm/io/ground_loads.h"
@@ -13,23 +14,41 @@
 
 namespace hdm::cli {
 
+void run_analyze(AnalyzeRun& o) {
+  OutputFolder out(o.out, input_files(o.model, o.params, {o.trial, o.static_trial, o.grf, o.compare_grf}), command_line());
+  AnalysisOptions& ao = o.analysis;
+  finish_fit_options(ao.fit, o.solver, o.trial_options.strict);
+  const Params params = load_params(o.params);
+  const ReadOptions ro = read_options(o.trial_options);
+  const Trial trial = read_trial(o.trial, ro);
+  Trial still;
+  if (!o.static_trial.empty()) still = read_trial(o.static_trial, ro);
+  ao.calibrate = o.model.model_path.empty();
+  ao.calibration.mass_kg = o.model.mass_kg;
+  ao.calibration.height_m = o.model.height_m;
+  ao.dynamics.id.support = choose_support(o.support, !o.grf.empty() || o.force_plates);
+  if (!o.grf.empty()) ao.dynamics.plates = read_grf_plates(o.grf, ro);
+  if (!o.compare_grf.empty()) ao.dynamics.plates = read_grf_plates(o.compare_grf, ro);
+  ModelOptions start = o.model;
+  if (ao.calibrate) start.mass_kg.reset();  // calibration rescales to the mass at the end
+  std::string markerset;
+  const ModelSpec spec = load_model_spec(start, trial, params, markerset);
+  StageBars bars(!o.json);
+  AnalysisResult r = analyze_trial(spec, trial, o.static_trial.empty() ? nullptr : &still, params, ao, std::ref(bars));
+  bars.done();
+  r.markerset = markerset;
+  enforce_quality(r.quality, o.accept_poor, o.trial);
+  const AnalysisContext context{o.trial, o.static_trial, {}};
+  write_analysis(out, r, params, context);
+  out.commit();
+  if (o.json)
+    print_json(analysis_summary(r, context));
+  else
+    fmt::print("{}", analysis_text(r, context, o.out));
+}
+
 void register_analyze_command(CLI::App& app) {
-  struct Opts {
-    std::string trial;
-    std::string static_trial;
-    std::string out = "analysis";
-    std::string grf;
-    std::string compare_grf;
-    bool force_plates = false;
-    std::string support = "distributed";
-    AnalysisOptions analysis;
-    ModelOptions model;
-    ParamOptions params;
-    TrialOptions trial_options;
-    std::string solver = "dense";
-    bool json = false;
-    bool accept_poor = false;
-  };
+  using Opts = AnalyzeRun;
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
       "analyze",
@@ -39,7 +58,8 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_option("--static", o->static_trial, "static trial for calibration")->check(CLI::ExistingPath);
   cmd->add_option("-o,--out", o->out, "output folder")->capture_default_str();
   auto* grf = cmd->add_option("--grf", o->grf, "measured ground forces: an OpenSim GRF .mot applied to the feet")->check(CLI::ExistingFile);
-  auto* plates = cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);
+  auto* plates =
+      cmd->add_flag("--force-plates", o->force_plates, "measured ground forces from the trial's C3D force plates")->excludes(grf);
   cmd->add_option("--compare-grf", o->compare_grf,
                   "measured ground forces (OpenSim GRF .mot) compared with the estimate, not applied (contact_vs_plates)")
       ->check(CLI::ExistingFile)
@@ -58,38 +78,7 @@ void register_analyze_command(CLI::App& app) {
   add_fit_options(cmd, o->analysis.fit, o->solver);
   cmd->add_flag("--json", o->json, "print summary.json to stdout");
   add_accept_poor_option(cmd, o->accept_poor);
-  cmd->callback([o] {
-    OutputFolder out(o->out, input_files(o->model, o->params, {o->trial, o->static_trial, o->grf, o->compare_grf}), command_line());
-    AnalysisOptions& ao = o->analysis;
-    finish_fit_options(ao.fit, o->solver, o->trial_options.strict);
-    const Params params = load_params(o->params);
-    const ReadOptions ro = read_options(o->trial_options);
-    const Trial trial = read_trial(o->trial, ro);
-    Trial still;
-    if (!o->static_trial.empty()) still = read_trial(o->static_trial, ro);
-    ao.calibrate = o->model.model_path.empty();
-    ao.calibration.mass_kg = o->model.mass_kg;
-    ao.calibration.height_m = o->model.height_m;
-    ao.dynamics.id.support = choose_support(o->support, !o->grf.empty() || o->force_plates);
-    if (!o->grf.empty()) ao.dynamics.plates = read_grf_plates(o->grf, ro);
-    if (!o->compare_grf.empty()) ao.dynamics.plates = read_grf_plates(o->compare_grf, ro);
-    ModelOptions start = o->model;
-    if (ao.calibrate) start.mass_kg.reset();  // calibration rescales to the mass at the end
-    std::string markerset;
-    const ModelSpec spec = load_model_spec(start, trial, params, markerset);
-    StageBars bars(!o->json);
-    AnalysisResult r = analyze_trial(spec, trial, o->static_trial.empty() ? nullptr : &still, params, ao, std::ref(bars));
-    bars.done();
-    r.markerset = markerset;
-    enforce_quality(r.quality, o->accept_poor, o->trial);
-    const AnalysisContext context{o->trial, o->static_trial, {}};
-    write_analysis(out, r, params, context);
-    out.commit();
-    if (o->json)
-      print_json(analysis_summary(r, context));
-    else
-      fmt::print("{}", analysis_text(r, context, o->out));
-  });
+  cmd->callback([o] { run_analyze(*o); });
 }
 
 }  // namespace hdm::cli

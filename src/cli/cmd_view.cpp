@@ -8,6 +8,7 @@
 #include <random>
 #include <thread>
 
+#include "cli/analyze_run.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "cli/view_server.h"
@@ -37,6 +38,7 @@ void register_view_command(CLI::App& app) {
     std::string host = "127.0.0.1";
     int port = 8177;
     bool open = false;
+    AnalyzeRun analyze;  // for a TRIAL: analysed first, as hdm analyze would
   };
   auto o = std::make_shared<Opts>();
   auto* cmd =
@@ -45,9 +47,16 @@ void register_view_command(CLI::App& app) {
                          "markers linked and coloured by distance, the floor, each foot's ground force at its centre of pressure) and "
                          "plots of any DOF's angle (deg), torque (N m) and power (W) and of the ground forces (N), synced to the time "
                          "cursor. Serves on loopback; Ctrl-C stops it");
-  cmd->add_option("RESULTS", o->results, "an hdm analyze results folder (subject.toml, ik/angles.mot, id/, summary.json)")
+  cmd->add_option("RESULTS", o->results,
+                  "an hdm analyze results folder (subject.toml, ik/angles.mot, id/, summary.json), or a TRIAL (.c3d, .trc, .csv, "
+                  ".amc, .bvh), which is analysed first as hdm analyze does, into --out")
       ->required()
-      ->check(CLI::ExistingDirectory);
+      ->check(CLI::ExistingPath);
+  cmd->add_option("--static", o->analyze.static_trial, "a TRIAL's static trial for calibration")->check(CLI::ExistingFile);
+  cmd->add_option("--model", o->analyze.model.model_path, "a TRIAL's body model (TOML; default: calibrated from the trial)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--mass", o->analyze.model.mass_kg, "a TRIAL's subject body mass (kg)")->check(CLI::Range(1.0, 500.0));
+  cmd->add_option("-o,--out", o->analyze.out, "where a TRIAL's analysis is written (default: <trial name>_analysis)");
   cmd->add_option("--port", o->port, "TCP port (0: any free port, printed)")->check(CLI::Range(0, 65535))->capture_default_str();
   cmd->add_option("--host", o->host,
                   "address to listen on; anything but loopback (e.g. 0.0.0.0 for a lab server) prints a random access token that every "
@@ -55,6 +64,13 @@ void register_view_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--open", o->open, "open the page in the browser (xdg-open)");
   cmd->callback([o] {
+    if (!std::filesystem::is_directory(o->results)) {
+      AnalyzeRun& a = o->analyze;
+      a.trial = o->results;
+      if (a.out.empty() || a.out == "analysis") a.out = std::filesystem::path(o->results).stem().string() + "_analysis";
+      run_analyze(a);
+      o->results = a.out;
+    }
     ViewServerOptions so;
     so.host = o->host;
     so.port = o->port;

@@ -249,7 +249,9 @@ TEST(ViewApi, ReFittingWithoutAMarkerMakesANewRun) {
   EXPECT_FALSE(d["kinetics_current"].get<bool>());
   const auto markers = d["model"]["markers"];
   for (std::size_t k = 0; k < markers.size(); ++k)
-    if (markers[k]["name"] == "RKNE") EXPECT_TRUE(d["per_marker_rms_m"][k].is_null());
+    if (markers[k]["name"] == "RKNE") {
+      EXPECT_TRUE(d["per_marker_rms_m"][k].is_null());
+    }
   const auto second = c.Get("/api/frames");
   ASSERT_TRUE(second);
   ASSERT_EQ(second->body.size(), first->body.size());
@@ -263,6 +265,19 @@ TEST(ViewApi, ReFittingWithoutAMarkerMakesANewRun) {
     EXPECT_EQ(bad->status, 400);
     EXPECT_THAT(bad->body, HasSubstr(message));
   }
+}
+
+// hdm view TRIAL analyses it first (into --out), as hdm analyze would, then serves the folder.
+TEST(ViewApi, ATrialIsAnalysedFirst) {
+  const std::string dir = test::temp_dir("view_trial");
+  ASSERT_EQ(test::run_hdm("synth --motion walk --strides 1 -o " + dir + "/walk.c3d").status, 0);
+  const Served s(dir + "/walk.c3d", {"--mass", "70", "-o", dir + "/out"});
+  ASSERT_GT(s.port, 0) << s.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/report.html"));
+  const nlohmann::json d = nlohmann::json::parse(s.client().Get("/api/session")->body);
+  EXPECT_EQ(d["results_dir"].get<std::string>(), dir + "/out");
+  EXPECT_NEAR(d["model"]["mass_kg"].get<double>(), 70.0, 1e-6);
 }
 
 TEST(ViewApi, AFolderThatIsNotAnAnalysisIsAClearError) {
