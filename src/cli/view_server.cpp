@@ -121,9 +121,9 @@ struct ViewServer::Impl {
   std::atomic<bool> running{false};    // one run at a time
 
   void rebuild() {
-    description = view_description(session).dump();
-    frames = view_frames_blob(session);
     series = view_series(session);
+    description = view_description(session, series).dump();
+    frames = view_frames_blob(session);
   }
   int port = 0;
 

@@ -101,6 +101,20 @@ TimeSeriesTable opensim_angle_table(const BodyModel& model, const PoseTrack& tra
 
 namespace {
 
+// A track with no poses yet, on an angle table's clock: its rate from the time column (rows - 1 over
+// the span), its start the first time. Throws naming `name` for fewer than two rows or a time column
+// that does not increase.
+PoseTrack empty_track_of(const TimeSeriesTable& table, const std::string& name) {
+  if (table.rows() < 2 || table.time_s.size() < 2) fail("{}: needs at least 2 rows of joint angles, has {}", name, table.rows());
+  const double span_s = table.time_s.back() - table.time_s.front();
+  if (!(span_s > 0.0) || !std::isfinite(span_s))
+    fail("{}: the time column runs from {} to {} s; it must increase", name, table.time_s.front(), table.time_s.back());
+  PoseTrack track;
+  track.rate_hz = static_cast<double>(table.time_s.size() - 1) / span_s;
+  track.start_s = table.time_s.front();
+  return track;
+}
+
 // An OpenSim-coordinates table (--coordinates opensim) back to poses: it carries every segment through
 // the coordinates that complete hdm's body (opensim_coordinates.h).
 PoseTrack track_from_opensim_table(const BodyModel& model, const TimeSeriesTable& table, const std::string& name) {
@@ -120,13 +134,7 @@ PoseTrack track_from_opensim_table(const BodyModel& model, const TimeSeriesTable
         "{}: holds OpenSim coordinates without {} of those that place every hdm segment ({}); an OpenSim model's own IK carries "
         "fewer joints than hdm's body. Give hdm the angles_hdm.mot written beside it, or the marker trial",
         name, missing.size(), fmt::join(missing, ", "));
-  if (table.rows() < 2 || table.time_s.size() < 2) fail("{}: needs at least 2 rows of joint angles, has {}", name, table.rows());
-  const double span_s = table.time_s.back() - table.time_s.front();
-  if (!(span_s > 0.0) || !std::isfinite(span_s))
-    fail("{}: the time column runs from {} to {} s; it must increase", name, table.time_s.front(), table.time_s.back());
-  PoseTrack track;
-  track.rate_hz = static_cast<double>(table.time_s.size() - 1) / span_s;
-  track.start_s = table.time_s.front();
+  PoseTrack track = empty_track_of(table, name);
   const double k = table.in_degrees ? std::numbers::pi / 180.0 : 1.0;
   std::vector<double> v(static_cast<std::size_t>(map.size()), 0.0);
   for (int r = 0; r < table.rows(); ++r) {
@@ -151,13 +159,7 @@ PoseTrack track_from_angle_table(const BodyModel& model, const TimeSeriesTable& 
                          (table.find("knee_angle_r") && !table.find("knee_flexion_r") && model.find_dof("knee_flexion_r"));
     if (opensim) return track_from_opensim_table(model, table, name);
   }
-  if (table.rows() < 2 || table.time_s.size() < 2) fail("{}: needs at least 2 rows of joint angles, has {}", name, table.rows());
-  const double span_s = table.time_s.back() - table.time_s.front();
-  if (!(span_s > 0.0) || !std::isfinite(span_s))
-    fail("{}: the time column runs from {} to {} s; it must increase", name, table.time_s.front(), table.time_s.back());
-  PoseTrack track;
-  track.rate_hz = static_cast<double>(table.time_s.size() - 1) / span_s;
-  track.start_s = table.time_s.front();
+  PoseTrack track = empty_track_of(table, name);
   const double k = table.in_degrees ? std::numbers::pi / 180.0 : 1.0;
   std::vector<int> dof_col(static_cast<std::size_t>(model.dof_count()), -1);
   std::vector<std::string> missing;

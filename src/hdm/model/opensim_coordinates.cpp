@@ -12,10 +12,7 @@
 
 namespace hdm {
 
-namespace {
-
-// Columns: the OpenSim axes (x forward, y up, z right) in an hdm segment or world frame.
-const Mat3& os_axes() {
+const Mat3& opensim_axes() {
   static const Mat3 C = [] {
     Mat3 m;
     m << 0, 0, 1,  //
@@ -25,6 +22,8 @@ const Mat3& os_axes() {
   }();
   return C;
 }
+
+namespace {
 
 // The OpenSim ground from the hdm world: the y-up file frame every OpenSim writer uses, p_G = R_WF^T p_W.
 const Mat3& ground_from_world() {
@@ -166,7 +165,7 @@ std::string OpenSimCoordinates::force_name(int i) const {
 }
 
 void OpenSimCoordinates::coordinates(const Pose& pose, const SegmentPoses& sp, double* out) const {
-  const Mat3& C = os_axes();
+  const Mat3& C = opensim_axes();
   const Mat3& G = ground_from_world();
   const auto root = static_cast<std::size_t>(model_->root_segment());
   const Vec3 pelvis_angles = cardan_zxy(G * sp.R_W[root] * C);
@@ -194,7 +193,7 @@ void OpenSimCoordinates::coordinates(const Pose& pose, const SegmentPoses& sp, d
 }
 
 Pose OpenSimCoordinates::pose(const double* values) const {
-  const Mat3& C = os_axes();
+  const Mat3& C = opensim_axes();
   const Mat3& G = ground_from_world();
   const BodyModel& model = *model_;
   Pose p = reference_pose(model);
@@ -230,7 +229,7 @@ Pose OpenSimCoordinates::pose(const double* values) const {
 
 void OpenSimCoordinates::forces(const SegmentPoses& sp, const double* joint_torque_W, const double* tau, const Vec3& residual_force_W,
                                 const Vec3& residual_torque_W, double* out) const {
-  const Mat3& C = os_axes();
+  const Mat3& C = opensim_axes();
   const Mat3& G = ground_from_world();
   const auto root = static_cast<std::size_t>(model_->root_segment());
   // Pelvis: the residual torque on the rate axes of its Cardan angles in the ground, the force in the ground.

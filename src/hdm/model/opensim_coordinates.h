@@ -55,6 +55,10 @@ std::string_view to_string(CoordinateConvention convention);
 // error otherwise), so that a run refuses before any computing.
 CoordinateConvention coordinate_convention_for(const BodyModel& model, std::string_view text, std::string_view where);
 
+// Columns: OpenSim's axes (x forward, y up, z right) in an hdm segment or world frame, so that a
+// vector's OpenSim-style components are C^T v (the relabelling the header describes).
+const Mat3& opensim_axes();
+
 // Z-X-Y Cardan angles (a, b, c) of R = Rz(a) Rx(b) Ry(c); b in [-pi/2, pi/2] (gimbal lock at |b| = pi/2).
 Vec3 cardan_zxy(const Mat3& R);
 Mat3 from_cardan_zxy(const Vec3& angles);

@@ -20,19 +20,9 @@ using xml_text::attribute;
 using xml_text::number;
 using xml_text::vec;
 
-// Columns: OpenSim's body axes (x forward, y up, z right) in an hdm segment frame; p_os = C^T p_S.
-const Mat3& os_axes() {
-  static const Mat3 C = [] {
-    Mat3 m;
-    m << 0, 0, 1,  //
-        1, 0, 0,   //
-        0, 1, 0;
-    return m;
-  }();
-  return C;
-}
+// A segment-frame vector in OpenSim-style components (opensim_coordinates.h): C^T v.
 Vec3 os(const Vec3& v_S) {
-  return os_axes().transpose() * v_S;
+  return opensim_axes().transpose() * v_S;
 }
 
 // A unit vector perpendicular to a (and to b when b is not parallel to a).
@@ -139,7 +129,7 @@ std::string osim_from_model(const BodyModel& model, const Vec3& gravity_m_s2) {
   std::string bodies;
   for (std::size_t s = 0; s < model.segments().size(); ++s) {
     const Segment& seg = model.segments()[s];
-    const Mat3 I = os_axes().transpose() * seg.mass.inertia_kg_m2 * os_axes();
+    const Mat3 I = opensim_axes().transpose() * seg.mass.inertia_kg_m2 * opensim_axes();
     bodies += fmt::format(
         "{0}<Body name=\"{1}\">\n{0}  <attached_geometry>\n{2}{0}  </attached_geometry>\n{0}  <mass>{3}</mass>\n"
         "{0}  <mass_center>0 0 0</mass_center>\n{0}  <inertia>{4} {5} {6} {7} {8} {9}</inertia>\n{0}</Body>\n",

@@ -109,7 +109,7 @@ nlohmann::json view_series(const ViewSession& s) {
   return series;
 }
 
-nlohmann::json view_description(const ViewSession& s) {
+nlohmann::json view_description(const ViewSession& s, const nlohmann::json& series) {
   const BodyModel& model = *s.model;
   nlohmann::json j;
   nlohmann::json segments = nlohmann::json::array();
@@ -159,8 +159,7 @@ nlohmann::json view_description(const ViewSession& s) {
   j["feet"] = s.feet.size() == 2 ? nlohmann::json::array({"right", "left"}) : nlohmann::json::array();
   // The plotted series' names, by kind (view_series holds their values).
   nlohmann::json names;
-  const nlohmann::json all = view_series(s);
-  for (const auto& [kind, group] : all.items())
+  for (const auto& [kind, group] : series.items())
     if (kind != "time_s" && kind != "previous_angle_deg")
       for (const auto& [name, values] : group.items()) names[kind].push_back(name);
   j["series"] = names;

@@ -47,9 +47,9 @@ struct ViewSession {
 // out (the description says which).
 ViewSession load_view_session(const std::string& results_dir);
 
-// The description the front end starts from; its "series" holds the plottable series' names by kind
-// (angle_deg, torque_nm, power_w, grf_n).
-nlohmann::json view_description(const ViewSession& session);
+// The description the front end starts from; its "series" holds the names, by kind (angle_deg,
+// torque_nm, power_w, grf_n), of the plottable series `series` (view_series of the same session) holds.
+nlohmann::json view_description(const ViewSession& session, const nlohmann::json& series);
 // Every plottable series, per frame: {"time_s": [...], "angle_deg": {dof: [...]}, "torque_nm": {column:
 // [...]}, "power_w": {...}, "grf_n": {"right_vertical": [...], "left_vertical": [...]}}.
 nlohmann::json view_series(const ViewSession& session);
