@@ -3,8 +3,11 @@
 // Usage: node view_e2e.cjs HDM_EXE CMU_C3D WORK_DIR WEB_DIR (analyses the trial into WORK_DIR/analysis,
 // screenshots into WORK_DIR/screenshots; exits 77, a skip, only when the shared trial is absent)
 // Checks: the page loads the session; the scene has the model's 21 segments; scrubbing to a frame
-// moves a marker on screen, and the pixel there is the marker's colour; clicking the plot seeks; the
-// token is enforced when serving beyond loopback. It prints playback frames per second (a measurement,
+// moves a marker on screen, and the pixel there is the marker's colour; clicking the plot seeks; a
+// re-fit without a marker changes the plot; bad CFM and joint-limit values are refused with the
+// library's messages; "update anchor" puts a model marker on the measured one; an ID run from the page
+// shows progress and the two runs side by side; a cancelled calibration changes nothing; the saved model
+// is the library's file; a second page is read-only; the token is enforced when serving beyond loopback. It prints playback frames per second (a measurement,
 // not an assertion) and saves screenshots.
 'use strict';
 const { spawn } = require('child_process');
@@ -21,6 +24,7 @@ let fs_subject = null;
 {
   const { spawnSync } = require('child_process');
   fs.rmSync(results, { recursive: true, force: true });
+  fs.rmSync(`${results}_view_runs`, { recursive: true, force: true });
   const r = spawnSync(hdm, ['analyze', trial, '-o', results], { encoding: 'utf8' });
   if (r.status !== 0) {
     console.error(`hdm analyze ${trial} failed: ${r.stdout}${r.stderr}`);
@@ -143,8 +147,70 @@ function serve(args) {
     check(/marker_cfm/.test(message), 'an invalid CFM is refused with the library\'s message naming it');
     await page.screenshot({ path: path.join(shots, 'view-params.png') });
     // The model saved from the page is the library's file.
-    const saved = await page.evaluate(async () => (await fetch('files/subject.toml')).text());
-    check(saved === fs_subject, 'the model saved from the page is the subject.toml hdm analyze wrote');
+    const saved = await page.evaluate(async () => (await fetch('api/model.toml')).text());
+    check(saved === fs_subject, 'the model saved from the page, before any edit, is the subject.toml hdm analyze wrote');
+
+    // A joint limit beyond the model's checks is refused with the library's message beside it.
+    await page.click('#joints-panel summary');
+    const hi = page.locator('#joints tr[data-dof="knee_flexion_r"] input.hi');
+    await hi.fill('270');
+    await hi.press('Enter');
+    await page.waitForFunction(() => document.querySelector('#joints tr[data-dof="knee_flexion_r"] .message').textContent.length > 0, null, { timeout: 10000 });
+    const limitMessage = await page.textContent('#joints tr[data-dof="knee_flexion_r"] .message');
+    console.log(`knee_flexion_r up to 270 deg: "${limitMessage}"`);
+    check(/180/.test(limitMessage), 'a knee limit of 270 deg is refused with the model\'s message');
+
+    // Update anchor: at frame 100, LKNE's model point onto the measured marker; on screen they meet.
+    await page.evaluate(() => window.hdmView.setFrame(99));
+    await page.click('#markers tr[data-name="LKNE"] td:nth-child(2)');
+    await page.waitForSelector('#marker-editor:not([hidden])');
+    const apart = await page.evaluate(() => {
+      const a = window.hdmView.markerOnScreen('LKNE', 'model'), b = window.hdmView.markerOnScreen('LKNE', 'measured');
+      return Math.hypot(a.x - b.x, a.y - b.y);
+    });
+    await page.click('#anchor-one');
+    await page.waitForFunction(() => /model edited/.test(document.getElementById('status').textContent), null, { timeout: 20000 });
+    const met = await page.evaluate(() => {
+      const a = window.hdmView.markerOnScreen('LKNE', 'model'), b = window.hdmView.markerOnScreen('LKNE', 'measured');
+      return Math.hypot(a.x - b.x, a.y - b.y);
+    });
+    check(met < 1.0 && apart > met, `after "update anchor" LKNE's model point is on the measured marker at frame 100 (${apart.toFixed(1)} px apart before, ${met.toFixed(2)} px after)`);
+    await page.screenshot({ path: path.join(shots, 'view-marker-editor.png') });
+
+    // Inverse dynamics run again on the server: its progress, the new run, the two runs side by side.
+    const t3 = Date.now();
+    await page.click('#run-id');
+    await page.waitForFunction(() => window.hdmView.run() === 2, null, { timeout: 120000 });
+    await page.waitForFunction(() => document.querySelectorAll('#compare tr').length > 0, null, { timeout: 20000 });
+    console.log(`ID run from the page: ${await page.textContent('#status')} (${Date.now() - t3} ms from the click)`);
+    check(await page.evaluate(() => document.getElementById('run-progress').value) === 100, 'the run\'s progress bar reached its end');
+    const columns = await page.evaluate(() => document.querySelector('#compare tr').children.length);
+    check(columns === 3, `the last two runs are compared side by side (${columns - 1} columns)`);
+    check(await page.evaluate(() => window.hdmView.plotSeriesCount()) === 2, 'the plot shows the new run beside the run before');
+    await page.screenshot({ path: path.join(shots, 'view-run-id.png') });
+
+    // A calibration started and cancelled leaves the session as it was.
+    await page.click('#run-calibrate');
+    await page.waitForFunction(() => !document.getElementById('run-cancel').disabled, null, { timeout: 10000 });
+    await page.click('#run-cancel');
+    await page.waitForFunction(() => /cancelled/.test(document.getElementById('run-status').textContent), null, { timeout: 60000 });
+    check(await page.evaluate(() => window.hdmView.run()) === 2, 'a cancelled calibration leaves run 2 shown');
+
+    // The model saved now is the edited one the run used and wrote.
+    const edited = await page.evaluate(async () => (await fetch('api/model.toml')).text());
+    const runModel = fs.readFileSync(path.join(`${results}_view_runs`, 'run-2', 'subject.toml'), 'utf8');
+    check(edited === runModel && edited !== fs_subject, 'the model saved after the edit is the subject.toml the ID run wrote, not the first one');
+
+    // A second page sees the same session, read-only.
+    const other = await (await browser.newContext({ viewport: { width: 1400, height: 800 } })).newPage();
+    await other.goto(server.url);
+    await other.waitForFunction(() => window.hdmView && window.hdmView.ready && window.hdmView.readOnly(), null, { timeout: 20000 });
+    check(await other.evaluate(() => window.hdmView.run()) === 2, 'a second page shows the same run');
+    check(await other.isVisible('#role'), 'a second page says it is read-only');
+    check(await other.isDisabled('#run-id') && await other.isDisabled('#refit'), 'a second page cannot start a run');
+    const refused = await other.evaluate(async () => (await fetch('api/params', { method: 'POST', body: JSON.stringify({ set: 'contact.cfm=1e-5' }) })).status);
+    check(refused === 403, `a second page's change is refused (HTTP ${refused})`);
+    await other.screenshot({ path: path.join(shots, 'view-second-page.png') });
 
     const fps = await page.evaluate(() => window.hdmView.measureFps(3));
     console.log(`playback: ${fps.toFixed(1)} frames drawn per second in headless chromium (software GL), full scene`);

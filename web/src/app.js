@@ -16,10 +16,18 @@ async function get(path, binary, params = {}) {
   return binary ? r.arrayBuffer() : r.json();
 }
 
+// A change sent to the server: {ok, status, text}. A refused change's text is the library's message.
+async function post(path, body) {
+  const q = new URLSearchParams();
+  if (token) q.set('token', token);
+  const r = await fetch(q.toString() ? `${path}?${q}` : path, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
+  return { ok: r.ok, status: r.status, text: await r.text() };
+}
+
 const timings = { start: performance.now() };
 let desc, data;
 try {
-  [desc, data] = await Promise.all([get('api/session'), get('api/frames', true)]);
+  [desc, data] = await (window.hdmFetched || Promise.all([get('api/session'), get('api/frames', true)]));
 } catch (e) {
   status.textContent = e.message;
   status.className = 'error';
@@ -70,9 +78,7 @@ function sideColor(name) {
   if (name.endsWith('_l')) return 0x6bb38e;
   return 0xb9b3a8;
 }
-const segmentGroups = [], pickable = [];
-for (const seg of desc.model.segments) {
-  const s = seg.shape;
+function segmentGeometry(s) {
   let g;
   if (s.type === 'sphere') g = new THREE.SphereGeometry(s.radius_m, 24, 16);
   else if (s.type === 'box') g = new THREE.BoxGeometry(s.size_m[0], s.size_m[1], s.size_m[2]);
@@ -81,12 +87,17 @@ for (const seg of desc.model.segments) {
     if (s.axis === 0) g.rotateZ(-Math.PI / 2);
     if (s.axis === 2) g.rotateX(Math.PI / 2);
   }
-  const mesh = new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: sideColor(seg.name) }));
+  return g;
+}
+const segmentGroups = [], segmentMeshes = [], pickable = [];
+for (const seg of desc.model.segments) {
+  const mesh = new THREE.Mesh(segmentGeometry(seg.shape), new THREE.MeshLambertMaterial({ color: sideColor(seg.name) }));
   mesh.userData = { kind: 'segment', name: seg.name, mass: seg.mass_kg };
   const group = new THREE.Group();
   group.add(mesh);
   scene.add(group);
   segmentGroups.push(group);
+  segmentMeshes.push(mesh);
   pickable.push(mesh);
 }
 // Markers are drawn over the body (no depth test), as the paper's GUI shows them; a measured marker is
@@ -178,7 +189,7 @@ function setFrame(k) {
   }
   scrub.value = frame;
   document.getElementById('time').textContent = `frame ${frame + 1} of ${frames} · t = ${(desc.start_s + frame / rate).toFixed(3)} s`;
-  if (plot) plot.setCursor({ left: plot.valToPos(desc.start_s + frame / rate, 'x'), top: 10 });
+  if (plot && !plot.gaitCycle) plot.setCursor({ left: plot.valToPos(desc.start_s + frame / rate, 'x'), top: 10 });
   render();
 }
 
@@ -230,25 +241,68 @@ function select(info) {
   const el = document.getElementById('selection');
   if (!info) { el.textContent = 'click a segment or a marker'; return; }
   el.textContent = info.kind === 'segment' ? `segment ${info.name} (${info.mass.toFixed(2)} kg)` : `${info.kind} ${info.name}`;
+  if (info.kind !== 'segment') editMarker(info.name);
 }
 
 // --- Plots --------------------------------------------------------------------------------------
 const seriesSelect = document.getElementById('series');
-const units = { angle_deg: 'deg', torque_nm: 'N m', power_w: 'W', grf_n: 'N' };
-for (const [kind, names] of Object.entries(desc.series)) {
-  for (const name of names) {
-    const o = document.createElement('option');
-    o.value = `${kind}:${name}`;
-    o.textContent = `${name} (${units[kind] || kind})`;
-    seriesSelect.appendChild(o);
+const units = { angle_deg: 'deg', torque_nm: 'N m', power_w: 'W', grf_n: 'N', residual_n: 'N', residual_nm: 'N m', marker_error_mm: 'mm' };
+const groups = { angle_deg: 'angles', torque_nm: 'torques', power_w: 'powers', grf_n: 'ground forces', residual_n: 'residual forces',
+  residual_nm: 'residual moments', marker_error_mm: 'marker errors' };
+function fillSeriesList() {
+  const keep = seriesSelect.value;
+  seriesSelect.textContent = '';
+  for (const [kind, names] of Object.entries(desc.series)) {
+    const group = document.createElement('optgroup');
+    group.label = groups[kind] || kind;
+    for (const name of names) {
+      const o = document.createElement('option');
+      o.value = `${kind}:${name}`;
+      o.textContent = `${name} (${units[kind] || kind})`;
+      group.appendChild(o);
+    }
+    seriesSelect.appendChild(group);
   }
+  if (desc.gait_cycle.length) {  // the strides' mean and SD from gait_cycle.csv, over % of the stride
+    const group = document.createElement('optgroup');
+    group.label = 'over the gait cycle (mean ± SD of the strides)';
+    for (const q of desc.gait_cycle) {
+      const o = document.createElement('option');
+      o.value = `gait:${q}`;
+      o.textContent = `${q}, gait cycle`;
+      group.appendChild(o);
+    }
+    seriesSelect.appendChild(group);
+  }
+  if ([...seriesSelect.options].some((o) => o.value === keep)) seriesSelect.value = keep;
 }
+fillSeriesList();
 const preferred = ['angle_deg:knee_flexion_r', 'angle_deg:hip_flexion_r'].find((k) => [...seriesSelect.options].some((o) => o.value === k));
 if (preferred) seriesSelect.value = preferred;
 let plot = null, times = null, lastSeries = null, run = desc.run;
+// A quantity over the gait cycle: each side's mean, with mean ± SD dashed; x is % of the stride.
+async function showGaitCycle(quantity) {
+  const r = await get('api/gait_cycle', false, { quantity });
+  if (seriesSelect.value !== `gait:${quantity}`) return;
+  const el = document.getElementById('plot');
+  if (plot) plot.destroy();
+  const percent = Array.from({ length: 101 }, (_, i) => i);
+  const series = [{}], columns = [percent];
+  for (const [side, color] of [['right', '#c0704b'], ['left', '#4f9a73']]) {
+    const c = r[side];
+    if (!c) continue;
+    const band = (k) => c.mean.map((m, i) => (m == null || c.sd[i] == null ? null : m + k * c.sd[i]));
+    series.push({ label: `${side} mean`, stroke: color, width: 1.5 }, { label: '+SD', stroke: color, dash: [3, 3], width: 1 }, { label: '-SD', stroke: color, dash: [3, 3], width: 1 });
+    columns.push(c.mean, band(1), band(-1));
+  }
+  lastSeries = { values: columns[1] };
+  plot = new uPlot({ width: 490, height: 240, scales: { x: { time: false } }, axes: [{ label: '% of the stride' }, { label: r.unit }], series }, columns, el);
+  plot.gaitCycle = true;
+}
 async function showSeries() {
   const wanted = seriesSelect.value;
   const [kind, name] = wanted.split(/:(.*)/s);
+  if (kind === 'gait') return showGaitCycle(name);
   const r = await get('api/series', false, { name: wanted });
   if (seriesSelect.value !== wanted) return;
   times = r.time_s;
@@ -289,42 +343,185 @@ function fillMarkers() {
     tr.className = attached ? '' : 'detached';
     tr.querySelector('input').onchange = (e) => { tr.className = e.target.checked ? '' : 'detached'; };
     tr.onclick = (e) => { if (e.target.tagName !== 'INPUT') select({ kind: 'model marker', name: m.name }); };
+    tr.querySelector('input').disabled = readOnly;
     markerRows.appendChild(tr);
   });
   document.getElementById('fit-status').textContent = `· run ${desc.run}, marker RMS ${(desc.marker_rms_m * 1000).toFixed(1)} mm` +
     (desc.kinetics_current ? '' : ' · torques, powers and forces are the analysis\' (re-run ID for these poses)');
-  document.getElementById('refit').disabled = !desc.can_refit;
+  document.getElementById('refit').disabled = !desc.can_refit || readOnly;
 }
 function detachedNow() {
   return [...markerRows.querySelectorAll('tr')].filter((tr) => !tr.querySelector('input').checked).map((tr) => tr.dataset.name);
 }
 document.getElementById('attach-all').onclick = () => markerRows.querySelectorAll('input').forEach((c) => { c.checked = true; c.closest('tr').className = ''; });
+// The session again from the server (after a fit, a run or an edit, of this page or another):
+// the description, the frames, the segments' shapes, the panels and the plot.
+async function reload() {
+  [desc, data] = await Promise.all([get('api/session'), get('api/frames', true)]);
+  data = new Float32Array(data);
+  run = desc.run;
+  desc.model.segments.forEach((seg, i) => {
+    segmentMeshes[i].geometry.dispose();
+    segmentMeshes[i].geometry = segmentGeometry(seg.shape);
+    segmentMeshes[i].userData.mass = seg.mass_kg;
+  });
+  fillSeriesList();
+  fillMarkers();
+  fillJoints();
+  fillSegments();
+  if (editing) editMarker(editing);
+  await showSeries();
+  setFrame(frame);
+  await fillCompare();
+}
 document.getElementById('refit').onclick = async () => {
   const button = document.getElementById('refit'), error = document.getElementById('fit-error');
   button.disabled = true;
   error.textContent = '';
   status.textContent = 'fitting…';
   try {
-    const q = new URLSearchParams();
-    if (token) q.set('token', token);
-    const r = await fetch(`api/fit${q.toString() ? '?' + q : ''}`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ detached: detachedNow() }) });
-    const text = await r.text();
-    if (!r.ok) throw new Error(text);
-    const result = JSON.parse(text);
-    [desc, data] = await Promise.all([get('api/session'), get('api/frames', true)]);
-    data = new Float32Array(data);
-    run = desc.run;
-    fillMarkers();
-    await showSeries();
-    setFrame(frame);
+    const r = await post('api/fit', { detached: detachedNow() });
+    if (!r.ok) throw new Error(r.text);
+    const result = JSON.parse(r.text);
+    await reload();
     status.textContent = `fit run ${result.run}: marker RMS ${(result.marker_rms_m * 1000).toFixed(1)} mm in ${result.seconds.toFixed(2)} s`;
   } catch (e) {
     error.textContent = e.message;
     status.textContent = 'the fit failed';
   } finally {
-    button.disabled = !desc.can_refit;
+    button.disabled = !desc.can_refit || readOnly;
   }
 };
+document.getElementById('detach-all').onclick = () => markerRows.querySelectorAll('input').forEach((c) => { c.checked = false; c.closest('tr').className = 'detached'; });
+
+// --- Marker editor: a marker's segment and offset, and "update anchor" from the current frame -----
+let editing = null, offsetTouched = false;
+const segmentSelect = document.getElementById('edit-segment');
+for (const seg of desc.model.segments) {
+  const o = document.createElement('option');
+  o.value = o.textContent = seg.name;
+  segmentSelect.appendChild(o);
+}
+const offsetInputs = ['edit-ox', 'edit-oy', 'edit-oz'].map((id) => document.getElementById(id));
+offsetInputs.forEach((i) => { i.oninput = () => { offsetTouched = true; }; });
+function editMarker(name) {
+  const m = desc.model.markers.find((x) => x.name === name);
+  const box = document.getElementById('marker-editor');
+  if (!m) { box.hidden = true; editing = null; return; }
+  editing = name;
+  offsetTouched = false;
+  box.hidden = false;
+  document.getElementById('edit-marker').textContent = name;
+  segmentSelect.value = m.segment;
+  offsetInputs.forEach((input, i) => { input.value = (m.offset_m[i] * 1000).toFixed(1); });
+}
+async function modelEdit(body, errorEl) {
+  errorEl.textContent = '';
+  const r = await post('api/model', body);
+  if (!r.ok) { errorEl.textContent = r.text; return false; }
+  await reload();
+  status.textContent = `model edited (${desc.model_edits} change${desc.model_edits === 1 ? '' : 's'} since the fit; run pose fitting to fit with them)`;
+  return true;
+}
+document.getElementById('edit-apply').onclick = () => {
+  const body = { edit: 'marker', marker: editing, segment: segmentSelect.value, frame };
+  // A new segment with the offset untouched keeps the marker where it is drawn at this frame.
+  if (offsetTouched || segmentSelect.value === desc.model.markers.find((x) => x.name === editing).segment)
+    body.offset_m = offsetInputs.map((i) => Number(i.value) / 1000);
+  return modelEdit(body, document.getElementById('edit-error'));
+};
+document.getElementById('anchor-one').onclick = () => modelEdit({ edit: 'anchor', markers: [editing], frame }, document.getElementById('edit-error'));
+document.getElementById('anchor-all').onclick = () => modelEdit({ edit: 'anchor', markers: [], frame }, document.getElementById('fit-error'));
+
+// --- Joints and segments panels ------------------------------------------------------------------
+function fillJoints() {
+  const rows = document.querySelector('#joints tbody');
+  rows.textContent = '';
+  for (const d of desc.model.dofs) {
+    const tr = document.createElement('tr');
+    tr.dataset.dof = d.name;
+    tr.innerHTML = `<td>${d.name}</td><td><input class="edit lo" value="${+d.lo_deg.toFixed(2)}"></td><td><input class="edit hi" value="${+d.hi_deg.toFixed(2)}"></td><td class="message"></td>`;
+    const lo = tr.querySelector('.lo'), hi = tr.querySelector('.hi');
+    lo.onchange = hi.onchange = () => modelEdit({ edit: 'dof_range', dof: d.name, lo_deg: Number(lo.value), hi_deg: Number(hi.value) }, tr.querySelector('.message'));
+    rows.appendChild(tr);
+  }
+  applyRole();
+}
+function fillSegments() {
+  const rows = document.querySelector('#segments tbody');
+  rows.textContent = '';
+  for (const seg of desc.model.segments) {
+    if (seg.length_m == null) continue;
+    const tr = document.createElement('tr');
+    tr.dataset.segment = seg.name;
+    tr.innerHTML = `<td>${seg.name}</td><td><input class="edit" value="${seg.length_m.toFixed(4)}"></td><td>${seg.mass_kg.toFixed(2)} kg</td><td class="message"></td>`;
+    const input = tr.querySelector('input');
+    input.onchange = () => modelEdit({ edit: 'segment_length', segment: seg.name, length_m: Number(input.value) }, tr.querySelector('.message'));
+    rows.appendChild(tr);
+  }
+  applyRole();
+}
+
+// --- Runs: a stage again on the server, its progress from the event stream, cancel ----------------
+const runStatus = document.getElementById('run-status'), runProgress = document.getElementById('run-progress');
+let runGoing = false;
+async function startRun(stage) {
+  document.getElementById('run-error').textContent = '';
+  const r = await post('api/run', { stage, support: document.getElementById('run-support').value });
+  if (!r.ok) { document.getElementById('run-error').textContent = r.text; return; }
+  runGoing = true;
+  applyRole();
+}
+document.getElementById('run-calibrate').onclick = () => startRun('calibrate');
+document.getElementById('run-fit').onclick = () => startRun('fit');
+document.getElementById('run-id').onclick = () => startRun('id');
+document.getElementById('run-cancel').onclick = () => post('api/cancel', {});
+async function onRun(state) {
+  runGoing = state.state === 'running';
+  runProgress.value = state.total > 0 ? (100 * state.done) / state.total : 0;
+  if (state.state === 'running') runStatus.textContent = `· ${state.stage}: ${state.step || 'starting'} ${state.done}/${state.total}`;
+  else if (state.state !== 'idle') runStatus.textContent = `· ${state.stage} ${state.state}`;
+  if (state.state === 'failed') document.getElementById('run-error').textContent = state.message;
+  if (state.state === 'done' || state.state === 'cancelled') { runProgress.value = state.state === 'done' ? 100 : 0; status.textContent = state.message; }
+  applyRole();
+  if (state.session_run !== desc.run) await reload();
+}
+{
+  const q = token ? `?token=${encodeURIComponent(token)}` : '';
+  const events = new EventSource(`api/events${q}`);
+  events.addEventListener('run', (e) => onRun(JSON.parse(e.data)));
+}
+async function fillCompare() {
+  const runs = await get('api/runs');
+  const shown = runs.slice(-2);
+  const rows = [['run', (r) => `${r.run} (${r.stage})`], ['marker RMS (mm)', (r) => (r.marker_rms_m * 1000).toFixed(2)],
+    ['mean vertical GRF / weight', (r) => (r.mean_vertical_grf_over_weight ?? NaN).toFixed(3)],
+    ['peak vertical GRF / weight', (r) => (r.peak_vertical_grf_over_weight ?? NaN).toFixed(3)],
+    ['positive work (J)', (r) => (r.total_positive_work_j ?? NaN).toFixed(1)], ['negative work (J)', (r) => (r.total_negative_work_j ?? NaN).toFixed(1)],
+    ['residual force RMS (N)', (r) => (r.residual_force_rms_n ?? NaN).toFixed(1)], ['run time (s)', (r) => r.seconds.toFixed(2)],
+    ['torques of these poses', (r) => (r.kinetics_current ? 'yes' : 'no (re-fit only)')]];
+  const table = document.getElementById('compare');
+  table.innerHTML = shown.length < 2 ? '' : rows.map(([label, f]) => `<tr><th>${label}</th>${shown.map((r) => `<td class="num">${f(r)}</td>`).join('')}</tr>`).join('');
+}
+
+// --- Role: one page edits, the others look -------------------------------------------------------
+let readOnly = false;
+function applyRole() {
+  document.getElementById('role').hidden = !readOnly;
+  document.querySelectorAll('.edit, #markers input, #params input').forEach((el) => { el.disabled = readOnly || (runGoing && el.id !== 'run-cancel'); });
+  document.getElementById('run-cancel').disabled = readOnly || !runGoing;
+  document.getElementById('refit').disabled = readOnly || runGoing || !desc.can_refit;
+}
+async function pollRole() {
+  try {
+    const state = await get('api/state');
+    const was = readOnly;
+    readOnly = state.role !== 'owner';
+    if (was !== readOnly) applyRole();
+    if (state.session_run !== desc.run && state.run.state !== 'running') await reload();
+  } catch (e) { /* the server is gone: the status line says so at the next action */ }
+}
+setInterval(pollRole, 2000);
 fillMarkers();
 
 // --- Parameters panel: each edit goes through the library's validation ---------------------------
@@ -332,10 +529,12 @@ async function fillParams() {
   const rows = document.querySelector('#params tbody');
   rows.textContent = '';
   for (const p of await get('api/params')) {
-    if (p.value === null || typeof p.value === 'object') continue;  // vectors and tables are edited in a parameter file
+    // Numbers, switches, words and vectors (x,y,z, as --set takes them); tables are edited in a parameter file.
+    const vector = Array.isArray(p.value) && p.value.length === 3 && p.value.every((x) => typeof x === 'number');
+    if (p.value === null || (typeof p.value === 'object' && !vector)) continue;
     const tr = document.createElement('tr');
     tr.dataset.key = p.key;
-    tr.innerHTML = `<td title="${p.help.replace(/"/g, '&quot;')}">${p.key}</td><td><input value="${p.value}"></td><td>${p.unit}</td><td class="message"></td>`;
+    tr.innerHTML = `<td title="${p.help.replace(/"/g, '&quot;')}">${p.key}</td><td><input value="${vector ? p.value.join(',') : p.value}"></td><td>${p.unit}</td><td class="message"></td>`;
     const input = tr.querySelector('input'), message = tr.querySelector('.message');
     input.onchange = async () => {
       const q = new URLSearchParams();
@@ -346,12 +545,18 @@ async function fillParams() {
     };
     rows.appendChild(tr);
   }
+  applyRole();
   if (token) {
     document.getElementById('save-params').href = `api/params.toml?token=${encodeURIComponent(token)}`;
-    document.getElementById('save-model').href = `files/subject.toml?token=${encodeURIComponent(token)}`;
+    document.getElementById('save-model').href = `api/model.toml?token=${encodeURIComponent(token)}`;
+    document.getElementById('download').href = `api/results.tar.gz?token=${encodeURIComponent(token)}`;
   }
 }
 fillParams();
+fillJoints();
+fillSegments();
+fillCompare();
+pollRole();
 
 // --- Layout and start ---------------------------------------------------------------------------
 function resize() {
@@ -389,6 +594,8 @@ window.hdmView = {
   setFrame,
   plotValue: () => seriesSelect.value,
   run: () => run,
+  readOnly: () => readOnly,
+  modelMarker: (name) => desc.model.markers.find((m) => m.name === name),
   seriesValues: () => (lastSeries ? lastSeries.values.slice() : null),
   plotSeriesCount: () => (plot ? plot.series.length - 1 : 0),
   // A marker's position on the page (CSS pixels), kind 'model' or 'measured'.

@@ -33,6 +33,13 @@ class ConvergenceError : public Error {
   using Error::Error;
 };
 
+// A run its caller stopped (a progress callback throws it, e.g. hdm view's cancel button). Not an
+// Error: nothing was wrong with the input, and rethrow_as passes it through unchanged.
+class Cancelled : public std::runtime_error {
+ public:
+  explicit Cancelled(const std::string& message = "cancelled") : std::runtime_error(message) {}
+};
+
 // Runs `body`; an Error it throws comes out as `Kind` with the same message (a Kind passes as it is).
 template <typename Kind, typename Body>
 auto rethrow_as(Body&& body) -> decltype(body()) {

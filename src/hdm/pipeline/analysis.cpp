@@ -82,10 +82,16 @@ AnalysisResult analyze_trial(const ModelSpec& start, const Trial& trial, const T
 
   // 2. Pose fitting (the calibration's last fit is this very fit when it covered the same frames).
   {
-    const bool reuse = r.calibration && options.fit.first_frame == 0 && options.fit.last_frame < 0;
-    r.fit = reuse ? r.calibration->final_fit : fit_poses(model, trial.markers, params, options.fit, report("pose fitting"));
+    // A given fit was made before this analysis (no time of its own here); the calibration's last fit
+    // is inside the calibration's time.
+    const bool given = options.given_fit != nullptr && !options.calibrate;
+    const bool reuse = !given && r.calibration && options.fit.first_frame == 0 && options.fit.last_frame < 0;
+    if (given)
+      r.fit = *options.given_fit;
+    else
+      r.fit = reuse ? r.calibration->final_fit : fit_poses(model, trial.markers, params, options.fit, report("pose fitting"));
     r.diagnostics.append(r.fit.diagnostics);
-    r.stages.push_back({"pose fitting", r.fit.fit_seconds + r.fit.settle_seconds, r.fit.frames(), reuse});
+    r.stages.push_back({"pose fitting", given ? 0.0 : r.fit.fit_seconds + r.fit.settle_seconds, r.fit.frames(), reuse || given});
   }
 
   // 3. Inverse dynamics, the replay and the plates: the recipe every stage shares.

@@ -32,6 +32,9 @@ struct AnalysisOptions {
   // The dynamics recipe (run_dynamics.h): support, filter, floor, replay. Its plates, when empty, are
   // the trial's own (applied with Support::MeasuredForces, else compared).
   DynamicsOptions dynamics;
+  // A fit of the starting model to this trial already made (calibrate false): pose fitting is skipped
+  // and this fit is used, as hdm view's ID run does. nullptr: the poses are fitted.
+  const FitResult* given_fit = nullptr;
 };
 
 struct StageTiming {

@@ -24,8 +24,8 @@ nlohmann::json analysis_summary(const AnalysisResult& r, const AnalysisContext& 
 void write_analysis(OutputFolder& out, const AnalysisResult& r, const Params& params, const AnalysisContext& c) {
   const std::string d = out.staging() + "/";
   const std::string named = out.target() + "/";
+  write_model_file(r.spec, d + "subject.toml");  // the model used: calibrated, or as given
   if (r.calibration) {
-    write_model_file(r.spec, d + "subject.toml");
     nlohmann::json cal = calibration_report_json(*r.calibration, c.trial_path, c.static_path, named + "subject.toml");
     add_provenance(cal, r.provenance);
     write_text_file(d + "subject_calibration.json", cal.dump(2) + "\n");

@@ -1,6 +1,7 @@
 #pragma once
 // What `hdm analyze` writes, as one library call, and what it says:
-//   subject.toml, subject_calibration.json   the calibrated model (when calibrated)
+//   subject.toml                             the subject model used (calibrated, or as given)
+//   subject_calibration.json                 the calibration's report (when calibrated)
 //   ik/                                      the pose fit (fit_output.h)
 //   id/                                      inverse dynamics and the replay (id_output.h)
 //   power.sto                                joint power (W) per DOF and joint

@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
+#include "hdm/calibrate/segment_scaling.h"
 #include "hdm/core/diagnostics.h"
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
@@ -31,6 +33,73 @@ std::string first_existing(const fs::path& dir, std::initializer_list<const char
   return {};
 }
 
+std::vector<std::string> split_commas(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  for (auto comma = line.find(','); comma != std::string::npos; comma = line.find(',', at)) {
+    out.push_back(line.substr(at, comma - at));
+    at = comma + 1;
+  }
+  out.push_back(line.substr(at));
+  return out;
+}
+
+double number_or_nan(const std::string& text) {
+  if (text.empty()) return std::numeric_limits<double>::quiet_NaN();
+  try {
+    return std::stod(text);
+  } catch (const std::exception&) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+// hdm's own CSV of numbers (a header row, time_s first): ik/marker_distances.csv.
+TimeSeriesTable read_number_csv(const std::string& path) {
+  std::istringstream in(read_text_file(path));
+  std::string line;
+  TimeSeriesTable t;
+  if (!std::getline(in, line)) return t;
+  const auto header = split_commas(line);
+  t.columns.assign(header.begin() + 1, header.end());
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const auto cells = split_commas(line);
+    if (cells.size() != header.size()) fail("{}: a row has {} cells where the header has {}", path, cells.size(), header.size());
+    t.time_s.push_back(number_or_nan(cells[0]));
+    std::vector<double> row;
+    for (std::size_t c = 1; c < cells.size(); ++c) row.push_back(number_or_nan(cells[c]));
+    rows.push_back(std::move(row));
+  }
+  t.values.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(t.columns.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t c = 0; c < t.columns.size(); ++c) t.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
+  return t;
+}
+
+// gait_cycle.csv (quantity,side,percent,mean,sd,n,unit; gait/gait_analysis.h) as
+// {quantity: {"unit": u, side: {"percent": [...], "mean": [...], "sd": [...], "n": [...]}}}.
+nlohmann::json read_gait_cycle(const std::string& path) {
+  std::istringstream in(read_text_file(path));
+  std::string line;
+  nlohmann::json out = nlohmann::json::object();
+  std::getline(in, line);
+  if (line.rfind("quantity,side,percent,mean,sd,n,unit", 0) != 0) fail("{}: not a gait_cycle.csv (its header is '{}')", path, line);
+  while (std::getline(in, line)) {
+    const auto c = split_commas(line);
+    if (c.size() < 7) continue;
+    nlohmann::json& q = out[c[0]];
+    q["unit"] = c[6];
+    nlohmann::json& side = q[c[1]];
+    auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+    side["percent"].push_back(finite(number_or_nan(c[2])));
+    side["mean"].push_back(finite(number_or_nan(c[3])));
+    side["sd"].push_back(finite(number_or_nan(c[4])));
+    side["n"].push_back(finite(number_or_nan(c[5])));
+  }
+  return out;
+}
+
 }  // namespace
 
 ViewSession load_view_session(const std::string& results_dir) {
@@ -48,6 +117,15 @@ ViewSession load_view_session(const std::string& results_dir) {
   if (fs::exists(dir / "summary.json")) s.summary = nlohmann::json::parse(read_text_file((dir / "summary.json").string()));
   if (s.summary.contains("trial") && s.summary["trial"].is_string()) s.trial_path = s.summary["trial"].get<std::string>();
   if (fs::exists(dir / "params.toml")) load_params_file(s.params, (dir / "params.toml").string());
+  if (fs::exists(dir / "subject_calibration.json")) {
+    const nlohmann::json cal = nlohmann::json::parse(read_text_file((dir / "subject_calibration.json").string()));
+    if (cal.contains("static_trial") && cal["static_trial"].is_string()) s.static_path = cal["static_trial"].get<std::string>();
+  }
+  {
+    fs::path d = fs::absolute(dir).lexically_normal();
+    if (!d.has_filename()) d = d.parent_path();
+    s.runs_dir = (d.parent_path() / (d.filename().string() + "_view_runs")).string();
+  }
   if (!s.trial_path.empty() && fs::exists(s.trial_path)) {
     // The trial's markers at the track's frames (frame k of the file is at k / rate, the first at 0).
     s.trial = std::make_shared<const Trial>(read_trial(s.trial_path));
@@ -73,6 +151,9 @@ ViewSession load_view_session(const std::string& results_dir) {
   if (fs::exists(dir / "id/grf.mot")) s.feet = read_trial((dir / "id/grf.mot").string()).force_plates;
   if (const std::string t = first_existing(dir, {"id/joint_torques_hdm.sto", "id/joint_torques.sto"}); !t.empty()) s.torques = read_sto(t);
   if (fs::exists(dir / "power.sto")) s.power = read_sto((dir / "power.sto").string());
+  if (fs::exists(dir / "id/residuals.sto")) s.residuals = read_sto((dir / "id/residuals.sto").string());
+  if (fs::exists(dir / "ik/marker_distances.csv")) s.marker_distances = read_number_csv((dir / "ik/marker_distances.csv").string());
+  if (fs::exists(dir / "gait_cycle.csv")) s.gait_cycle = read_gait_cycle((dir / "gait_cycle.csv").string());
   return s;
 }
 
@@ -85,25 +166,55 @@ nlohmann::json view_series(const ViewSession& s) {
     std::vector<double> v;
     for (const Pose& p : s.track.poses) v.push_back(p.q[d] * 180 / std::numbers::pi);
     series["angle_deg"][model.dofs()[static_cast<std::size_t>(d)].name] = v;
-    if (s.previous) {
-      std::vector<double> before;
-      for (const Pose& p : s.previous->poses) before.push_back(p.q[d] * 180 / std::numbers::pi);
-      series["previous_angle_deg"][model.dofs()[static_cast<std::size_t>(d)].name] = before;
-    }
   }
-  auto table_series = [&](const TimeSeriesTable& t, const char* key) {
-    for (int c = 0; c < t.cols(); ++c) {
-      std::vector<double> v(static_cast<std::size_t>(s.frames()), 0.0);
-      for (int r = 0; r < std::min(t.rows(), s.frames()); ++r) v[static_cast<std::size_t>(r)] = t.values(r, c);
-      series[key][t.columns[static_cast<std::size_t>(c)]] = v;
+  // A column per frame; null at the frames it has no row for (inverse dynamics has a step fewer than
+  // the poses), and where it is not a number.
+  auto column = [&](const TimeSeriesTable& t, int c) {
+    nlohmann::json v = nlohmann::json::array();
+    for (int r = 0; r < s.frames(); ++r) {
+      const double x = r < t.rows() ? t.values(r, c) : std::numeric_limits<double>::quiet_NaN();
+      v.push_back(std::isfinite(x) ? nlohmann::json(x) : nlohmann::json());
     }
+    return v;
+  };
+  auto table_series = [&](const TimeSeriesTable& t, const char* key) {
+    for (int c = 0; c < t.cols(); ++c) series[key][t.columns[static_cast<std::size_t>(c)]] = column(t, c);
   };
   table_series(s.torques, "torque_nm");
   table_series(s.power, "power_w");
+  // The residual wrench's force (N) and moment (N m) columns, not its saturation flags.
+  for (int c = 0; c < s.residuals.cols(); ++c) {
+    const std::string& name = s.residuals.columns[static_cast<std::size_t>(c)];
+    const bool force = name.ends_with("_force"), moment = name.ends_with("_moment");
+    if (!force && !moment) continue;
+    series[force ? "residual_n" : "residual_nm"][name] = column(s.residuals, c);
+  }
+  // Each marker's distance from its model point (mm; null where untied), and their RMS per frame.
+  if (s.marker_distances.cols() > 0 && s.marker_distances.rows() == s.frames()) {
+    std::vector<double> sum(static_cast<std::size_t>(s.frames()), 0.0);
+    std::vector<int> count(static_cast<std::size_t>(s.frames()), 0);
+    for (int c = 0; c < s.marker_distances.cols(); ++c) {
+      std::string name = s.marker_distances.columns[static_cast<std::size_t>(c)];
+      if (name.ends_with("_distance_m")) name.resize(name.size() - std::string_view("_distance_m").size());
+      nlohmann::json v = nlohmann::json::array();
+      for (int r = 0; r < s.frames(); ++r) {
+        const double d = s.marker_distances.values(r, c);
+        v.push_back(std::isfinite(d) ? nlohmann::json(d * 1000.0) : nlohmann::json());
+        if (std::isfinite(d)) sum[static_cast<std::size_t>(r)] += d * d, ++count[static_cast<std::size_t>(r)];
+      }
+      series["marker_error_mm"][name] = v;
+    }
+    nlohmann::json rms = nlohmann::json::array();
+    for (int r = 0; r < s.frames(); ++r) {
+      const auto k = static_cast<std::size_t>(r);
+      rms.push_back(count[k] > 0 ? nlohmann::json(1000.0 * std::sqrt(sum[k] / count[k])) : nlohmann::json());
+    }
+    series["marker_error_mm"]["rms"] = rms;
+  }
   for (std::size_t f = 0; f < s.feet.size(); ++f) {
-    std::vector<double> v(static_cast<std::size_t>(s.frames()), 0.0);
-    for (int r = 0; r < std::min(s.feet[f].samples(), s.frames()); ++r)
-      v[static_cast<std::size_t>(r)] = s.feet[f].force_W[static_cast<std::size_t>(r)].z();
+    nlohmann::json v = nlohmann::json::array();
+    for (int r = 0; r < s.frames(); ++r)
+      v.push_back(r < s.feet[f].samples() ? nlohmann::json(s.feet[f].force_W[static_cast<std::size_t>(r)].z()) : nlohmann::json());
     series["grf_n"][f == 0 ? "right_vertical" : "left_vertical"] = v;
   }
   return series;
@@ -113,6 +224,7 @@ nlohmann::json view_description(const ViewSession& s, const nlohmann::json& seri
   const BodyModel& model = *s.model;
   nlohmann::json j;
   nlohmann::json segments = nlohmann::json::array();
+  const auto lengths = segment_lengths_m(model);  // null for a segment with one joint
   for (const Segment& seg : model.segments()) {
     const ShapeSpec& sh = seg.shape;
     nlohmann::json shape{{"type", to_string(sh.type)},
@@ -127,11 +239,14 @@ nlohmann::json view_description(const ViewSession& s, const nlohmann::json& seri
               ? std::string()
               : model.segments()[static_cast<std::size_t>(model.joints()[static_cast<std::size_t>(seg.parent_joint)].parent)].name},
          {"mass_kg", seg.mass.mass_kg},
+         {"length_m", lengths.contains(seg.name) ? nlohmann::json(lengths.at(seg.name)) : nlohmann::json()},
          {"shape", shape}});
   }
   nlohmann::json markers = nlohmann::json::array();
   for (const Marker& m : model.markers())
-    markers.push_back({{"name", m.name}, {"segment", model.segments()[static_cast<std::size_t>(m.segment)].name}});
+    markers.push_back({{"name", m.name},
+                       {"segment", model.segments()[static_cast<std::size_t>(m.segment)].name},
+                       {"offset_m", {m.offset_S.x(), m.offset_S.y(), m.offset_S.z()}}});
   nlohmann::json dofs = nlohmann::json::array();
   for (const Dof& d : model.dofs())
     dofs.push_back({{"name", d.name}, {"lo_deg", d.lo_rad * 180 / std::numbers::pi}, {"hi_deg", d.hi_rad * 180 / std::numbers::pi}});
@@ -151,6 +266,8 @@ nlohmann::json view_description(const ViewSession& s, const nlohmann::json& seri
   j["run"] = s.run;
   j["kinetics_current"] = s.kinetics_current;
   j["can_refit"] = s.trial != nullptr;
+  j["model_edits"] = s.model_edits;  // model changes since the poses were fitted (a fit run applies them)
+  j["runs_dir"] = s.runs_dir;
   j["marker_rms_m"] = s.marker_rms_m;
   j["detached"] = s.detached;
   nlohmann::json rms = nlohmann::json::array();
@@ -160,9 +277,12 @@ nlohmann::json view_description(const ViewSession& s, const nlohmann::json& seri
   // The plotted series' names, by kind (view_series holds their values).
   nlohmann::json names;
   for (const auto& [kind, group] : series.items())
-    if (kind != "time_s" && kind != "previous_angle_deg")
+    if (kind != "time_s")
       for (const auto& [name, values] : group.items()) names[kind].push_back(name);
   j["series"] = names;
+  nlohmann::json cycle = nlohmann::json::array();
+  for (const auto& [quantity, q] : s.gait_cycle.items()) cycle.push_back(quantity);
+  j["gait_cycle"] = cycle;  // the quantities of gait_cycle.csv (their curves: ViewSession::gait_cycle)
   const int per_frame = 7 * static_cast<int>(model.segments().size()) + 3 * static_cast<int>(model.markers().size()) +
                         3 * s.measured.markers() + 6 * static_cast<int>(s.feet.size());
   j["layout"] = {{"segments", model.segments().size()},
@@ -215,14 +335,20 @@ void refit_view_session(ViewSession& s, const std::vector<std::string>& detached
   const FitResult fit = fit_poses(model, s.trial->markers, s.params, options);
   if (fit.frames() != s.frames())
     fail("hdm view: the re-fit has {} frames where the analysis has {}; the trial changed since it was analysed", fit.frames(), s.frames());
-  s.previous = s.track;
   s.track = fit.track;
   s.detached = detached;
   s.marker_rms_m = fit.marker_rms_m;
   s.per_marker_rms_m.assign(model.markers().size(), std::numeric_limits<double>::quiet_NaN());
   for (std::size_t k = 0; k < fit.model_marker.size(); ++k)
     s.per_marker_rms_m[static_cast<std::size_t>(fit.model_marker[k])] = fit.per_marker_rms_m[k];
+  // The marker errors are the new fit's.
+  s.marker_distances = TimeSeriesTable{};
+  for (const std::string& name : fit.marker_names) s.marker_distances.columns.push_back(name + "_distance_m");
+  s.marker_distances.time_s = fit.track.times_s();
+  s.marker_distances.values = fit.marker_distance_m;
   s.kinetics_current = false;
+  s.fit = std::make_shared<const FitResult>(fit);
+  s.model_edits = 0;
   ++s.run;
 }
 
