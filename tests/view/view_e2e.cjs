@@ -121,6 +121,14 @@ function serve(args) {
     check(Math.abs(seeked - 171) < 20, `clicking the plot's middle seeks to the middle of the trial (frame ${seeked + 1})`);
     await page.screenshot({ path: path.join(shots, 'view-plot-seek.png') });
 
+    // The knee over the gait cycle: each side's mean and mean ± SD from gait_cycle.csv.
+    await page.selectOption('#series', 'gait:knee_flexion_angle');
+    await page.waitForFunction(() => window.hdmView.plotSeriesCount() === 6, null, { timeout: 10000 });
+    check(true, 'the knee over the gait cycle plots both sides\' mean and SD band');
+    await page.screenshot({ path: path.join(shots, 'view-gait-cycle.png') });
+    await page.selectOption('#series', 'angle_deg:knee_flexion_r');
+    await page.waitForFunction(() => window.hdmView.plotSeriesCount() === 1, null, { timeout: 10000 });
+
     // Detach a marker, fit again on the server, and the plot changes (the run before drawn beside it).
     const plotted = await page.evaluate(() => window.hdmView.seriesValues());
     await page.locator('#markers tr[data-name="RKNE"] input').uncheck();
