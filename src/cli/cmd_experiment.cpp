@@ -93,9 +93,10 @@ void register_experiment_command(CLI::App& app) {
   auto* s =
       exp->add_subcommand("stiff-arm",
                           "Fig. 10: the walk with the arms held by markers that move with the trunk but do not swing, against the normal "
-                          "walk; prints the change of total positive and absolute joint work (%)");
+                          "walk and a walk with the arms bound to the sides; prints a table of cost measures (work per kg, torque-time "
+                          "integrals, free moment, angular momentum) and their changes (%); fails when a walk loses the recording");
   add_common(s, *stiff, "experiment_stiff_arm");
-  auto stiff_support = std::make_shared<std::string>("contact");
+  auto stiff_support = std::make_shared<std::string>("distributed");
   add_support_option(s, *stiff_support);
   s->callback([stiff, stiff_support] {
     OutputFolder out = output_folder(*stiff);

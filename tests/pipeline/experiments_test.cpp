@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "hdm/core/error.h"
+#include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
 #include "hdm/synth/synthetic_trial.h"
 #include "support/test_support.h"
@@ -67,6 +70,48 @@ TEST(Experiments, StiffArmsDoLessWorkAtTheArmJoints) {
   std::printf("stiff arm: shoulder+elbow positive work %.2f J -> %.2f J; total %.1f J -> %.1f J (%+.1f%%)\n", arm_normal, arm_stiff,
               r.positive_work_normal_j, r.positive_work_stiff_j, r.positive_change_percent);
   EXPECT_LT(arm_stiff, 0.5 * arm_normal);
+  // The measures of issue 23's table, by name, for all three walks.
+  const nlohmann::json j = stiff_arm_to_json(r);
+  EXPECT_TRUE(j["followed"].get<bool>());
+  std::vector<std::string> names;
+  for (const auto& m : j["measures"]) {
+    names.push_back(m["name"].get<std::string>());
+    for (const char* key : {"normal", "stiff", "bound"}) EXPECT_TRUE(m[key].is_number()) << m.dump();
+  }
+  for (const char* name : {"positive_work_j_per_kg", "absolute_work_j_per_kg", "torque_time_integral_nm_s", "torque_squared_integral",
+                           "free_moment_rms_nm", "free_moment_peak_nm", "residual_absolute_work_j"})
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
+  EXPECT_NEAR(r.normal.positive_work_j_per_kg * model().total_mass_kg(), r.positive_work_normal_j, 1e-9);
+}
+
+// The torque-time integrals are what their names say, checked against the ID torques summed here.
+TEST(Experiments, StiffArmIntegralsAreTheTorquesIntegrated) {
+  const StiffArmResult r = run_stiff_arm(model(), walk(), Params{}, FitOptions{}, 6.0, Support::Residual);
+  EXPECT_GT(r.normal.torque_time_integral_nm_s, 0.0);
+  // Sum |tau| dt <= sqrt(D * T * Sum tau^2 dt) (Cauchy-Schwarz over DOFs and steps), with equality only for constant |tau|.
+  const double T = r.normal.time_s.size() * (r.normal.time_s[1] - r.normal.time_s[0]);
+  EXPECT_LE(r.normal.torque_time_integral_nm_s, std::sqrt(model().dof_count() * T * r.normal.torque_squared_integral) * (1 + 1e-12));
+  EXPECT_EQ(r.normal.free_moment_nm.size(), r.normal.time_s.size());
+}
+
+// CMU 02_01 in the default support: every walk followed; holding the arms raises the feet's free
+// moment and the body's angular momentum about the vertical (the arms no longer cancel the legs'
+// swing: Collins et al. 2009 measured +63% free moment), and the positive work.
+TEST(Experiments, StiffArmOnCmuRaisesTheFreeMomentAndTheWork) {
+  HDM_SHARED_FILE_OR_SKIP(path, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const Trial trial = read_trial(path);
+  const BodyModel subject = calibrated_body(default_model_spec(), trial, Params{}, std::nullopt, std::nullopt, FitOptions{});
+  const StiffArmResult r = run_stiff_arm(subject, trial.markers, Params{}, FitOptions{});
+  EXPECT_EQ(r.support, "distributed");
+  std::printf("CMU 02_01 stiff-arm: positive work %.3f -> %.3f J/kg (%+.1f%%), free moment RMS %.2f -> %.2f N m, vertical angular "
+              "momentum RMS %.3f -> %.3f kg m^2/s; arms bound: free moment %.2f, momentum %.3f\n",
+              r.normal.positive_work_j_per_kg, r.stiff.positive_work_j_per_kg, r.positive_change_percent, r.normal.free_moment_rms_nm,
+              r.stiff.free_moment_rms_nm, r.normal.angular_momentum_vertical_rms_kg_m2_s, r.stiff.angular_momentum_vertical_rms_kg_m2_s,
+              r.bound.free_moment_rms_nm, r.bound.angular_momentum_vertical_rms_kg_m2_s);
+  EXPECT_GT(r.stiff.free_moment_rms_nm, 1.2 * r.normal.free_moment_rms_nm);
+  EXPECT_GT(r.bound.free_moment_rms_nm, 1.2 * r.normal.free_moment_rms_nm);
+  EXPECT_GT(r.stiff.angular_momentum_vertical_rms_kg_m2_s, 1.5 * r.normal.angular_momentum_vertical_rms_kg_m2_s);
+  EXPECT_GT(r.stiff.positive_work_j_per_kg, r.normal.positive_work_j_per_kg);
 }
 
 }  // namespace

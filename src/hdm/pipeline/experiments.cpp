@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -15,6 +18,7 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
+#include "hdm/model/kinematics.h"
 #include "hdm/pipeline/body_mass.h"
 #include "hdm/report/svg_plot.h"
 #include "hdm/synth/synthetic_trial.h"
@@ -33,6 +37,53 @@ DynamicsResult dynamics_of(const BodyModel& model, const Params& params, const P
   o.filter_hz = filter_hz;
   o.replay = false;
   return run_dynamics(model, params, fitted, o);
+}
+
+// The whole body's angular momentum about the vertical through its centre of mass, per frame of the
+// track (kg m^2/s): each segment's spin (R I R^T omega) and its mass moving about the centre, with
+// velocities by central differences of the forward kinematics (one-sided at the ends).
+std::vector<double> vertical_angular_momentum(const BodyModel& model, const PoseTrack& track) {
+  const int n = track.frames();
+  std::vector<SegmentPoses> poses(static_cast<std::size_t>(n));
+  for (int f = 0; f < n; ++f) forward_kinematics(model, track.poses[static_cast<std::size_t>(f)], poses[static_cast<std::size_t>(f)]);
+  const double dt = track.dt();
+  const double total = model.total_mass_kg();
+  std::vector<double> out(static_cast<std::size_t>(n), 0.0);
+  if (n < 2) return out;
+  for (int f = 0; f < n; ++f) {
+    const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
+    const double span = (b - a) * dt;
+    const SegmentPoses &pa = poses[static_cast<std::size_t>(a)], &pb = poses[static_cast<std::size_t>(b)], &p = poses[static_cast<std::size_t>(f)];
+    Vec3 com = Vec3::Zero(), com_v = Vec3::Zero();
+    for (std::size_t k = 0; k < model.segments().size(); ++k) {
+      const double m = model.segments()[k].mass.mass_kg;
+      com += m * p.p_W[k];
+      com_v += m * (pb.p_W[k] - pa.p_W[k]) / span;
+    }
+    com /= total;
+    com_v /= total;
+    Vec3 h = Vec3::Zero();
+    for (std::size_t k = 0; k < model.segments().size(); ++k) {
+      const Segment& seg = model.segments()[k];
+      const Vec3 omega = log_so3(pb.R_W[k] * pa.R_W[k].transpose()) / span;
+      const Vec3 v = (pb.p_W[k] - pa.p_W[k]) / span;
+      h += p.R_W[k] * seg.mass.inertia_kg_m2 * p.R_W[k].transpose() * omega + seg.mass.mass_kg * (p.p_W[k] - com).cross(v - com_v);
+    }
+    out[static_cast<std::size_t>(f)] = h.z();
+  }
+  return out;
+}
+
+double rms(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x * x;
+  return v.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(v.size()));
+}
+
+double peak_abs(const std::vector<double>& v) {
+  double peak = 0.0;
+  for (double x : v) peak = std::max(peak, std::abs(x));
+  return peak;
 }
 
 }  // namespace
@@ -186,75 +237,138 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   for (const Joint& jt : model.joints())
     if (arm.count(jt.child))
       for (int k = 0; k < jt.dof_count; ++k) arm_dofs.push_back(jt.first_dof + k);
-  // Arms held at their mean pose relative to the trunk: markers that move with the stride, no swing.
-  PoseTrack held = normal.track;
-  for (int d : arm_dofs) {
-    double mean = 0.0;
-    for (const Pose& p : normal.track.poses) mean += p.q[d];
-    mean /= static_cast<double>(normal.track.poses.size());
-    for (Pose& p : held.poses) p.q[d] = mean;
-  }
-  const MarkerData model_markers = markers_from_poses(model, held);
-  MarkerData stiff = trial;
-  int replaced = 0;
-  for (int m = 0; m < stiff.markers(); ++m) {
-    int mm = -1;
-    for (std::size_t i = 0; i < model.markers().size(); ++i)
-      if (model.markers()[i].name == stiff.labels[static_cast<std::size_t>(m)] && arm.count(model.markers()[i].segment))
-        mm = static_cast<int>(i);
-    if (mm < 0) continue;
-    ++replaced;
-    for (int f = normal.track.first_frame; f < normal.track.first_frame + normal.frames() && f < stiff.frames(); ++f)
-      stiff.at(f, m) = model_markers.at(f - normal.track.first_frame, mm);
-  }
-  if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
-  const FitResult stiff_fit = fit_poses(model, stiff, params, fit);
-
-  // One walk's inverse dynamics and work.
-  struct WalkWork {
-    double positive_j = 0.0, absolute_j = 0.0, residual_absolute_j = 0.0;
-    std::vector<double> positive_by_joint_j;
-    double grf_over_weight = 0.0, residual_saturated = 0.0;
-    int lost_track_frame = -1;
+  // Arms held at their mean pose relative to the trunk (markers that move with the stride, no swing),
+  // or bound to the sides (the arm joints at the reference pose, hanging straight): the trial's arm
+  // markers replaced by the model's at those poses, and the walk fitted again.
+  auto with_arms = [&](const std::function<double(int)>& angle) {
+    PoseTrack held = normal.track;
+    for (int d : arm_dofs)
+      for (Pose& p : held.poses) p.q[d] = angle(d);
+    const MarkerData model_markers = markers_from_poses(model, held);
+    MarkerData out = trial;
+    int replaced = 0;
+    for (int m = 0; m < out.markers(); ++m) {
+      int mm = -1;
+      for (std::size_t i = 0; i < model.markers().size(); ++i)
+        if (model.markers()[i].name == out.labels[static_cast<std::size_t>(m)] && arm.count(model.markers()[i].segment))
+          mm = static_cast<int>(i);
+      if (mm < 0) continue;
+      ++replaced;
+      for (int f = normal.track.first_frame; f < normal.track.first_frame + normal.frames() && f < out.frames(); ++f)
+        out.at(f, m) = model_markers.at(f - normal.track.first_frame, mm);
+    }
+    if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
+    return out;
   };
-  auto work = [&](const FitResult& f) {
+  const FitResult stiff_fit = fit_poses(model, with_arms([&](int d) {
+                                          double mean = 0.0;
+                                          for (const Pose& p : normal.track.poses) mean += p.q[d];
+                                          return mean / static_cast<double>(normal.track.poses.size());
+                                        }),
+                                        params, fit);
+  const Pose reference = reference_pose(model);
+  const FitResult bound_fit = fit_poses(model, with_arms([&](int d) { return reference.q[d]; }), params, fit);
+
+  // The joints of the arms (their child an arm segment), left out of the work without the arms.
+  std::vector<bool> arm_joint;
+  for (const Joint& jt : model.joints()) arm_joint.push_back(arm.count(jt.child) > 0);
+  const double mass = model.total_mass_kg();
+  // One walk's inverse dynamics and its measures.
+  auto measure = [&](const FitResult& f) {
     const DynamicsResult dyn = dynamics_of(model, params, f.track, filter_hz, support);
     const IdResult& id = dyn.id;
-    const EnergeticsResult e = compute_energetics(power_input(id, model.total_mass_kg()), {});
-    WalkWork w;
-    for (const Work& j : e.joint_work) w.positive_by_joint_j.push_back(j.positive_j);
-    w.positive_j = e.total_work.positive_j;
-    w.absolute_j = e.total_work.absolute_j;
-    w.residual_absolute_j = e.residual_work.absolute_j;
-    w.grf_over_weight = id.mean_vertical_grf_over_weight;
-    w.residual_saturated = id.residual_saturated_fraction;
-    w.lost_track_frame = id.lost_track_frame;
-    return w;
+    const EnergeticsResult e = compute_energetics(power_input(id, mass), {});
+    StiffArmMeasures m;
+    m.positive_work_j_per_kg = e.total_work.positive_j / mass;
+    m.absolute_work_j_per_kg = e.total_work.absolute_j / mass;
+    double without_arms = 0.0;
+    for (std::size_t j = 0; j < e.joint_work.size() && j < arm_joint.size(); ++j)
+      if (!arm_joint[j]) without_arms += e.joint_work[j].positive_j;
+    m.positive_work_without_arms_j_per_kg = without_arms / mass;
+    const double dt = 1.0 / id.rate_hz;
+    m.torque_time_integral_nm_s = id.tau_nm.cwiseAbs().sum() * dt;
+    m.torque_squared_integral = id.tau_nm.squaredNorm() * dt;
+    m.free_moment_nm.assign(static_cast<std::size_t>(id.steps()), 0.0);
+    for (const Eigen::VectorXd& foot : id.free_moment_nm)
+      for (int k = 0; k < id.steps() && k < foot.size(); ++k)
+        if (std::isfinite(foot[k])) m.free_moment_nm[static_cast<std::size_t>(k)] += foot[k];
+    for (int k = 0; k < id.steps(); ++k) m.time_s.push_back(dyn.track.start_s + k * dt);
+    m.free_moment_rms_nm = rms(m.free_moment_nm);
+    m.free_moment_peak_nm = peak_abs(m.free_moment_nm);
+    m.residual_absolute_work_j = e.residual_work.absolute_j;
+    const std::vector<double> h = vertical_angular_momentum(model, dyn.track);
+    m.angular_momentum_vertical_rms_kg_m2_s = rms(h);
+    m.angular_momentum_vertical_peak_kg_m2_s = peak_abs(h);
+    m.mean_vertical_grf_over_weight = id.mean_vertical_grf_over_weight;
+    m.residual_saturated_fraction = id.residual_saturated_fraction;
+    m.lost_track_frame = id.lost_track_frame;
+    return std::make_pair(m, e);
   };
-  const WalkWork a = work(normal), b = work(stiff_fit);
+  const auto [a, ea] = measure(normal);
+  const auto [b, eb] = measure(stiff_fit);
+  const auto [c, ec] = measure(bound_fit);
+  for (const auto& [name, m] : {std::pair<const char*, const StiffArmMeasures*>{"normal", &a}, {"arms-held", &b}, {"arms-bound", &c}})
+    if (m->lost_track_frame >= 0)
+      fail("stiff-arm: the {} walk lost the recording from frame {} with {} support (id.lost_track), so its work is not the walk's and "
+           "the experiment gives no number; run it with --support distributed",
+           name, m->lost_track_frame, support_name(support));
   StiffArmResult r;
+  r.normal = a;
+  r.stiff = b;
+  r.bound = c;
+  r.mass_kg = mass;
   for (const Joint& jt : model.joints()) r.joint_names.push_back(jt.name);
   r.support = std::string(support_name(support));
-  r.positive_work_normal_j = a.positive_j;
-  r.positive_work_stiff_j = b.positive_j;
-  r.absolute_work_normal_j = a.absolute_j;
-  r.absolute_work_stiff_j = b.absolute_j;
-  r.residual_absolute_work_normal_j = a.residual_absolute_j;
-  r.residual_absolute_work_stiff_j = b.residual_absolute_j;
-  r.positive_work_by_joint_normal_j = a.positive_by_joint_j;
-  r.positive_work_by_joint_stiff_j = b.positive_by_joint_j;
-  r.grf_over_weight_normal = a.grf_over_weight;
-  r.grf_over_weight_stiff = b.grf_over_weight;
-  r.residual_saturated_normal = a.residual_saturated;
-  r.residual_saturated_stiff = b.residual_saturated;
-  r.lost_track_frame_normal = a.lost_track_frame;
-  r.lost_track_frame_stiff = b.lost_track_frame;
+  r.positive_work_normal_j = ea.total_work.positive_j;
+  r.positive_work_stiff_j = eb.total_work.positive_j;
+  r.absolute_work_normal_j = ea.total_work.absolute_j;
+  r.absolute_work_stiff_j = eb.total_work.absolute_j;
+  r.residual_absolute_work_normal_j = a.residual_absolute_work_j;
+  r.residual_absolute_work_stiff_j = b.residual_absolute_work_j;
+  for (const Work& j : ea.joint_work) r.positive_work_by_joint_normal_j.push_back(j.positive_j);
+  for (const Work& j : eb.joint_work) r.positive_work_by_joint_stiff_j.push_back(j.positive_j);
+  for (const Work& j : ec.joint_work) r.bound_positive_work_by_joint_j.push_back(j.positive_j);
   r.positive_change_percent = 100.0 * (r.positive_work_stiff_j / r.positive_work_normal_j - 1.0);
   r.absolute_change_percent = 100.0 * (r.absolute_work_stiff_j / r.absolute_work_normal_j - 1.0);
+  r.grf_over_weight_normal = a.mean_vertical_grf_over_weight;
+  r.grf_over_weight_stiff = b.mean_vertical_grf_over_weight;
+  r.residual_saturated_normal = a.residual_saturated_fraction;
+  r.residual_saturated_stiff = b.residual_saturated_fraction;
   r.marker_rms_normal_m = normal.marker_rms_m;
   r.marker_rms_stiff_m = stiff_fit.marker_rms_m;
   return r;
 }
+
+namespace {
+
+// The measures by their names in the JSON (a contract: issue 23), with their units.
+struct MeasureField {
+  const char* name;
+  const char* unit;
+  double StiffArmMeasures::*field;
+};
+constexpr MeasureField kMeasures[] = {
+    {"positive_work_j_per_kg", "J/kg", &StiffArmMeasures::positive_work_j_per_kg},
+    {"absolute_work_j_per_kg", "J/kg", &StiffArmMeasures::absolute_work_j_per_kg},
+    {"positive_work_without_arms_j_per_kg", "J/kg", &StiffArmMeasures::positive_work_without_arms_j_per_kg},
+    {"torque_time_integral_nm_s", "N m s", &StiffArmMeasures::torque_time_integral_nm_s},
+    {"torque_squared_integral", "N^2 m^2 s", &StiffArmMeasures::torque_squared_integral},
+    {"free_moment_rms_nm", "N m", &StiffArmMeasures::free_moment_rms_nm},
+    {"free_moment_peak_nm", "N m", &StiffArmMeasures::free_moment_peak_nm},
+    {"residual_absolute_work_j", "J", &StiffArmMeasures::residual_absolute_work_j},
+    {"angular_momentum_vertical_rms_kg_m2_s", "kg m^2/s", &StiffArmMeasures::angular_momentum_vertical_rms_kg_m2_s},
+    {"angular_momentum_vertical_peak_kg_m2_s", "kg m^2/s", &StiffArmMeasures::angular_momentum_vertical_peak_kg_m2_s},
+};
+
+double change_percent(double from, double to) {
+  return from != 0.0 ? 100.0 * (to / from - 1.0) : std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+}  // namespace
 
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
   nlohmann::json normal = nlohmann::json::object(), stiff = nlohmann::json::object();
@@ -262,7 +376,19 @@ nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
     normal[r.joint_names[j]] = r.positive_work_by_joint_normal_j[j];
     stiff[r.joint_names[j]] = r.positive_work_by_joint_stiff_j[j];
   }
+  nlohmann::json measures = nlohmann::json::array();
+  for (const MeasureField& m : kMeasures)
+    measures.push_back({{"name", m.name},
+                        {"unit", m.unit},
+                        {"normal", r.normal.*m.field},
+                        {"stiff", r.stiff.*m.field},
+                        {"bound", r.bound.*m.field},
+                        {"change_percent", finite_or_null(change_percent(r.normal.*m.field, r.stiff.*m.field))},
+                        {"bound_change_percent", finite_or_null(change_percent(r.normal.*m.field, r.bound.*m.field))}});
   return {{"experiment", "stiff-arm"},
+          {"measures", measures},
+          {"followed", r.normal.lost_track_frame < 0 && r.stiff.lost_track_frame < 0 && r.bound.lost_track_frame < 0},
+          {"mass_kg", r.mass_kg},
           {"positive_work_normal_j", r.positive_work_normal_j},
           {"positive_work_stiff_j", r.positive_work_stiff_j},
           {"positive_work_change_percent", r.positive_change_percent},
@@ -289,9 +415,23 @@ std::string stiff_arm_svg(const StiffArmResult& r) {
                                  r.positive_work_stiff_j, r.positive_change_percent),
                      "J",
                      r.joint_names,
-                     {"normal", "arms held"},
-                     {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j}};
-  return report::svg_bar_chart(b, 1200, 360);
+                     {"normal", "arms held", "arms bound"},
+                     {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j, {}}};
+  // The bound walk's per-joint work is the third bar where it was computed (NaN: none).
+  b.values[2].assign(r.joint_names.size(), std::numeric_limits<double>::quiet_NaN());
+  if (r.bound_positive_work_by_joint_j.size() == r.joint_names.size()) b.values[2] = r.bound_positive_work_by_joint_j;
+  report::LinePlot f;
+  f.title = fmt::format("vertical free moment at the feet: RMS {:.2f} N·m normal, {:.2f} arms held, {:.2f} arms bound",
+                        r.normal.free_moment_rms_nm, r.stiff.free_moment_rms_nm, r.bound.free_moment_rms_nm);
+  f.x_label = "time (s)";
+  f.y_label = "free moment (N·m)";
+  f.series = {report::Series("normal", r.normal.time_s, r.normal.free_moment_nm, "", "#1f77b4"),
+              report::Series("arms held", r.stiff.time_s, r.stiff.free_moment_nm, "", "#d62728"),
+              report::Series("arms bound", r.bound.time_s, r.bound.free_moment_nm, "dashed", "#2ca02c")};
+  // One file, one root: the bars above the curves.
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1200\" height=\"680\" viewBox=\"0 0 1200 680\">\n<g>" +
+         report::svg_bar_chart(b, 1200, 360) + "</g>\n<g transform=\"translate(0,360)\">" + report::svg_line_plot(f, 1200, 320) +
+         "</g>\n</svg>";
 }
 
 BodyModel calibrated_body(const ModelSpec& start, const Trial& trial, const Params& params, std::optional<double> mass_kg,
@@ -327,23 +467,18 @@ std::string noise_text(const NoiseResult& r, const std::string& trial, int seeds
 }
 
 std::string stiff_arm_text(const StiffArmResult& r, const std::string& trial) {
-  std::string out = fmt::format("stiff-arm experiment on {}:\n", trial);
-  out += fmt::format("  total positive joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.positive_work_normal_j,
-                     r.positive_work_stiff_j, r.positive_change_percent);
-  out += fmt::format("  total absolute joint work: normal {:.1f} J, arms held {:.1f} J ({:+.1f}%)\n", r.absolute_work_normal_j,
-                     r.absolute_work_stiff_j, r.absolute_change_percent);
-  out += fmt::format("  absolute work of the pelvis residual: normal {:.1f} J, arms held {:.1f} J ({} support)\n",
-                     r.residual_absolute_work_normal_j, r.residual_absolute_work_stiff_j, r.support);
-  if (r.support == "contact") {
+  std::string out = fmt::format("stiff-arm experiment on {} ({} support, {:.1f} kg; every walk followed to the end):\n", trial, r.support,
+                                r.mass_kg);
+  out += fmt::format("  {:<40} {:>12} {:>12} {:>9} {:>12} {:>9}\n", "measure", "normal", "arms held", "change", "arms bound", "change");
+  for (const MeasureField& m : kMeasures) {
+    const double a = r.normal.*m.field, b = r.stiff.*m.field, c = r.bound.*m.field;
+    out += fmt::format("  {:<40} {:>12.4g} {:>12.4g} {:>+8.1f}% {:>12.4g} {:>+8.1f}%   {}\n", m.name, a, b, change_percent(a, b), c,
+                       change_percent(a, c), m.unit);
+  }
+  if (r.support == "contact")
     out += fmt::format(
         "  feet: mean vertical force / weight {:.3f} normal, {:.3f} arms held; residual at its limit {:.1f}% / {:.1f}% of steps\n",
         r.grf_over_weight_normal, r.grf_over_weight_stiff, 100.0 * r.residual_saturated_normal, 100.0 * r.residual_saturated_stiff);
-    for (const auto& [name, lost] :
-         {std::pair<const char*, int>{"normal", r.lost_track_frame_normal}, {"arms held", r.lost_track_frame_stiff}})
-      if (lost >= 0)
-        out += fmt::format(
-            "  warning: the {} walk lost the recording from frame {} (id.lost_track): its work after that is not the walk's\n", name, lost);
-  }
   return out;
 }
 

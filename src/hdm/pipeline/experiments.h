@@ -64,15 +64,36 @@ ReducedMarkersResult run_reduced_markers(const BodyModel& model, const MarkerDat
 nlohmann::json reduced_markers_to_json(const ReducedMarkersResult& r);
 std::string reduced_markers_svg(const ReducedMarkersResult& r);
 
+// One walk's cost measures (docs/experiments.md): work per kg, the torque-time integrals over every
+// joint DOF, the feet's vertical free moment (summed over the feet) and the whole body's angular
+// momentum about the vertical through its centre of mass.
+struct StiffArmMeasures {
+  double positive_work_j_per_kg = 0.0, absolute_work_j_per_kg = 0.0;
+  double positive_work_without_arms_j_per_kg = 0.0;  // the joints but the shoulders, elbows and wrists
+  double torque_time_integral_nm_s = 0.0;            // sum over DOFs of the integral of |tau| dt (N m s)
+  double torque_squared_integral = 0.0;              // sum over DOFs of the integral of tau^2 dt (N^2 m^2 s)
+  double free_moment_rms_nm = 0.0, free_moment_peak_nm = 0.0;
+  double residual_absolute_work_j = 0.0;
+  double angular_momentum_vertical_rms_kg_m2_s = 0.0, angular_momentum_vertical_peak_kg_m2_s = 0.0;
+  double mean_vertical_grf_over_weight = 0.0, residual_saturated_fraction = 0.0;
+  std::vector<double> free_moment_nm;  // per step: the feet's vertical free moment (N m)
+  std::vector<double> time_s;          // per step
+  int lost_track_frame = -1;           // -1: the recording followed to the end
+};
+
 // Fig. 10: the same walk with the arm markers replaced by markers that move with the trunk but do not
-// swing (the arms held at their mean pose relative to the trunk), against the normal walk.
+// swing (the arms held at their mean pose relative to the trunk), against the normal walk; and a third
+// walk with the arms bound to the sides (hanging straight, the model's reference pose of the arm
+// joints), as in Collins et al. 2009. Every walk must be followed to the end: a walk that loses the
+// recording (id.lost_track) makes run_stiff_arm throw, naming it, rather than report its work.
 struct StiffArmResult {
+  StiffArmMeasures normal, stiff, bound;
   double positive_work_normal_j = 0.0, positive_work_stiff_j = 0.0;
   double absolute_work_normal_j = 0.0, absolute_work_stiff_j = 0.0;
   double positive_change_percent = 0.0, absolute_change_percent = 0.0;
   double residual_absolute_work_normal_j = 0.0, residual_absolute_work_stiff_j = 0.0;  // what the pelvis residual did
   std::vector<std::string> joint_names;
-  std::vector<double> positive_work_by_joint_normal_j, positive_work_by_joint_stiff_j;
+  std::vector<double> positive_work_by_joint_normal_j, positive_work_by_joint_stiff_j, bound_positive_work_by_joint_j;
   double marker_rms_normal_m = 0.0, marker_rms_stiff_m = 0.0;
   std::string support = "contact";
   // Contact support: the mean vertical ground force over weight and the residual's saturated share of
@@ -80,12 +101,15 @@ struct StiffArmResult {
   double grf_over_weight_normal = 0.0, grf_over_weight_stiff = 0.0;
   double residual_saturated_normal = 0.0, residual_saturated_stiff = 0.0;
   int lost_track_frame_normal = -1, lost_track_frame_stiff = -1;
+  double mass_kg = 0.0;
 };
 // support: Contact (the feet carry the body, the limited pitch/roll residual holds it upright: the
 // paper's method), Distributed (the feet carry the whole-body wrench shared over their sole points:
 // ground_forces.h) or Residual (no floor, the full pelvis residual carries the ground's share).
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
                              double filter_hz = 6.0, Support support = Support::Distributed);
+// The figures above, with "measures": a list of {name, normal, stiff, bound, change_percent (stiff
+// against normal), bound_change_percent}, and "followed" (true: every walk was followed to the end).
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
 std::string stiff_arm_svg(const StiffArmResult& r);
 
