@@ -179,6 +179,7 @@ struct ViewServer::Impl {
     int done = 0, total = 0;
     std::string message;
     double seconds = 0.0;
+    int session_run = 0;  // the run the session shows (kept here so that the event stream needs no session lock)
   };
   std::mutex run_lock;
   std::condition_variable run_changed;
@@ -249,7 +250,7 @@ struct ViewServer::Impl {
     const RunState& r = run_state;
     return {{"id", r.id},           {"stage", r.stage}, {"state", r.state},     {"step", r.step},
             {"done", r.done},       {"total", r.total}, {"message", r.message}, {"seconds", r.seconds},
-            {"session_run", session.run}};
+            {"session_run", r.session_run}};
   }
   void set_run(const std::function<void(RunState&)>& change) {
     {
@@ -285,14 +286,19 @@ struct ViewServer::Impl {
       }
       ViewSession next = run_view_stage(copy, stage, next_view_run_dir(copy), support, progress);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      int now = 0;
+      std::string dir;
       {
         const std::unique_lock write(lock);
         replace(std::move(next), std::string(to_string(stage)), seconds);
+        now = session.run;
+        dir = session.results_dir;
       }
       set_run([&](RunState& r) {
         r.state = "done";
         r.seconds = seconds;
-        r.message = fmt::format("run {} ({}) in {:.2f} s, written to {}", session.run, to_string(stage), seconds, session.results_dir);
+        r.session_run = now;
+        r.message = fmt::format("run {} ({}) in {:.2f} s, written to {}", now, to_string(stage), seconds, dir);
       });
     } catch (const Cancelled&) {
       set_run([](RunState& r) {
@@ -414,6 +420,7 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::unique_lock write(impl_->lock);
       impl_->replace(std::move(next), "re-fit", seconds);
+      impl_->set_run([&](Impl::RunState& r) { r.session_run = impl_->session.run; });
       res.set_content(
           nlohmann::json{{"run", impl_->session.run}, {"marker_rms_m", impl_->session.marker_rms_m}, {"seconds", seconds}}.dump(),
           "application/json");
@@ -444,7 +451,9 @@ ViewServer::ViewServer(ViewSession session, ViewServerOptions options) : impl_(s
     impl_->cancel = false;
     int id = 0;
     impl_->set_run([&](Impl::RunState& r) {
+      const int shown = r.session_run;
       r = Impl::RunState{};
+      r.session_run = shown;
       r.id = id = ++impl_->runs_started;
       r.stage = to_string(stage);
       r.state = "running";
