@@ -55,7 +55,7 @@ OutputFolder output_folder(const Common& c) {
 
 void register_experiment_command(CLI::App& app) {
   auto* exp =
-      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12)");
+      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), weight-shift (Fig. 8), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12)");
   exp->require_subcommand(1);
 
   auto noise = std::make_shared<Common>();
@@ -113,6 +113,31 @@ void register_experiment_command(CLI::App& app) {
     }
     fmt::print("{}", stiff_arm_text(r, stiff->trial));
     fmt::print("wrote {}/stiff_arm.svg and stiff_arm.json\n", stiff->out);
+  });
+
+  auto shift = std::make_shared<Common>();
+  auto* ws = exp->add_subcommand("weight-shift",
+                                 "Fig. 8: a subject standing on two plates shifts the weight between the feet; the per-foot vertical forces "
+                                 "inverse dynamics finds from the markers alone against the plates (or the known forces of hdm synth --motion "
+                                 "weight-shift), and the pelvis residual's moment (N m)");
+  add_common(ws, *shift, "experiment_weight_shift");
+  auto shift_support = std::make_shared<std::string>("distributed");
+  add_support_option(ws, *shift_support);
+  ws->callback([shift, shift_support] {
+    OutputFolder out = output_folder(*shift);
+    const Params params = load_params(shift->params);
+    const Trial trial = read_trial(shift->trial, read_options(shift->trial_options));
+    const BodyModel model = subject_model(*shift, trial, params);
+    const WeightShiftResult r = run_weight_shift(model, trial, params, shift->fit, 6.0, parse_support(*shift_support));
+    const nlohmann::json j = weight_shift_to_json(r);
+    write_experiment(out, "weight_shift", j, weight_shift_svg(r));
+    out.commit();
+    if (shift->json) {
+      print_json(j);
+      return;
+    }
+    fmt::print("{}", weight_shift_text(r, shift->trial));
+    fmt::print("wrote {}/weight_shift.svg and weight_shift.json\n", shift->out);
   });
 
   auto reduced = std::make_shared<Common>();

@@ -26,7 +26,8 @@ void register_synth_command(CLI::App& app) {
       ->add_option(
           "--motion", o->synth.motion,
           "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'run' (the built-in plan of running with flight "
-          "phases, its ground forces known: <out>_true_grf.mot and, for .c3d, the trial's force plates), 'rom' (a range-of-motion calibration trial: "
+          "phases, its ground forces known: <out>_true_grf.mot and, for .c3d, the trial's force plates), 'weight-shift' (standing, the "
+          "weight shifted over one foot and the other, paper Fig. 8, its ground forces per foot known likewise), 'rom' (a range-of-motion calibration trial: "
           "each joint group in turn), 'static' (standing still in the neutral pose) or an angle table (.mot/.sto with hdm DOF names, "
           "as hdm ik writes; without pelvis columns it is placed on the floor)")
       ->capture_default_str();
@@ -49,7 +50,11 @@ void register_synth_command(CLI::App& app) {
       ->check(CLI::IsMember({"rearfoot", "forefoot"}))
       ->capture_default_str();
   synth->add_option("--rate", o->synth.walk.rate_hz, "frame rate (Hz)")->check(CLI::Range(10.0, 2000.0))->capture_default_str();
-  synth->add_option("--seconds", o->synth.static_seconds, "static: duration (s)")->check(CLI::Range(0.05, 600.0))->capture_default_str();
+  auto* seconds = synth->add_option("--seconds", o->synth.static_seconds, "static, weight-shift: duration (s; default 2 for static, 6 for weight-shift)")
+                      ->check(CLI::Range(0.05, 600.0));
+  synth->add_option("--hip-angle", o->synth.shift.hip_angle_deg, "weight-shift: largest hip ab/adduction of the shift (deg)")
+      ->check(CLI::Range(0.0, 20.0))
+      ->capture_default_str();
   add_model_options(synth, o->model);
   synth
       ->add_option("--physics", o->synth.physics,
@@ -58,7 +63,8 @@ void register_synth_command(CLI::App& app) {
                    "markers, angles, torques (<out>_true_torques.sto) and ground forces (<out>_true_grf.mot) the model produced")
       ->check(CLI::IsMember({"residual", "contact"}));
   synth->add_flag("--json", o->json, "print a JSON summary");
-  synth->callback([o] {
+  synth->callback([o, seconds] {
+    if (o->synth.motion == "weight-shift" && seconds->count() > 0) o->synth.shift.seconds = o->synth.static_seconds;
     check_output_files(synthesis_files(o->out, o->synth), input_files(o->model, {}, {o->synth.motion}));
     o->synth.run.strike = parse_foot_strike(o->strike);
     const BodyModel model = load_model(o->model);

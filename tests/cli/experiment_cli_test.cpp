@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -33,6 +34,33 @@ TEST(ExperimentCli, StiffArmReportsItsMeasuresOrFailsWhenAWalkIsLost) {
   EXPECT_THAT(contact.out, HasSubstr("lost the recording from frame"));
   EXPECT_THAT(contact.out, HasSubstr("gives no number"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/contact/stiff_arm.json"));
+}
+
+// Fig. 8 on a recorded standing trial on two plates (BTK's Plug-in Gait static trial, 47.5 kg): the
+// feet's forces from the markers against the plates; and hdm synth's weight shift with its known forces.
+TEST(ExperimentCli, WeightShiftAgainstThePlates) {
+  HDM_SHARED_FILE_OR_SKIP(standing, "btk-plug-in-gait/Input/C3DSamples/PiG/PiG_Calibration-FlatFoot-Full.c3d");
+  const std::string dir = test::temp_dir("weight_shift_cli");
+  const test::CliRun r = test::run_hdm("experiment weight-shift " + standing + " -o " + dir + "/btk --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::printf("BTK standing on two plates: per-foot vertical RMSE %.2f%% of weight (floor %.2f%%), r %.3f, residual moment peak %.2f N m\n",
+              100.0 * j["per_foot_vertical_rmse_over_weight"].get<double>(), 100.0 * j["floor_rmse_over_weight"].get<double>(),
+              j["vertical_r"].get<double>(), j["residual_torque_peak_nm"].get<double>());
+  EXPECT_LT(j["per_foot_vertical_rmse_over_weight"].get<double>(), 0.05);
+  EXPECT_LT(j["residual_torque_peak_nm"].get<double>(), 30.0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/btk/weight_shift.svg"));
+
+  ASSERT_EQ(test::run_hdm("synth --motion weight-shift --seconds 4 -o " + dir + "/shift.c3d").status, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/shift_true_grf.mot"));
+  const test::CliRun s = test::run_hdm("model write-default " + dir + "/model.toml");
+  ASSERT_EQ(s.status, 0) << s.out;
+  const test::CliRun w = test::run_hdm("experiment weight-shift " + dir + "/shift.c3d --model " + dir + "/model.toml -o " + dir + "/shift --json");
+  ASSERT_EQ(w.status, 0) << w.out;
+  EXPECT_LT(nlohmann::json::parse(w.out)["per_foot_vertical_rmse_over_weight"].get<double>(), 0.03);
+  const test::CliRun bad = test::run_hdm("synth --motion weight-shift --physics residual -o " + dir + "/bad.c3d", true);
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.out, HasSubstr("dynamically consistent already"));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/io/trial_io.h"
+#include "hdm/pipeline/synthesis.h"
 #include "hdm/model/default_model.h"
 #include "hdm/synth/synthetic_trial.h"
 #include "support/test_support.h"
@@ -160,6 +161,31 @@ TEST(Energetics, PeriodicMotionThroughInverseDynamicsHasNoNetJointWork) {
   EXPECT_GT(w480.positive_j, 1.0);
   EXPECT_LT(std::abs(w480.net_j), 0.03 * w480.positive_j);
   EXPECT_LT(std::abs(w480.net_j), 0.6 * std::abs(w240.net_j));  // first order in the step
+}
+
+// Fig. 8 on the synthetic weight shift, whose forces per foot are known: both floor supports find the
+// split of the weight between the feet from the markers alone, with almost no pelvis residual.
+TEST(Experiments, WeightShiftSplitsTheWeightAsTheKnownForces) {
+  SynthesisOptions so;
+  so.motion = "weight-shift";
+  const SynthesisResult shift = synthesize(model(), so);
+  for (Support support : {Support::Distributed, Support::Contact}) {
+    const WeightShiftResult r = run_weight_shift(model(), shift.trial, Params{}, FitOptions{}, 6.0, support);
+    std::printf("weight shift, %s support: per-foot vertical RMSE %.2f%% of weight, r %.4f, floor %.2f%%; residual moment RMS %.2f N m, "
+                "peak %.2f N m\n",
+                r.support.c_str(), 100.0 * r.comparison.vertical_rmse_over_weight, r.comparison.vertical_r,
+                100.0 * r.comparison.floor_rmse_over_weight, r.residual_torque_rms_nm, r.residual_torque_peak_nm);
+    EXPECT_GT(r.measured_share_range, 0.6);
+    EXPECT_LT(r.comparison.vertical_rmse_over_weight, 0.03);
+    EXPECT_GT(r.comparison.vertical_r, 0.99);
+    EXPECT_LT(r.residual_torque_peak_nm, 30.0);
+    EXPECT_NEAR(r.mean_vertical_grf_over_weight, 1.0, 0.01);
+  }
+  // A trial without plates has nothing to compare with; the residual support stands on no floor.
+  Trial no_plates;
+  no_plates.markers = walk();
+  EXPECT_THROW(run_weight_shift(model(), no_plates, Params{}, FitOptions{}), Error);
+  EXPECT_THROW(run_weight_shift(model(), shift.trial, Params{}, FitOptions{}, 6.0, Support::Residual), Error);
 }
 
 }  // namespace

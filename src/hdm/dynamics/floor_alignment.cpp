@@ -29,29 +29,54 @@ FloorAlignment align_to_floor(const BodyModel& model, PoseTrack& track) {
   }
   if (pts.size() < 3) return out;
   std::vector<char> use(pts.size(), 1);
-  Eigen::Vector3d abc = Eigen::Vector3d::Zero();  // z = a + b x + c y
+  // z = a + b u + c v over the principal axes (u, v) of the points' horizontal spread about their
+  // mean: a direction the standing points do not spread along (a subject standing still stands on the
+  // same few points, millimetres of fitting scatter apart) fixes no slope, and gets none.
+  constexpr double kMinSpread = 0.03;  // m, standard deviation along an axis
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Vec3& p : pts) mean += p.head<2>();
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const Vec3& p : pts) cov += (p.head<2>() - mean) * (p.head<2>() - mean).transpose();
+  cov /= static_cast<double>(pts.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(cov);
+  const Eigen::Matrix2d U = axes.eigenvectors();  // columns: the principal axes
+  std::vector<int> tilted;                        // the axes that fix a slope
+  for (int k = 0; k < 2; ++k)
+    if (std::sqrt(std::max(0.0, axes.eigenvalues()[k])) >= kMinSpread) tilted.push_back(k);
+  Eigen::Vector3d abc = Eigen::Vector3d::Zero();  // z = a + b u + c v
   for (int iter = 0; iter < 4; ++iter) {
-    Eigen::MatrixXd A(static_cast<Eigen::Index>(pts.size()), 3);
+    const auto cols = static_cast<Eigen::Index>(1 + tilted.size());
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(pts.size()), cols);
     Eigen::VectorXd z(static_cast<Eigen::Index>(pts.size()));
     int n = 0;
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (!use[i]) continue;
-      A.row(n) << 1.0, pts[i].x(), pts[i].y();
+      const Eigen::Vector2d uv = U.transpose() * (pts[i].head<2>() - mean);
+      A(n, 0) = 1.0;
+      for (std::size_t t = 0; t < tilted.size(); ++t) A(n, static_cast<Eigen::Index>(1 + t)) = uv[tilted[t]];
       z[n] = pts[i].z();
       ++n;
     }
-    if (n < 3) break;
-    abc = A.topRows(n).colPivHouseholderQr().solve(z.head(n));
+    if (n < cols) break;
+    const Eigen::VectorXd x = A.topRows(n).colPivHouseholderQr().solve(z.head(n));
+    abc = Eigen::Vector3d::Zero();
+    abc[0] = x[0];
+    for (std::size_t t = 0; t < tilted.size(); ++t) abc[1 + tilted[t]] = x[static_cast<Eigen::Index>(1 + t)];
     double ss = 0.0;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      const double e = pts[i].z() - (abc[0] + abc[1] * pts[i].x() + abc[2] * pts[i].y());
+      const Eigen::Vector2d uv = U.transpose() * (pts[i].head<2>() - mean);
+      const double e = pts[i].z() - (abc[0] + abc[1] * uv[0] + abc[2] * uv[1]);
       use[i] = e < 0.01;  // more than 1 cm above the plane: both feet up (a flight phase or a hop)
       if (use[i]) ss += e * e;
     }
     out.stance_samples = static_cast<int>(std::count(use.begin(), use.end(), 1));
     out.rms_m = std::sqrt(ss / std::max(1, out.stance_samples));
   }
-  out.normal_W = Vec3(-abc[1], -abc[2], 1.0).normalized();
+  // Back to world x, y: the slopes (dz/dx, dz/dy) and the height at the origin.
+  const Eigen::Vector2d slope = U * Eigen::Vector2d(abc[1], abc[2]);
+  const double height0 = abc[0] - slope.dot(mean);
+  out.normal_W = Vec3(-slope[0], -slope[1], 1.0).normalized();
   out.tilt_rad = std::acos(std::clamp(out.normal_W.z(), -1.0, 1.0));
   if (out.tilt_rad > 5.0 * M_PI / 180.0)
     fail("the feet's lowest points lie on a plane tilted {:.1f} deg from horizontal; that is not a floor (is the up axis right? try --up)",
@@ -59,7 +84,7 @@ FloorAlignment align_to_floor(const BodyModel& model, PoseTrack& track) {
   Vec3 c = Vec3::Zero();
   for (const Pose& p : poses) c += p.root_position_W;
   c /= static_cast<double>(poses.size());
-  const Vec3 on_plane(c.x(), c.y(), abc[0] + abc[1] * c.x() + abc[2] * c.y());
+  const Vec3 on_plane(c.x(), c.y(), height0 + slope[0] * c.x() + slope[1] * c.y());
   out.height_m = on_plane.z();
   const Quat R = Quat::FromTwoVectors(out.normal_W, Vec3::UnitZ());
   for (Pose& p : poses) {

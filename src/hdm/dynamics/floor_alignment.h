@@ -21,7 +21,9 @@ struct FloorAlignment {
 // Contact-mode inverse dynamics needs the feet to meet the floor where the recording put the floor.
 // The lower foot of every frame (its lowest contact point) is taken as standing; a plane is fitted to
 // those points (robustly: points well above it are swing), and every pose is moved by the rigid
-// motion that puts that plane at z = 0 with a vertical normal. A tilt over 5 degrees is refused
+// motion that puts that plane at z = 0 with a vertical normal. A horizontal direction along which
+// those points spread less than 3 cm (standard deviation: a subject standing still on the same few
+// points) fixes no tilt, and the plane gets none about it. A tilt over 5 degrees is refused
 // (hdm::Error), since that is not a floor.
 FloorAlignment align_to_floor(const BodyModel& model, PoseTrack& track);
 

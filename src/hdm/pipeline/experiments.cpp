@@ -18,6 +18,7 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
+#include "hdm/io/ground_loads.h"
 #include "hdm/model/kinematics.h"
 #include "hdm/pipeline/body_mass.h"
 #include "hdm/report/svg_plot.h"
@@ -432,6 +433,115 @@ std::string stiff_arm_svg(const StiffArmResult& r) {
   return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1200\" height=\"680\" viewBox=\"0 0 1200 680\">\n<g>" +
          report::svg_bar_chart(b, 1200, 360) + "</g>\n<g transform=\"translate(0,360)\">" + report::svg_line_plot(f, 1200, 320) +
          "</g>\n</svg>";
+}
+
+WeightShiftResult run_weight_shift(const BodyModel& model, const Trial& trial, const Params& params, const FitOptions& fit, double filter_hz,
+                                   Support support) {
+  if (!stands_on_floor(support))
+    fail("weight-shift: the support must stand on the floor (distributed or contact) for the feet to share the weight, not {}",
+         support_name(support));
+  if (trial.force_plates.empty())
+    fail("weight-shift: {} has no force plates to compare the feet's forces with; give a trial recorded on plates, or hdm synth --motion "
+         "weight-shift's trial (its known forces are its plates)",
+         trial.source_path.empty() ? std::string("the trial") : trial.source_path);
+  const FitResult f = fit_poses(model, trial.markers, params, fit);
+  DynamicsOptions o;
+  o.id.support = support;
+  o.id.step_check_every = 0;
+  o.filter_hz = filter_hz;
+  o.replay = false;
+  o.plates = trial_plates(trial);
+  o.events = trial.events;
+  const DynamicsResult dyn = run_dynamics(model, params, f.track, o);
+  const IdResult& id = dyn.id;
+  if (id.lost_track_frame >= 0)
+    fail("weight-shift: the dynamics lost the recording from frame {} with {} support (id.lost_track); the feet's forces after that are "
+         "not the subject's",
+         id.lost_track_frame, support_name(support));
+  if (!dyn.plate_comparison) fail("weight-shift: no plate sample carried the feet (over 20 N) to compare with");
+  WeightShiftResult r;
+  r.support = std::string(support_name(support));
+  r.frames = f.frames();
+  r.weight_n = id.weight_n;
+  r.comparison = *dyn.plate_comparison;
+  r.residual_force_rms_n = id.residual_force_rms_n;
+  r.mean_vertical_grf_over_weight = id.mean_vertical_grf_over_weight;
+  double sum = 0.0;
+  for (int k = 0; k < id.steps(); ++k) {
+    const double m = id.residual.block(k, 3, 1, 3).norm();
+    sum += m * m;
+    r.residual_torque_peak_nm = std::max(r.residual_torque_peak_nm, m);
+    r.time_s.push_back(dyn.track.start_s + k / id.rate_hz);
+  }
+  r.residual_torque_rms_nm = id.steps() > 0 ? std::sqrt(sum / id.steps()) : 0.0;
+  r.foot_names = id.foot_names;
+  for (std::size_t foot = 0; foot < id.grf_W.size(); ++foot) {
+    std::vector<double> est, meas;
+    for (int k = 0; k < id.steps(); ++k) {
+      est.push_back(id.grf_W[foot](k, 2));
+      meas.push_back(foot < r.comparison.measured_vertical_n.size() && k < r.comparison.measured_vertical_n[foot].size()
+                         ? r.comparison.measured_vertical_n[foot][k]
+                         : std::numeric_limits<double>::quiet_NaN());
+    }
+    r.estimated_vertical_n.push_back(std::move(est));
+    r.measured_vertical_n.push_back(std::move(meas));
+  }
+  if (r.measured_vertical_n.size() == 2) {
+    double lo = 1.0, hi = 0.0;
+    for (std::size_t k = 0; k < r.measured_vertical_n[0].size(); ++k) {
+      const double a = r.measured_vertical_n[0][k], b = r.measured_vertical_n[1][k];
+      if (!std::isfinite(a) || !std::isfinite(b) || a + b < 0.5 * r.weight_n) continue;
+      lo = std::min(lo, a / (a + b));
+      hi = std::max(hi, a / (a + b));
+    }
+    r.measured_share_range = std::max(0.0, hi - lo);
+  }
+  return r;
+}
+
+nlohmann::json weight_shift_to_json(const WeightShiftResult& r) {
+  return {{"experiment", "weight-shift"},
+          {"support", r.support},
+          {"frames", r.frames},
+          {"weight_n", r.weight_n},
+          {"per_foot_vertical_rmse_n", r.comparison.vertical_rmse_n},
+          {"per_foot_vertical_rmse_over_weight", r.comparison.vertical_rmse_over_weight},
+          {"vertical_r", r.comparison.vertical_r},
+          {"floor_rmse_over_weight", r.comparison.floor_rmse_over_weight},
+          {"samples", r.comparison.samples},
+          {"measured_share_range", r.measured_share_range},
+          {"residual_torque_rms_nm", r.residual_torque_rms_nm},
+          {"residual_torque_peak_nm", r.residual_torque_peak_nm},
+          {"residual_force_rms_n", r.residual_force_rms_n},
+          {"mean_vertical_grf_over_weight", r.mean_vertical_grf_over_weight}};
+}
+
+std::string weight_shift_svg(const WeightShiftResult& r) {
+  report::LinePlot p;
+  p.title = fmt::format("vertical force per foot: estimated from the markers ({} support) against the plates; RMSE {:.1f}% of body weight, r {:.3f}",
+                        r.support, 100.0 * r.comparison.vertical_rmse_over_weight, r.comparison.vertical_r);
+  p.x_label = "time (s)";
+  p.y_label = "vertical force (N)";
+  const char* colours[] = {"#d62728", "#2ca02c"};
+  for (std::size_t f = 0; f < r.estimated_vertical_n.size(); ++f) {
+    const std::string name = f < r.foot_names.size() ? r.foot_names[f] : fmt::format("foot {}", f + 1);
+    p.series.emplace_back(name + ", estimated", r.time_s, r.estimated_vertical_n[f], "", colours[f % 2]);
+    p.series.emplace_back(name + ", plates", r.time_s, r.measured_vertical_n[f], "dashed", colours[f % 2]);
+  }
+  return report::svg_line_plot(p, 1200, 360);
+}
+
+std::string weight_shift_text(const WeightShiftResult& r, const std::string& trial) {
+  std::string out = fmt::format("weight-shift experiment on {} ({} frames, {} support):\n", trial, r.frames, r.support);
+  out += fmt::format("  the plates: the right foot's share of the weight ranged over {:.0f}% of it\n", 100.0 * r.measured_share_range);
+  out += fmt::format("  per-foot vertical force against the plates: RMSE {:.1f} N = {:.1f}% of body weight, r {:.3f} (the recording's "
+                     "floor, the best split of the same total: {:.1f}%) over {} samples\n",
+                     r.comparison.vertical_rmse_n, 100.0 * r.comparison.vertical_rmse_over_weight, r.comparison.vertical_r,
+                     100.0 * r.comparison.floor_rmse_over_weight, r.comparison.samples);
+  out += fmt::format("  pelvis residual: moment RMS {:.1f} N·m, peak {:.1f} N·m (the paper held it under 30 N·m); force RMS {:.1f} N\n",
+                     r.residual_torque_rms_nm, r.residual_torque_peak_nm, r.residual_force_rms_n);
+  out += fmt::format("  mean vertical ground force / weight {:.3f}\n", r.mean_vertical_grf_over_weight);
+  return out;
 }
 
 BodyModel calibrated_body(const ModelSpec& start, const Trial& trial, const Params& params, std::optional<double> mass_kg,

@@ -14,6 +14,7 @@
 #include "hdm/core/output_folder.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
+#include "hdm/dynamics/plate_comparison.h"
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/model_spec.h"
@@ -112,6 +113,31 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
 // against normal), bound_change_percent}, and "followed" (true: every walk was followed to the end).
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
 std::string stiff_arm_svg(const StiffArmResult& r);
+
+// Fig. 8: a subject standing on two plates shifts the weight from one foot to the other. The
+// trial's plates (recorded, or the known forces of hdm synth --motion weight-shift) against the
+// per-foot vertical forces inverse dynamics finds from the markers alone, and the pelvis residual's
+// moment (the paper held it under 30 N m).
+struct WeightShiftResult {
+  std::string support;
+  int frames = 0;
+  double weight_n = 0.0;
+  PlateComparison comparison;  // per-foot vertical RMSE (N, over weight), r, and the recording's floor
+  double residual_torque_rms_nm = 0.0, residual_torque_peak_nm = 0.0;
+  double residual_force_rms_n = 0.0;
+  double mean_vertical_grf_over_weight = 0.0;
+  std::vector<std::string> foot_names;
+  std::vector<double> time_s;                                              // per step
+  std::vector<std::vector<double>> estimated_vertical_n, measured_vertical_n;  // per foot, per step
+  double measured_share_range = 0.0;  // the largest minus the smallest share of the weight the right foot carried (plates)
+};
+// Throws hdm::Error for a trial without force plates, a support that does not stand on the floor, or
+// a trial the dynamics loses (its message).
+WeightShiftResult run_weight_shift(const BodyModel& model, const Trial& trial, const Params& params, const FitOptions& fit,
+                                   double filter_hz = 6.0, Support support = Support::Distributed);
+nlohmann::json weight_shift_to_json(const WeightShiftResult& r);
+std::string weight_shift_svg(const WeightShiftResult& r);
+std::string weight_shift_text(const WeightShiftResult& r, const std::string& trial);
 
 // The subject's body for an experiment run without a subject model: `start` calibrated to the trial,
 // rescaled to `mass_kg` (unset: the file's recorded mass, else the fitted volumes).

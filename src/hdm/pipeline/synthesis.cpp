@@ -67,17 +67,17 @@ PoseTrack planned_motion(const BodyModel& model, const SynthesisOptions& o, Plac
 // The run's known forces as one floor-level plate per foot (type 2, C3D corners), each covering the
 // whole runway so that a C3D keeps them: corner 1 at (+x, +y), plate x along world y and plate y along
 // world x, so plate z points down into the floor as C3D plates do.
-std::vector<ForcePlate> known_force_plates(const RunPlan& plan) {
+std::vector<ForcePlate> known_force_plates(const std::vector<ForcePlate>& ground, const std::vector<Vec3>& com_W) {
   double y_lo = 0.0, y_hi = 0.0;
-  for (const ForcePlate& f : plan.ground)
+  for (const ForcePlate& f : ground)
     for (const Vec3& p : f.cop_W)
       if (p.allFinite()) y_lo = std::min(y_lo, p.y()), y_hi = std::max(y_hi, p.y());
-  for (const Vec3& c : plan.com_W) y_lo = std::min(y_lo, c.y()), y_hi = std::max(y_hi, c.y());
+  for (const Vec3& c : com_W) y_lo = std::min(y_lo, c.y()), y_hi = std::max(y_hi, c.y());
   y_lo -= 0.5;
   y_hi += 0.5;
   const double x = 0.6;
   std::vector<ForcePlate> plates;
-  for (const ForcePlate& foot : plan.ground) {
+  for (const ForcePlate& foot : ground) {
     ForcePlate p = foot;
     p.type = 2;
     p.corners_W = {Vec3(x, y_hi, 0.0), Vec3(x, y_lo, 0.0), Vec3(-x, y_lo, 0.0), Vec3(-x, y_hi, 0.0)};
@@ -95,10 +95,10 @@ std::vector<ForcePlate> known_force_plates(const RunPlan& plan) {
 SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& o) {
   if (!o.physics.empty() && o.physics != "residual" && o.physics != "contact")
     fail("synth: --physics must be 'residual' or 'contact', got '{}'", o.physics);
-  if (o.motion == "run" && !o.physics.empty())
-    fail("synth: --motion run is dynamically consistent already and writes its known ground forces (<out>_true_grf.mot); leave out "
+  if ((o.motion == "run" || o.motion == "weight-shift") && !o.physics.empty())
+    fail("synth: --motion {} is dynamically consistent already and writes its known ground forces (<out>_true_grf.mot); leave out "
          "--physics '{}'",
-         o.physics);
+         o.motion, o.physics);
   SynthesisResult r;
   if (o.motion == "run") {
     RunOptions ro = o.run;
@@ -110,6 +110,13 @@ SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& o) {
     r.placement.max_penetration_m = r.run->report.max_stance_height_m;
     r.placement.max_float_m = r.run->report.max_stance_height_m;
     r.placement.max_stance_slip_m = r.run->report.max_stance_slip_m;
+  } else if (o.motion == "weight-shift") {
+    WeightShiftOptions wo = o.shift;
+    wo.rate_hz = o.walk.rate_hz;
+    wo.gravity_m_s2 = Params{}.world.gravity_m_s2.norm();
+    r.shift = weight_shift_plan(model, wo);
+    r.truth = r.shift->track;
+    r.placement.max_stance_slip_m = r.shift->max_foot_slip_m;
   } else {
     r.truth = planned_motion(model, o, r.placement, r.diagnostics);
   }
@@ -123,20 +130,26 @@ SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& o) {
   }
   r.trial.markers = markers_from_poses(model, r.truth, o.noise_mm * 1e-3, o.seed);
   r.trial.metadata["generator"] = "hdm synth --motion " + o.motion;
-  if (r.run) r.trial.force_plates = known_force_plates(*r.run);
+  if (r.run) r.trial.force_plates = known_force_plates(r.run->ground, r.run->com_W);
+  if (r.shift) r.trial.force_plates = known_force_plates(r.shift->ground, r.shift->com_W);
   r.distance_m = (r.truth.poses.back().root_position_W - r.truth.poses.front().root_position_W).norm();
   return r;
 }
 
 TimeSeriesTable known_grf_table(const BodyModel& model, const RunPlan& plan) {
-  if (plan.ground.size() != model.contact_groups().size())
-    fail("known ground forces: the plan has {} feet, model '{}' {} contact groups", plan.ground.size(), model.name(),
+  return known_grf_table(model, plan.ground, plan.track, "hdm synth --motion run: known ground reaction forces");
+}
+
+TimeSeriesTable known_grf_table(const BodyModel& model, const std::vector<ForcePlate>& ground, const PoseTrack& track,
+                                const std::string& source) {
+  if (ground.size() != model.contact_groups().size())
+    fail("known ground forces: the plan has {} feet, model '{}' {} contact groups", ground.size(), model.name(),
          model.contact_groups().size());
-  TimeSeriesTable t = grf_table(plan.ground, UpAxis::kY, 1e-3);
-  t.time_s = plan.track.times_s();
+  TimeSeriesTable t = grf_table(ground, UpAxis::kY, 1e-3);
+  t.time_s = track.times_s();
   // OpenSim's per-foot names: r_ground_force_vx .. r_ground_torque_z, then l_...
   for (std::string& c : t.columns) {
-    for (std::size_t g = 0; g < plan.ground.size(); ++g) {
+    for (std::size_t g = 0; g < ground.size(); ++g) {
       const std::string& foot = model.contact_groups()[g].name;
       const std::string prefix = foot.ends_with("_r") ? "r" : foot.ends_with("_l") ? "l" : foot;
       for (const char* kind : {"ground_force", "ground_torque"}) {
@@ -145,7 +158,7 @@ TimeSeriesTable known_grf_table(const BodyModel& model, const RunPlan& plan) {
       }
     }
   }
-  t.metadata["source"] = "hdm synth --motion run: known ground reaction forces";
+  t.metadata["source"] = source;
   return t;
 }
 
@@ -154,7 +167,7 @@ std::vector<std::string> synthesis_files(const std::string& out_path, const Synt
   std::vector<std::string> files{out_path, stem + "_true.mot", stem + "_true.csv"};
   if (!o.physics.empty()) {
     for (const char* suffix : {"_true_torques.sto", "_true_grf.mot", "_true_residuals.sto"}) files.push_back(stem + suffix);
-  } else if (o.motion == "run") {
+  } else if (o.motion == "run" || o.motion == "weight-shift") {
     files.push_back(stem + "_true_grf.mot");
   }
   return files;
@@ -174,6 +187,9 @@ void write_synthesis(const std::string& out_path, const BodyModel& model, const 
     write_sto(stem + "_true_residuals.sto", residual_table(*r.physics));
   }
   if (r.run) write_sto(stem + "_true_grf.mot", known_grf_table(model, *r.run));
+  if (r.shift)
+    write_sto(stem + "_true_grf.mot",
+              known_grf_table(model, r.shift->ground, r.shift->track, "hdm synth --motion weight-shift: known ground reaction forces"));
 }
 
 nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& o, const std::string& out_path) {
@@ -214,6 +230,18 @@ nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& 
                 {"max_cop_outside_foot_m", p.report.max_cop_outside_foot_m},
                 {"max_flight_moment_nm", p.report.max_flight_moment_nm}};
   }
+  if (r.shift) {
+    const WeightShiftPlan& p = *r.shift;
+    j["weight_shift"] = {{"truth_grf", stem_of(out_path) + "_true_grf.mot"},
+                         {"seconds", p.options.seconds},
+                         {"quiet_s", p.options.quiet_s},
+                         {"hip_angle_deg", p.options.hip_angle_deg},
+                         {"weight_n", p.weight_n},
+                         {"max_com_shift_m", p.max_com_shift_m},
+                         {"min_foot_share", p.min_foot_share},
+                         {"max_foot_slip_m", p.max_foot_slip_m},
+                         {"max_cop_offset_m", p.max_cop_offset_m}};
+  }
   return j;
 }
 
@@ -236,6 +264,14 @@ std::string synthesis_text(const SynthesisResult& r, const SynthesisOptions& o, 
         "pelvis travels {:.2f} m; stance foot {:.1e} m from the floor and slides {:.1e} m a frame at worst; feet out of stance {:.1e} m "
         "above it at least\n",
         r.distance_m, p.report.max_stance_height_m, p.report.max_stance_slip_m, p.report.min_clearance_m);
+  } else if (r.shift) {
+    const WeightShiftPlan& p = *r.shift;
+    out += fmt::format(
+        "weight shift over {:g} s (hips {:g} deg): the centre of mass moves {:.3f} m sideways, a foot carries {:.0f}% of the weight at "
+        "least; known ground forces per foot in {}_true_grf.mot; feet move {:.1e} m at most, the angular momentum would move the centre "
+        "of pressure {:.1e} m\n",
+        p.options.seconds, p.options.hip_angle_deg, p.max_com_shift_m, 100.0 * p.min_foot_share, stem, p.max_foot_slip_m,
+        p.max_cop_offset_m);
   } else {
     out += fmt::format("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", r.distance_m,
                        r.placement.max_penetration_m, r.placement.max_float_m);

@@ -16,16 +16,18 @@
 #include "hdm/model/pose_track.h"
 #include "hdm/synth/run_plan.h"
 #include "hdm/synth/synthetic_trial.h"
+#include "hdm/synth/weight_shift_plan.h"
 
 namespace hdm {
 
 struct SynthesisOptions {
-  std::string motion = "walk";  // walk | run | rom | static | an angle table (.mot/.sto, hdm DOF names)
+  std::string motion = "walk";  // walk | run | weight-shift | rom | static | an angle table (.mot/.sto, hdm DOF names)
   double noise_mm = 0.0;        // Gaussian marker noise, standard deviation per coordinate (mm)
   std::uint64_t seed = 1;
   WalkOptions walk;             // walk: stride time; walk and run: strides; every motion: rate_hz
   RunOptions run;               // run: speed, step frequency, duty factor, foot strike (strides and rate from `walk`)
   double static_seconds = 2.0;  // static: duration (s)
+  WeightShiftOptions shift;     // weight-shift: duration, hip angle (its rate from `walk`)
   std::string physics;          // "" (kinematic), "residual" or "contact"; not with run, which has its forces
 };
 
@@ -34,6 +36,7 @@ struct SynthesisResult {
   PoseTrack truth;                  // the true poses
   std::optional<IdResult> physics;  // with physics: the torques, ground forces and residuals the model produced
   std::optional<RunPlan> run;       // run: the plan, with its known ground forces and stance times
+  std::optional<WeightShiftPlan> shift;  // weight-shift: the plan, with its known ground forces per foot
   PlacementReport placement;
   double distance_m = 0.0;  // pelvis travel
   Diagnostics diagnostics;
@@ -46,8 +49,11 @@ SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& optio
 // r_ground_force_vx/vy/vz (N), r_ground_force_px/py/pz (centre of pressure, m), r_ground_torque_x/y/z
 // (the free moment about the vertical through it, N m), then l_...; zeros while a foot is in the air.
 TimeSeriesTable known_grf_table(const BodyModel& model, const RunPlan& plan);
+// The same for any known loads per contact group at the frames of `track`.
+TimeSeriesTable known_grf_table(const BodyModel& model, const std::vector<ForcePlate>& ground, const PoseTrack& track,
+                                const std::string& source);
 // The trial at `out_path` (.c3d, .trc, .csv) and beside it <stem>_true.mot (deg) and _true.csv (rad);
-// with physics also _true_torques.sto, _true_grf.mot and _true_residuals.sto; for run _true_grf.mot
+// with physics also _true_torques.sto, _true_grf.mot and _true_residuals.sto; for run and weight-shift _true_grf.mot
 // (known_grf_table), and a .c3d trial carries the same forces as one type-2 force plate per foot
 // (covering the runway), which hdm analyze compares with its estimates (contact_vs_plates) unless
 // --force-plates makes it use them.
