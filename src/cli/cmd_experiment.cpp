@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "hdm/core/error.h"
 #include "hdm/fit/marker_selection.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/pipeline/experiments.h"
@@ -55,7 +56,7 @@ OutputFolder output_folder(const Common& c) {
 
 void register_experiment_command(CLI::App& app) {
   auto* exp =
-      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), weight-shift (Fig. 8), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12)");
+      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), weight-shift (Fig. 8), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12), and stiffness (its future work)");
   exp->require_subcommand(1);
 
   auto noise = std::make_shared<Common>();
@@ -138,6 +139,46 @@ void register_experiment_command(CLI::App& app) {
     }
     fmt::print("{}", weight_shift_text(r, shift->trial));
     fmt::print("wrote {}/weight_shift.svg and weight_shift.json\n", shift->out);
+  });
+
+  auto stiffness = std::make_shared<Common>();
+  auto stiffness_dofs = std::make_shared<std::string>("hip_flexion,knee_flexion,ankle_dorsiflexion");
+  auto stiffness_list = std::make_shared<std::string>("0,50,100,200,400,800");
+  auto* sn = exp->add_subcommand("stiffness",
+                                 "joint stiffness by co-contraction (the paper's future work): springs of each stiffness (N m/rad) on the given "
+                                 "DOFs; the net torques stay, the muscles' torque-time integral (N m s) with the co-contraction's cost and "
+                                 "the springs' share are reported per stiffness");
+  add_common(sn, *stiffness, "experiment_stiffness");
+  sn->add_option("--dofs", *stiffness_dofs, "the DOFs with springs: name starts, comma separated")->capture_default_str();
+  sn->add_option("--stiffness", *stiffness_list, "the stiffnesses to sweep (N m/rad), comma separated")->capture_default_str();
+  auto stiffness_support = std::make_shared<std::string>("distributed");
+  add_support_option(sn, *stiffness_support);
+  sn->callback([stiffness, stiffness_dofs, stiffness_list, stiffness_support] {
+    std::vector<double> ks;
+    for (const std::string& k : split_list(*stiffness_list)) {
+      try {
+        std::size_t used = 0;
+        ks.push_back(std::stod(k, &used));
+        if (used != k.size()) throw std::invalid_argument(k);
+      } catch (const std::exception&) {
+        fail("--stiffness: '{}' is not a number of N m/rad", k);
+      }
+    }
+    OutputFolder out = output_folder(*stiffness);
+    const Params params = load_params(stiffness->params);
+    const Trial trial = read_trial(stiffness->trial, read_options(stiffness->trial_options));
+    const BodyModel model = subject_model(*stiffness, trial, params);
+    const StiffnessResult r =
+        run_stiffness(model, trial.markers, params, stiffness->fit, split_list(*stiffness_dofs), ks, 6.0, parse_support(*stiffness_support));
+    const nlohmann::json j = stiffness_to_json(r);
+    write_experiment(out, "stiffness", j, stiffness_svg(r));
+    out.commit();
+    if (stiffness->json) {
+      print_json(j);
+      return;
+    }
+    fmt::print("{}", stiffness_text(r, stiffness->trial));
+    fmt::print("wrote {}/stiffness.svg and stiffness.json\n", stiffness->out);
   });
 
   auto reduced = std::make_shared<Common>();

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "hdm/core/file_util.h"
 #include "support/test_support.h"
 
 namespace hdm {
@@ -61,6 +62,36 @@ TEST(ExperimentCli, WeightShiftAgainstThePlates) {
   const test::CliRun bad = test::run_hdm("synth --motion weight-shift --physics residual -o " + dir + "/bad.c3d", true);
   EXPECT_EQ(bad.status, 1);
   EXPECT_THAT(bad.out, HasSubstr("dynamically consistent already"));
+}
+
+// A model with joint springs: hdm id reports each spring's share and the co-contraction's cost; the
+// stiffness experiment sweeps them on CMU 02_01.
+TEST(ExperimentCli, JointSpringsInIdAndTheStiffnessSweep) {
+  HDM_SHARED_FILE_OR_SKIP(walk, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const std::string dir = test::temp_dir("stiffness_cli");
+  ASSERT_EQ(test::run_hdm("model write-default " + dir + "/model.toml").status, 0);
+  std::string text = read_text_file(dir + "/model.toml");
+  const std::string knee = "name = \"knee_flexion_r\"";
+  const auto at = text.find(knee);
+  ASSERT_NE(at, std::string::npos);
+  const auto end = text.find(" }", at);
+  text.insert(end, ", stiffness_nm_per_rad = 150, damping_nm_s_per_rad = 1");
+  test::write_file(dir + "/springs.toml", text);
+  const test::CliRun id = test::run_hdm("id " + walk + " --model " + dir + "/springs.toml -o " + dir + "/id --json");
+  ASSERT_EQ(id.status, 0) << id.out;
+  const nlohmann::json j = nlohmann::json::parse(read_text_file(dir + "/id/id_summary.json"));
+  ASSERT_TRUE(j.contains("joint_springs")) << j.dump();
+  EXPECT_EQ(j["joint_springs"]["dofs"], nlohmann::json::array({"knee_flexion_r"}));
+  EXPECT_GT(j["joint_springs"]["cocontraction_torque_time_nm_s"].get<double>(), 0.0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/id/joint_springs.sto"));
+
+  const test::CliRun s = test::run_hdm("experiment stiffness " + walk + " --stiffness 0,200,800 -o " + dir + "/sweep --json");
+  ASSERT_EQ(s.status, 0) << s.out;
+  const nlohmann::json sweep = nlohmann::json::parse(s.out);
+  ASSERT_EQ(sweep["rows"].size(), 3u);
+  EXPECT_LT(sweep["rows"][0]["muscle_torque_time_nm_s"].get<double>(), sweep["rows"][1]["muscle_torque_time_nm_s"].get<double>());
+  EXPECT_LT(sweep["rows"][1]["muscle_torque_time_nm_s"].get<double>(), sweep["rows"][2]["muscle_torque_time_nm_s"].get<double>());
+  EXPECT_EQ(test::run_hdm("experiment stiffness " + walk + " --stiffness 0,stiff -o " + dir + "/bad").status, 1);
 }
 
 }  // namespace

@@ -188,5 +188,18 @@ TEST(Experiments, WeightShiftSplitsTheWeightAsTheKnownForces) {
   EXPECT_THROW(run_weight_shift(model(), shift.trial, Params{}, FitOptions{}, 6.0, Support::Residual), Error);
 }
 
+// The stiffness sweep: one inverse dynamics, the muscles' cost growing with the stiffness.
+TEST(Experiments, StiffnessCostsMoreTheStifferTheJoints) {
+  const StiffnessResult r = run_stiffness(model(), walk(), Params{}, FitOptions{}, {"knee_flexion", "ankle_dorsiflexion"}, {0.0, 100.0, 400.0},
+                                          6.0, Support::Residual);
+  ASSERT_EQ(r.rows.size(), 3u);
+  EXPECT_EQ(r.dofs.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.rows[0].muscle_torque_time_nm_s, r.net_torque_time_nm_s);
+  EXPECT_LT(r.rows[0].muscle_torque_time_nm_s, r.rows[1].muscle_torque_time_nm_s);
+  EXPECT_LT(r.rows[1].muscle_torque_time_nm_s, r.rows[2].muscle_torque_time_nm_s);
+  EXPECT_THROW(run_stiffness(model(), walk(), Params{}, FitOptions{}, {"wing_flap"}, {100.0}), Error);
+  EXPECT_THROW(run_stiffness(model(), walk(), Params{}, FitOptions{}, {"knee_flexion"}, {-5.0}), Error);
+}
+
 }  // namespace
 }  // namespace hdm

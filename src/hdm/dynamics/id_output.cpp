@@ -7,6 +7,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
+#include "hdm/energetics/joint_springs.h"
 #include "hdm/io/sto.h"
 
 namespace hdm {
@@ -279,7 +280,34 @@ void write_id_outputs(const std::string& dir, const BodyModel& model, const Dyna
   write_sto(d + "residuals.sto", residual_table(id));
   if (dynamics.replay) write_sto(d + "replay.sto", replay_table(model, *dynamics.replay));
   if (dynamics.consistency) write_sto(d + "replay_consistency.sto", replay_table(model, *dynamics.consistency));
-  write_text_file(d + "id_summary.json", summary.dump(2) + "\n");
+  if (!has_joint_springs(model)) {
+    write_text_file(d + "id_summary.json", summary.dump(2) + "\n");
+    return;
+  }
+  // The model's joint springs (energetics/joint_springs.h): each spring's share of the net torque, and
+  // the co-contraction's cost beside the summary's figures.
+  const JointSpringResult springs = joint_springs(model, id);
+  TimeSeriesTable t = table_with_time(id.time_s, id.rate_hz);
+  t.values.resize(id.steps(), static_cast<Eigen::Index>(springs.dofs.size()));
+  for (std::size_t c = 0; c < springs.dofs.size(); ++c) {
+    add_column(t, id.dof_names[static_cast<std::size_t>(springs.dofs[c])] + "_spring_moment", "N.m");
+    t.values.col(static_cast<Eigen::Index>(c)) = springs.spring_nm.col(springs.dofs[c]);
+  }
+  t.metadata["inDegrees"] = "no";
+  write_sto(d + "joint_springs.sto", t);
+  nlohmann::json with = summary;
+  nlohmann::json names = nlohmann::json::array();
+  for (int k : springs.dofs) names.push_back(id.dof_names[static_cast<std::size_t>(k)]);
+  with["joint_springs"] = {{"dofs", names},
+                           {"alpha_per_rad", JointSpringOptions{}.alpha_per_rad},
+                           {"spring_share", springs.spring_share},
+                           {"spring_net_work_j", springs.spring_net_work_j},
+                           {"spring_positive_work_j", springs.spring_positive_work_j},
+                           {"spring_negative_work_j", springs.spring_negative_work_j},
+                           {"net_torque_time_nm_s", springs.net_torque_time_nm_s},
+                           {"muscle_torque_time_nm_s", springs.muscle_torque_time_nm_s},
+                           {"cocontraction_torque_time_nm_s", springs.cocontraction_torque_time_nm_s}};
+  write_text_file(d + "id_summary.json", with.dump(2) + "\n");
 }
 
 }  // namespace hdm

@@ -179,6 +179,10 @@ BodyModel BodyModel::compile_checked(ModelSpec spec) {
         fail("{}dof '{}': limits must lie within [-180, 180] deg, got [{}, {}]", dat, ds.name, ds.lo_deg, ds.hi_deg);
       if (ds.preferred_deg < ds.lo_deg || ds.preferred_deg > ds.hi_deg)
         fail("{}dof '{}': preferred angle {} deg lies outside its limits [{}, {}]", dat, ds.name, ds.preferred_deg, ds.lo_deg, ds.hi_deg);
+      if (!(std::isfinite(ds.stiffness_nm_per_rad) && ds.stiffness_nm_per_rad >= 0.0 && std::isfinite(ds.damping_nm_s_per_rad) &&
+            ds.damping_nm_s_per_rad >= 0.0))
+        fail("{}dof '{}': stiffness_nm_per_rad and damping_nm_s_per_rad must be finite and not negative, got {} and {}", dat, ds.name,
+             ds.stiffness_nm_per_rad, ds.damping_nm_s_per_rad);
       Dof d;
       d.name = ds.name;
       d.joint = joint_id;
@@ -187,6 +191,8 @@ BodyModel BodyModel::compile_checked(ModelSpec spec) {
       d.lo_rad = ds.lo_deg * kDegToRad;
       d.hi_rad = ds.hi_deg * kDegToRad;
       d.preferred_rad = ds.preferred_deg * kDegToRad;
+      d.stiffness_nm_per_rad = ds.stiffness_nm_per_rad;
+      d.damping_nm_s_per_rad = ds.damping_nm_s_per_rad;
       axes.push_back(d.axis);
       m.dofs_.push_back(std::move(d));
     }

@@ -31,6 +31,8 @@ struct Dof {
   double lo_rad = 0.0;
   double hi_rad = 0.0;
   double preferred_rad = 0.0;
+  double stiffness_nm_per_rad = 0.0;  // the spring-damper about preferred_rad (DofSpec), 0: none
+  double damping_nm_s_per_rad = 0.0;
 };
 
 struct Joint {

@@ -84,6 +84,8 @@ DofSpec read_dof(const toml::table& t, const std::string& file, const std::strin
   if (d.lo_deg > d.hi_deg)
     r.fail_key("limits_deg", fmt::format("has lower limit {} above upper limit {}; write [lo, hi]", d.lo_deg, d.hi_deg));
   if (auto p = r.number("preferred_deg")) d.preferred_deg = *p;
+  if (auto k = r.number("stiffness_nm_per_rad")) d.stiffness_nm_per_rad = *k;
+  if (auto c = r.number("damping_nm_s_per_rad")) d.damping_nm_s_per_rad = *c;
   r.finish();
   return d;
 }
@@ -278,8 +280,11 @@ std::string format_model(const ModelSpec& spec) {
     out += fmt::format("\n[[joints]]\nname = {}\ntype = \"{}\"\nparent = {}\nchild = {}\nanchor_parent_m = {}\nanchor_child_m = {}\ndofs = [\n",
                        quoted(j.name), to_string(j.type), quoted(j.parent), quoted(j.child), vec(j.anchor_parent_m), vec(j.anchor_child_m));
     for (const auto& d : j.dofs) {
-      out += fmt::format("  {{ name = {}, axis = {}, limits_deg = [{}, {}], preferred_deg = {} }},\n", quoted(d.name), vec(d.axis),
-                         num(d.lo_deg), num(d.hi_deg), num(d.preferred_deg));
+      std::string spring;  // written only when set, so that a model without springs reads as before
+      if (d.stiffness_nm_per_rad != 0.0) spring += fmt::format(", stiffness_nm_per_rad = {}", num(d.stiffness_nm_per_rad));
+      if (d.damping_nm_s_per_rad != 0.0) spring += fmt::format(", damping_nm_s_per_rad = {}", num(d.damping_nm_s_per_rad));
+      out += fmt::format("  {{ name = {}, axis = {}, limits_deg = [{}, {}], preferred_deg = {}{} }},\n", quoted(d.name), vec(d.axis),
+                         num(d.lo_deg), num(d.hi_deg), num(d.preferred_deg), spring);
     }
     out += "]\n";
   }

@@ -54,6 +54,11 @@ struct DofSpec {
   double lo_deg = -180.0;
   double hi_deg = 180.0;
   double preferred_deg = 0.0;  // the prior the pose motors pull towards
+  // Joint stiffness (issue 23, the paper's future work): a linear spring-damper about preferred_deg, as
+  // co-contraction makes one. Inverse dynamics' net torque does not change; energetics/joint_springs.h
+  // reports the spring's share and what the co-contraction costs. 0: none.
+  double stiffness_nm_per_rad = 0.0;
+  double damping_nm_s_per_rad = 0.0;
   SourceLocation where;
 };
 

@@ -18,6 +18,7 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
+#include "hdm/energetics/joint_springs.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/kinematics.h"
 #include "hdm/pipeline/body_mass.h"
@@ -433,6 +434,93 @@ std::string stiff_arm_svg(const StiffArmResult& r) {
   return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1200\" height=\"680\" viewBox=\"0 0 1200 680\">\n<g>" +
          report::svg_bar_chart(b, 1200, 360) + "</g>\n<g transform=\"translate(0,360)\">" + report::svg_line_plot(f, 1200, 320) +
          "</g>\n</svg>";
+}
+
+StiffnessResult run_stiffness(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
+                              const std::vector<std::string>& dof_prefixes, const std::vector<double>& stiffness_nm_per_rad, double filter_hz,
+                              Support support) {
+  if (stiffness_nm_per_rad.empty()) fail("stiffness: give at least one stiffness (N m/rad)");
+  for (double k : stiffness_nm_per_rad)
+    if (!std::isfinite(k) || k < 0.0) fail("stiffness: {} is not a stiffness (a number of N m/rad, 0 or more)", k);
+  StiffnessResult r;
+  r.support = std::string(support_name(support));
+  for (const Dof& d : model.dofs())
+    for (const std::string& prefix : dof_prefixes)
+      if (d.name.starts_with(prefix)) {
+        r.dofs.push_back(d.name);
+        break;
+      }
+  if (r.dofs.empty()) fail("stiffness: no DOF of model '{}' starts with any of the given names; e.g. knee_flexion,ankle_dorsiflexion", model.name());
+  const FitResult f = fit_poses(model, trial, params, fit);
+  const DynamicsResult dyn = dynamics_of(model, params, f.track, filter_hz, support);
+  if (dyn.id.lost_track_frame >= 0)
+    fail("stiffness: the walk lost the recording from frame {} with {} support (id.lost_track); the experiment gives no number",
+         dyn.id.lost_track_frame, support_name(support));
+  r.positive_work_j = compute_energetics(power_input(dyn.id, model.total_mass_kg()), {}).total_work.positive_j;
+  const JointSpringOptions options;
+  r.alpha_per_rad = options.alpha_per_rad;
+  for (double k : stiffness_nm_per_rad) {
+    ModelSpec spec = model.spec();
+    for (JointSpec& j : spec.joints)
+      for (DofSpec& d : j.dofs)
+        if (std::find(r.dofs.begin(), r.dofs.end(), d.name) != r.dofs.end()) d.stiffness_nm_per_rad = k;
+    const BodyModel stiff = BodyModel::compile(std::move(spec));
+    const JointSpringResult js = joint_springs(stiff, dyn.id, options);
+    r.net_torque_time_nm_s = js.net_torque_time_nm_s;
+    r.rows.push_back({k, js.muscle_torque_time_nm_s, js.cocontraction_torque_time_nm_s, js.spring_share, js.spring_net_work_j,
+                      js.spring_positive_work_j});
+  }
+  return r;
+}
+
+nlohmann::json stiffness_to_json(const StiffnessResult& r) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const StiffnessRow& row : r.rows)
+    rows.push_back({{"stiffness_nm_per_rad", row.stiffness_nm_per_rad},
+                    {"muscle_torque_time_nm_s", row.muscle_torque_time_nm_s},
+                    {"cocontraction_torque_time_nm_s", row.cocontraction_torque_time_nm_s},
+                    {"cost_change_percent", change_percent(r.net_torque_time_nm_s, row.muscle_torque_time_nm_s)},
+                    {"spring_share", row.spring_share},
+                    {"spring_net_work_j", row.spring_net_work_j},
+                    {"spring_positive_work_j", row.spring_positive_work_j}});
+  return {{"experiment", "stiffness"},
+          {"support", r.support},
+          {"dofs", r.dofs},
+          {"alpha_per_rad", r.alpha_per_rad},
+          {"net_torque_time_nm_s", r.net_torque_time_nm_s},
+          {"positive_work_j", r.positive_work_j},
+          {"rows", rows}};
+}
+
+std::string stiffness_svg(const StiffnessResult& r) {
+  report::LinePlot p;
+  p.title = fmt::format("muscle torque-time integral against joint stiffness (co-contraction, alpha {:g}/rad) on {} DOFs", r.alpha_per_rad,
+                        r.dofs.size());
+  p.x_label = "stiffness (N·m/rad)";
+  p.y_label = "torque-time integral (N·m·s)";
+  std::vector<double> k, muscle, net;
+  for (const StiffnessRow& row : r.rows) {
+    k.push_back(row.stiffness_nm_per_rad);
+    muscle.push_back(row.muscle_torque_time_nm_s);
+    net.push_back(r.net_torque_time_nm_s);
+  }
+  p.series = {report::Series("muscles (net torque and co-contraction)", k, muscle, "", "#d62728"),
+              report::Series("net torque alone", k, net, "dashed", "#1f77b4")};
+  return report::svg_line_plot(p, 900, 360);
+}
+
+std::string stiffness_text(const StiffnessResult& r, const std::string& trial) {
+  std::string out = fmt::format("stiffness experiment on {} ({} support; springs on {} DOFs about their preferred angles; alpha {:g}/rad):\n",
+                                trial, r.support, r.dofs.size(), r.alpha_per_rad);
+  out += fmt::format("  net torque-time integral {:.1f} N·m·s and positive joint work {:.1f} J at every stiffness\n", r.net_torque_time_nm_s,
+                     r.positive_work_j);
+  out += fmt::format("  {:>14} {:>16} {:>9} {:>16} {:>13} {:>14}\n", "k (N·m/rad)", "muscles (N·m·s)", "change", "co-contraction", "spring share",
+                     "spring work (J)");
+  for (const StiffnessRow& row : r.rows)
+    out += fmt::format("  {:>14g} {:>16.1f} {:>+8.1f}% {:>16.1f} {:>13.3f} {:>14.2f}\n", row.stiffness_nm_per_rad, row.muscle_torque_time_nm_s,
+                       change_percent(r.net_torque_time_nm_s, row.muscle_torque_time_nm_s), row.cocontraction_torque_time_nm_s,
+                       row.spring_share, row.spring_net_work_j);
+  return out;
 }
 
 WeightShiftResult run_weight_shift(const BodyModel& model, const Trial& trial, const Params& params, const FitOptions& fit, double filter_hz,

@@ -139,6 +139,30 @@ nlohmann::json weight_shift_to_json(const WeightShiftResult& r);
 std::string weight_shift_svg(const WeightShiftResult& r);
 std::string weight_shift_text(const WeightShiftResult& r, const std::string& trial);
 
+// Joint stiffness (the paper's future work, energetics/joint_springs.h): the same walk with a spring of
+// each stiffness in `stiffness_nm_per_rad` on the DOFs whose names start with one of `dof_prefixes`,
+// about their preferred angles. The net torques do not depend on the stiffness, so one inverse
+// dynamics serves the sweep; each row gives what the muscles then do.
+struct StiffnessRow {
+  double stiffness_nm_per_rad = 0.0;
+  double muscle_torque_time_nm_s = 0.0, cocontraction_torque_time_nm_s = 0.0;
+  double spring_share = 0.0, spring_net_work_j = 0.0, spring_positive_work_j = 0.0;
+};
+struct StiffnessResult {
+  std::string support;
+  std::vector<std::string> dofs;  // the DOFs the springs are on
+  double alpha_per_rad = 0.0;
+  double net_torque_time_nm_s = 0.0;  // the same for every row
+  double positive_work_j = 0.0;       // the joints' positive work, also the same for every row
+  std::vector<StiffnessRow> rows;
+};
+StiffnessResult run_stiffness(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
+                              const std::vector<std::string>& dof_prefixes, const std::vector<double>& stiffness_nm_per_rad,
+                              double filter_hz = 6.0, Support support = Support::Distributed);
+nlohmann::json stiffness_to_json(const StiffnessResult& r);
+std::string stiffness_svg(const StiffnessResult& r);
+std::string stiffness_text(const StiffnessResult& r, const std::string& trial);
+
 // The subject's body for an experiment run without a subject model: `start` calibrated to the trial,
 // rescaled to `mass_kg` (unset: the file's recorded mass, else the fitted volumes).
 BodyModel calibrated_body(const ModelSpec& start, const Trial& trial, const Params& params, std::optional<double> mass_kg,

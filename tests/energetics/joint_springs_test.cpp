@@ -1,0 +1,106 @@
+// Joint springs and co-contraction (energetics/joint_springs.h) on an analytic motion: the spring's
+// share is -k (q - q0) - c qdot, a pure spring does no net work over a whole period, and the muscles'
+// torque-time integral is the integral of max(|tau|, k / alpha), growing with k.
+#include "hdm/energetics/joint_springs.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "hdm/core/error.h"
+#include "hdm/model/default_model.h"
+#include "hdm/model/kinematics.h"
+#include "hdm/model/model_file.h"
+
+namespace hdm {
+namespace {
+
+// The default model with a spring of stiffness k and damping c on knee_flexion_r.
+BodyModel knee_spring(double k, double c) {
+  ModelSpec spec = default_model_spec();
+  for (JointSpec& j : spec.joints)
+    for (DofSpec& d : j.dofs)
+      if (d.name == "knee_flexion_r") d.stiffness_nm_per_rad = k, d.damping_nm_s_per_rad = c;
+  return BodyModel::compile(spec);
+}
+
+// One period of q = q0 + A sin(w t) at the right knee, with tau = 30 sin(w t + 1) N m there.
+IdResult knee_motion(const BodyModel& model, int steps = 600) {
+  const int knee = *model.find_dof("knee_flexion_r");
+  const double rate = 600.0, w = 2.0 * std::numbers::pi * rate / steps, A = 0.4;
+  const double q0 = model.dofs()[static_cast<std::size_t>(knee)].preferred_rad;
+  IdResult id;
+  id.rate_hz = rate;
+  id.tau_nm = Eigen::MatrixXd::Zero(steps, model.dof_count());
+  id.qdot_rad_s = Eigen::MatrixXd::Zero(steps, model.dof_count());
+  for (int k = 0; k <= steps; ++k) {
+    Pose p = reference_pose(model);
+    p.q[knee] = q0 + A * std::sin(w * k / rate);
+    id.achieved.push_back(p);
+  }
+  for (int k = 0; k < steps; ++k) {
+    id.time_s.push_back(k / rate);
+    id.qdot_rad_s(k, knee) = (id.achieved[k + 1].q[knee] - id.achieved[k].q[knee]) * rate;
+    id.tau_nm(k, knee) = 30.0 * std::sin(w * (k + 0.5) / rate + 1.0);
+  }
+  return id;
+}
+
+TEST(JointSprings, TheSpringsShareAndTheCoContractionsCost) {
+  const BodyModel none = BodyModel::compile(default_model_spec());
+  EXPECT_FALSE(has_joint_springs(none));
+  const IdResult id = knee_motion(none);
+  const JointSpringResult zero = joint_springs(none, id);
+  EXPECT_TRUE(zero.dofs.empty());
+  EXPECT_DOUBLE_EQ(zero.cocontraction_torque_time_nm_s, 0.0);
+  EXPECT_DOUBLE_EQ(zero.muscle_torque_time_nm_s, zero.net_torque_time_nm_s);
+  // |30 sin| over one second's period integrates to 60 / pi.
+  EXPECT_NEAR(zero.net_torque_time_nm_s, 60.0 / std::numbers::pi, 1e-3);
+
+  const BodyModel spring = knee_spring(200.0, 0.0);
+  ASSERT_TRUE(has_joint_springs(spring));
+  const int knee = *spring.find_dof("knee_flexion_r");
+  const JointSpringResult r = joint_springs(spring, id);
+  ASSERT_EQ(r.dofs, std::vector<int>{knee});
+  const double q0 = spring.dofs()[static_cast<std::size_t>(knee)].preferred_rad;
+  for (int k : {0, 150, 433}) {
+    const double q = 0.5 * (id.achieved[k].q[knee] + id.achieved[k + 1].q[knee]);
+    EXPECT_NEAR(r.spring_nm(k, knee), -200.0 * (q - q0), 1e-12);
+  }
+  // A spring stores and returns: no net work over a whole period; the damper only takes.
+  EXPECT_NEAR(r.spring_net_work_j, 0.0, 1e-9);
+  EXPECT_GT(r.spring_positive_work_j, 1.0);
+  const JointSpringResult damped = joint_springs(knee_spring(0.0, 5.0), id);
+  EXPECT_LT(damped.spring_net_work_j, -1.0);
+  EXPECT_DOUBLE_EQ(damped.spring_positive_work_j, 0.0);
+  // The muscles: max(|tau|, k / alpha) integrated, here computed again.
+  double expected = 0.0;
+  for (int k = 0; k < id.steps(); ++k) expected += std::max(std::abs(id.tau_nm(k, knee)), 200.0 / 8.0) / id.rate_hz;
+  EXPECT_NEAR(r.muscle_torque_time_nm_s, expected, 1e-9);
+  EXPECT_GT(r.cocontraction_torque_time_nm_s, 0.0);
+  // Stiffer costs more, never less.
+  double before = 0.0;
+  for (double k : {0.0, 50.0, 100.0, 240.0, 400.0, 1000.0}) {
+    const double cost = joint_springs(knee_spring(k, 0.0), id).muscle_torque_time_nm_s;
+    EXPECT_GE(cost, before) << k;
+    before = cost;
+  }
+  EXPECT_THROW(joint_springs(spring, id, JointSpringOptions{0.0}), Error);
+}
+
+TEST(JointSprings, TheModelFileCarriesThemAndRefusesNegativeOnes) {
+  const BodyModel spring = knee_spring(120.0, 2.5);
+  const std::string text = format_model(spring.spec());
+  EXPECT_NE(text.find("stiffness_nm_per_rad = 120"), std::string::npos);
+  const BodyModel back = BodyModel::compile(parse_model(text, "subject.toml"));
+  const Dof& knee = back.dofs()[static_cast<std::size_t>(*back.find_dof("knee_flexion_r"))];
+  EXPECT_EQ(knee.stiffness_nm_per_rad, 120.0);
+  EXPECT_EQ(knee.damping_nm_s_per_rad, 2.5);
+  // A model without springs writes as before: no spring keys.
+  EXPECT_EQ(format_model(default_model_spec()).find("stiffness_nm_per_rad"), std::string::npos);
+  EXPECT_THROW(knee_spring(-1.0, 0.0), Error);
+}
+
+}  // namespace
+}  // namespace hdm
