@@ -46,7 +46,10 @@ void register_view_command(CLI::App& app) {
                          "show an analysis in the browser: 3-D playback of the fitted body (segments as fitted, measured and model "
                          "markers linked and coloured by distance, the floor, each foot's ground force at its centre of pressure) and "
                          "plots of any DOF's angle (deg), torque (N m) and power (W) and of the ground forces (N), synced to the time "
-                         "cursor. Serves on loopback; Ctrl-C stops it");
+                         "cursor; the markers (segment, offset, update anchor), joints (ranges, deg), segments (lengths, m) and parameters "
+                         "panels, checked by the library; calibration, pose fitting or inverse dynamics run again on the server with progress "
+                         "and cancel, the last two runs side by side. Serves on loopback (one page edits, others see it read-only); Ctrl-C "
+                         "stops it");
   cmd->add_option("RESULTS", o->results,
                   "an hdm analyze results folder (subject.toml, ik/angles.mot, id/, summary.json), or a TRIAL (.c3d, .trc, .csv, "
                   ".amc, .bvh), which is analysed first as hdm analyze does, into --out")
