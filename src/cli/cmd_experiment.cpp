@@ -1,6 +1,7 @@
 // hdm experiment noise|stiff-arm|reduced-markers: the paper's experiments (Fig. 6, 10, 11/12).
 #include <fmt/format.h>
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -52,6 +53,32 @@ OutputFolder output_folder(const Common& c) {
   return OutputFolder(c.out, input_files(c.model, c.params, {c.trial}), command_line());
 }
 
+// What an experiment verb gives: its summary, its plot and what it says on the console.
+struct ExperimentOutput {
+  nlohmann::json summary;
+  std::string svg, text;
+};
+
+// The run every experiment verb shares: the output folder checked first, the parameters and the trial
+// read, the subject's body, then `compute`; <name>.json and <name>.svg written whole, and the JSON or
+// the text printed.
+void run_experiment(Common& c, const std::string& name,
+                    const std::function<ExperimentOutput(const BodyModel&, const Trial&, const Params&)>& compute) {
+  OutputFolder out = output_folder(c);
+  const Params params = load_params(c.params);
+  const Trial trial = read_trial(c.trial, read_options(c.trial_options));
+  const BodyModel model = subject_model(c, trial, params);
+  const ExperimentOutput r = compute(model, trial, params);
+  write_experiment(out, name, r.summary, r.svg);
+  out.commit();
+  if (c.json) {
+    print_json(r.summary);
+    return;
+  }
+  fmt::print("{}", r.text);
+  fmt::print("wrote {}/{}.svg and {}.json\n", c.out, name, name);
+}
+
 }  // namespace
 
 void register_experiment_command(CLI::App& app) {
@@ -70,24 +97,14 @@ void register_experiment_command(CLI::App& app) {
   n->add_option("--sigmas", *sigmas, "noise levels (mm)")->delimiter(',')->capture_default_str();
   n->add_option("--seeds", *seeds, "noise seeds per level")->check(CLI::Range(1, 100))->capture_default_str();
   n->callback([noise, sigmas, seeds] {
-    OutputFolder out = output_folder(*noise);
-    const Params params = load_params(noise->params);
-    const Trial trial = read_trial(noise->trial, read_options(noise->trial_options));
-    const BodyModel model = subject_model(*noise, trial, params);
-    NoiseOptions o;
-    o.sigmas_mm = *sigmas;
-    o.seeds = *seeds;
-    o.fit = noise->fit;
-    const NoiseResult r = run_noise_experiment(model, trial.markers, params, o);
-    const nlohmann::json j = noise_to_json(r);
-    write_experiment(out, "noise", j, noise_svg(r));
-    out.commit();
-    if (noise->json) {
-      print_json(j);
-      return;
-    }
-    fmt::print("{}", noise_text(r, noise->trial, o.seeds));
-    fmt::print("wrote {}/noise.svg and noise.json\n", noise->out);
+    run_experiment(*noise, "noise", [&](const BodyModel& model, const Trial& trial, const Params& params) {
+      NoiseOptions o;
+      o.sigmas_mm = *sigmas;
+      o.seeds = *seeds;
+      o.fit = noise->fit;
+      const NoiseResult r = run_noise_experiment(model, trial.markers, params, o);
+      return ExperimentOutput{noise_to_json(r), noise_svg(r), noise_text(r, noise->trial, o.seeds)};
+    });
   });
 
   auto stiff = std::make_shared<Common>();
@@ -100,20 +117,10 @@ void register_experiment_command(CLI::App& app) {
   auto stiff_support = std::make_shared<std::string>("distributed");
   add_support_option(s, *stiff_support);
   s->callback([stiff, stiff_support] {
-    OutputFolder out = output_folder(*stiff);
-    const Params params = load_params(stiff->params);
-    const Trial trial = read_trial(stiff->trial, read_options(stiff->trial_options));
-    const BodyModel model = subject_model(*stiff, trial, params);
-    const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, parse_support(*stiff_support));
-    const nlohmann::json j = stiff_arm_to_json(r);
-    write_experiment(out, "stiff_arm", j, stiff_arm_svg(r));
-    out.commit();
-    if (stiff->json) {
-      print_json(j);
-      return;
-    }
-    fmt::print("{}", stiff_arm_text(r, stiff->trial));
-    fmt::print("wrote {}/stiff_arm.svg and stiff_arm.json\n", stiff->out);
+    run_experiment(*stiff, "stiff_arm", [&](const BodyModel& model, const Trial& trial, const Params& params) {
+      const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, parse_support(*stiff_support));
+      return ExperimentOutput{stiff_arm_to_json(r), stiff_arm_svg(r), stiff_arm_text(r, stiff->trial)};
+    });
   });
 
   auto shift = std::make_shared<Common>();
@@ -125,20 +132,10 @@ void register_experiment_command(CLI::App& app) {
   auto shift_support = std::make_shared<std::string>("distributed");
   add_support_option(ws, *shift_support);
   ws->callback([shift, shift_support] {
-    OutputFolder out = output_folder(*shift);
-    const Params params = load_params(shift->params);
-    const Trial trial = read_trial(shift->trial, read_options(shift->trial_options));
-    const BodyModel model = subject_model(*shift, trial, params);
-    const WeightShiftResult r = run_weight_shift(model, trial, params, shift->fit, 6.0, parse_support(*shift_support));
-    const nlohmann::json j = weight_shift_to_json(r);
-    write_experiment(out, "weight_shift", j, weight_shift_svg(r));
-    out.commit();
-    if (shift->json) {
-      print_json(j);
-      return;
-    }
-    fmt::print("{}", weight_shift_text(r, shift->trial));
-    fmt::print("wrote {}/weight_shift.svg and weight_shift.json\n", shift->out);
+    run_experiment(*shift, "weight_shift", [&](const BodyModel& model, const Trial& trial, const Params& params) {
+      const WeightShiftResult r = run_weight_shift(model, trial, params, shift->fit, 6.0, parse_support(*shift_support));
+      return ExperimentOutput{weight_shift_to_json(r), weight_shift_svg(r), weight_shift_text(r, shift->trial)};
+    });
   });
 
   auto stiffness = std::make_shared<Common>();
@@ -164,21 +161,11 @@ void register_experiment_command(CLI::App& app) {
         fail("--stiffness: '{}' is not a number of N m/rad", k);
       }
     }
-    OutputFolder out = output_folder(*stiffness);
-    const Params params = load_params(stiffness->params);
-    const Trial trial = read_trial(stiffness->trial, read_options(stiffness->trial_options));
-    const BodyModel model = subject_model(*stiffness, trial, params);
-    const StiffnessResult r =
-        run_stiffness(model, trial.markers, params, stiffness->fit, split_list(*stiffness_dofs), ks, 6.0, parse_support(*stiffness_support));
-    const nlohmann::json j = stiffness_to_json(r);
-    write_experiment(out, "stiffness", j, stiffness_svg(r));
-    out.commit();
-    if (stiffness->json) {
-      print_json(j);
-      return;
-    }
-    fmt::print("{}", stiffness_text(r, stiffness->trial));
-    fmt::print("wrote {}/stiffness.svg and stiffness.json\n", stiffness->out);
+    run_experiment(*stiffness, "stiffness", [&](const BodyModel& model, const Trial& trial, const Params& params) {
+      const StiffnessResult r = run_stiffness(model, trial.markers, params, stiffness->fit, split_list(*stiffness_dofs), ks, 6.0,
+                                              parse_support(*stiffness_support));
+      return ExperimentOutput{stiffness_to_json(r), stiffness_svg(r), stiffness_text(r, stiffness->trial)};
+    });
   });
 
   auto reduced = std::make_shared<Common>();
@@ -189,20 +176,10 @@ void register_experiment_command(CLI::App& app) {
   rm->remove_option(rm->get_option("--markers"));
   rm->add_option("--markers", *markers, "the reduced set: marker names or groups, comma separated")->capture_default_str();
   rm->callback([reduced, markers] {
-    OutputFolder out = output_folder(*reduced);
-    const Params params = load_params(reduced->params);
-    const Trial trial = read_trial(reduced->trial, read_options(reduced->trial_options));
-    const BodyModel model = subject_model(*reduced, trial, params);
-    const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, split_list(*markers));
-    const nlohmann::json j = reduced_markers_to_json(r);
-    write_experiment(out, "reduced_markers", j, reduced_markers_svg(r));
-    out.commit();
-    if (reduced->json) {
-      print_json(j);
-      return;
-    }
-    fmt::print("{}", reduced_markers_text(r, reduced->trial, *markers));
-    fmt::print("wrote {}/reduced_markers.svg and reduced_markers.json\n", reduced->out);
+    run_experiment(*reduced, "reduced_markers", [&](const BodyModel& model, const Trial& trial, const Params& params) {
+      const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, split_list(*markers));
+      return ExperimentOutput{reduced_markers_to_json(r), reduced_markers_svg(r), reduced_markers_text(r, reduced->trial, *markers)};
+    });
   });
 }
 
