@@ -1,5 +1,6 @@
 #include "hdm/model/kinematics.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -177,6 +178,29 @@ Vec3 center_of_mass_W(const BodyModel& model, const SegmentPoses& segments) {
   Vec3 c = Vec3::Zero();
   for (std::size_t s = 0; s < model.segments().size(); ++s) c += model.segments()[s].mass.mass_kg * segments.p_W[s];
   return c / model.total_mass_kg();
+}
+
+std::vector<Vec3> angular_momentum_W(const BodyModel& model, const std::vector<SegmentPoses>& sequence, double dt) {
+  const int n = static_cast<int>(sequence.size());
+  std::vector<Vec3> out(sequence.size(), Vec3::Zero());
+  if (n < 2) return out;
+  for (int f = 0; f < n; ++f) {
+    const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
+    const double span = (b - a) * dt;
+    const SegmentPoses &pa = sequence[static_cast<std::size_t>(a)], &pb = sequence[static_cast<std::size_t>(b)];
+    const SegmentPoses& p = sequence[static_cast<std::size_t>(f)];
+    const Vec3 c = center_of_mass_W(model, p);
+    const Vec3 vc = (center_of_mass_W(model, pb) - center_of_mass_W(model, pa)) / span;
+    Vec3 h = Vec3::Zero();
+    for (std::size_t i = 0; i < model.segments().size(); ++i) {
+      const MassProperties& m = model.segments()[i].mass;
+      const Vec3 v = (pb.p_W[i] - pa.p_W[i]) / span;
+      const Vec3 w = log_so3(pb.R_W[i] * pa.R_W[i].transpose()) / span;
+      h += m.mass_kg * (p.p_W[i] - c).cross(v - vc) + p.R_W[i] * m.inertia_kg_m2 * p.R_W[i].transpose() * w;
+    }
+    out[static_cast<std::size_t>(f)] = h;
+  }
+  return out;
 }
 
 Vec3 joint_anchor_from_parent_W(const Joint& joint, const SegmentPoses& segments) {

@@ -57,6 +57,12 @@ void forward_kinematics(const BodyModel& model, const Pose& pose, SegmentPoses& 
 // segment's frame sits at its centre of mass).
 Vec3 center_of_mass_W(const BodyModel& model, const SegmentPoses& segments);
 
+// The whole body's angular momentum about its centre of mass (kg m^2/s, world frame) at each of a
+// sequence of placed bodies `dt` apart: each segment's spin R I R^T omega and its mass moving about
+// the centre, with velocities by central differences of the positions and orientations (one-sided at
+// the two ends).
+std::vector<Vec3> angular_momentum_W(const BodyModel& model, const std::vector<SegmentPoses>& sequence, double dt);
+
 // Joint centres per joint, in the parent's and the child's frame (BodyModel::joints() order): the
 // model's own, or trial values while a calibration varies segment sizes.
 struct JointAnchors {

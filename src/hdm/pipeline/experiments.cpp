@@ -42,37 +42,12 @@ DynamicsResult dynamics_of(const BodyModel& model, const Params& params, const P
 }
 
 // The whole body's angular momentum about the vertical through its centre of mass, per frame of the
-// track (kg m^2/s): each segment's spin (R I R^T omega) and its mass moving about the centre, with
-// velocities by central differences of the forward kinematics (one-sided at the ends).
+// track (kg m^2/s).
 std::vector<double> vertical_angular_momentum(const BodyModel& model, const PoseTrack& track) {
-  const int n = track.frames();
-  std::vector<SegmentPoses> poses(static_cast<std::size_t>(n));
-  for (int f = 0; f < n; ++f) forward_kinematics(model, track.poses[static_cast<std::size_t>(f)], poses[static_cast<std::size_t>(f)]);
-  const double dt = track.dt();
-  const double total = model.total_mass_kg();
-  std::vector<double> out(static_cast<std::size_t>(n), 0.0);
-  if (n < 2) return out;
-  for (int f = 0; f < n; ++f) {
-    const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
-    const double span = (b - a) * dt;
-    const SegmentPoses &pa = poses[static_cast<std::size_t>(a)], &pb = poses[static_cast<std::size_t>(b)], &p = poses[static_cast<std::size_t>(f)];
-    Vec3 com = Vec3::Zero(), com_v = Vec3::Zero();
-    for (std::size_t k = 0; k < model.segments().size(); ++k) {
-      const double m = model.segments()[k].mass.mass_kg;
-      com += m * p.p_W[k];
-      com_v += m * (pb.p_W[k] - pa.p_W[k]) / span;
-    }
-    com /= total;
-    com_v /= total;
-    Vec3 h = Vec3::Zero();
-    for (std::size_t k = 0; k < model.segments().size(); ++k) {
-      const Segment& seg = model.segments()[k];
-      const Vec3 omega = log_so3(pb.R_W[k] * pa.R_W[k].transpose()) / span;
-      const Vec3 v = (pb.p_W[k] - pa.p_W[k]) / span;
-      h += p.R_W[k] * seg.mass.inertia_kg_m2 * p.R_W[k].transpose() * omega + seg.mass.mass_kg * (p.p_W[k] - com).cross(v - com_v);
-    }
-    out[static_cast<std::size_t>(f)] = h.z();
-  }
+  std::vector<SegmentPoses> poses(static_cast<std::size_t>(track.frames()));
+  for (int f = 0; f < track.frames(); ++f) forward_kinematics(model, track.poses[static_cast<std::size_t>(f)], poses[static_cast<std::size_t>(f)]);
+  std::vector<double> out;
+  for (const Vec3& h : angular_momentum_W(model, poses, track.dt())) out.push_back(h.z());
   return out;
 }
 
@@ -554,14 +529,9 @@ WeightShiftResult run_weight_shift(const BodyModel& model, const Trial& trial, c
   r.comparison = *dyn.plate_comparison;
   r.residual_force_rms_n = id.residual_force_rms_n;
   r.mean_vertical_grf_over_weight = id.mean_vertical_grf_over_weight;
-  double sum = 0.0;
-  for (int k = 0; k < id.steps(); ++k) {
-    const double m = id.residual.block(k, 3, 1, 3).norm();
-    sum += m * m;
-    r.residual_torque_peak_nm = std::max(r.residual_torque_peak_nm, m);
-    r.time_s.push_back(dyn.track.start_s + k / id.rate_hz);
-  }
-  r.residual_torque_rms_nm = id.steps() > 0 ? std::sqrt(sum / id.steps()) : 0.0;
+  r.residual_torque_rms_nm = id.residual_torque_rms_nm;
+  if (id.residual_torque_W.rows() > 0) r.residual_torque_peak_nm = id.residual_torque_W.rowwise().norm().maxCoeff();
+  for (int k = 0; k < id.steps(); ++k) r.time_s.push_back(dyn.track.start_s + k / id.rate_hz);
   r.foot_names = id.foot_names;
   for (std::size_t foot = 0; foot < id.grf_W.size(); ++foot) {
     std::vector<double> est, meas;

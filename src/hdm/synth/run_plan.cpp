@@ -658,22 +658,12 @@ class Planner {
     }
   }
 
-  // dH/dt about the centre of mass per frame (N m): central differences of the segments' positions and
-  // orientations for H, and of H for its rate (zero at the two frames of each end).
+  // dH/dt about the centre of mass per frame (N m): central differences of the angular momentum
+  // (angular_momentum_W), zero at the two frames of each end.
   [[nodiscard]] std::vector<Vec3> angular_momentum_rate(const std::vector<SegmentPoses>& segs, double dt) const {
     const std::size_t n = segs.size();
-    std::vector<Vec3> h(n, Vec3::Zero()), rate(n, Vec3::Zero());
-    for (std::size_t k = 1; k + 1 < n; ++k) {
-      const Vec3& c = frames_[k].com;
-      const Vec3 vc = (frames_[k + 1].com - frames_[k - 1].com) / (2.0 * dt);
-      for (std::size_t i = 0; i < model_.segments().size(); ++i) {
-        const MassProperties& m = model_.segments()[i].mass;
-        const Vec3 v = (segs[k + 1].p_W[i] - segs[k - 1].p_W[i]) / (2.0 * dt);
-        const Vec3 w = log_so3(segs[k + 1].R_W[i] * segs[k - 1].R_W[i].transpose()) / (2.0 * dt);
-        const Mat3& R = segs[k].R_W[i];
-        h[k] += m.mass_kg * (segs[k].p_W[i] - c).cross(v - vc) + R * m.inertia_kg_m2 * R.transpose() * w;
-      }
-    }
+    const std::vector<Vec3> h = angular_momentum_W(model_, segs, dt);
+    std::vector<Vec3> rate(n, Vec3::Zero());
     for (std::size_t k = 2; k + 2 < n; ++k) rate[k] = (h[k + 1] - h[k - 1]) / (2.0 * dt);
     return rate;
   }

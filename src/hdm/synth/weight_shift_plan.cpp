@@ -137,22 +137,11 @@ WeightShiftPlan weight_shift_plan(const BodyModel& model, const WeightShiftOptio
     }
   }
   // How far the angular momentum's rate would move the centre of pressure: |dH/dt|_horizontal / F_z.
-  for (int k = 1; k + 1 < frames; ++k) {
-    auto momentum = [&](int f) {
-      const SegmentPoses& p = placed[static_cast<std::size_t>(f)];
-      const SegmentPoses &pa = placed[static_cast<std::size_t>(f - 1)], &pb = placed[static_cast<std::size_t>(f + 1)];
-      Vec3 h = Vec3::Zero();
-      for (std::size_t s = 0; s < model.segments().size(); ++s) {
-        const Segment& seg = model.segments()[s];
-        const Vec3 omega = log_so3(pb.R_W[s] * pa.R_W[s].transpose()) / (2.0 * dt);
-        const Vec3 v = (pb.p_W[s] - pa.p_W[s]) / (2.0 * dt);
-        h += p.R_W[s] * seg.mass.inertia_kg_m2 * p.R_W[s].transpose() * omega + seg.mass.mass_kg * (p.p_W[s] - r.com_W[static_cast<std::size_t>(f)]).cross(v);
-      }
-      return h;
-    };
-    if (k + 2 >= frames || k < 2) continue;
-    const Vec3 h_dot = (momentum(k + 1) - momentum(k - 1)) / (2.0 * dt);
-    const double fz = r.ground[0].force_W[static_cast<std::size_t>(k)].z() + r.ground[1].force_W[static_cast<std::size_t>(k)].z();
+  const std::vector<Vec3> h = angular_momentum_W(model, placed, dt);
+  for (int k = 2; k + 2 < frames; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Vec3 h_dot = (h[i + 1] - h[i - 1]) / (2.0 * dt);
+    const double fz = r.ground[0].force_W[i].z() + r.ground[1].force_W[i].z();
     r.max_cop_offset_m = std::max(r.max_cop_offset_m, std::hypot(h_dot.x(), h_dot.y()) / fz);
   }
   return r;
