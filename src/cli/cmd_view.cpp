@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <random>
 #include <thread>
 
 #include "cli/analyze_run.h"
@@ -17,14 +16,6 @@
 namespace hdm::cli {
 
 namespace {
-
-std::string random_token() {
-  std::random_device rd;
-  std::string t;
-  const char* hex = "0123456789abcdef";
-  for (int i = 0; i < 32; ++i) t += hex[rd() % 16];
-  return t;
-}
 
 bool is_loopback(const std::string& host) {
   return host == "127.0.0.1" || host == "localhost" || host == "::1";
@@ -78,7 +69,7 @@ void register_view_command(CLI::App& app) {
     so.host = o->host;
     so.port = o->port;
     so.web_dir = find_web_dir();
-    if (!is_loopback(o->host)) so.token = random_token();
+    if (!is_loopback(o->host)) so.token = random_hex(32);
     ViewServer server(load_view_session(o->results), so);
     const int port = server.bind();
     const std::string url = fmt::format("http://{}:{}/{}", o->host == "0.0.0.0" ? "127.0.0.1" : o->host, port,

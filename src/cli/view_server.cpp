@@ -72,6 +72,13 @@ void send(const Asset& a, const httplib::Request& req, httplib::Response& res) {
 
 }  // namespace
 
+std::string random_hex(int digits) {
+  std::random_device rd;
+  std::string t;
+  for (int i = 0; i < digits; ++i) t += "0123456789abcdef"[rd() % 16];
+  return t;
+}
+
 std::string resolve_inside(const std::string& root, const std::string& relative) {
   if (relative.empty() || relative.front() == '/' || relative.find('\0') != std::string::npos) return {};
   const fs::path rel(relative);
@@ -110,13 +117,6 @@ std::string find_web_dir() {
 }
 
 namespace {
-
-std::string random_hex(int n) {
-  std::random_device rd;
-  std::string t;
-  for (int i = 0; i < n; ++i) t += "0123456789abcdef"[rd() % 16];
-  return t;
-}
 
 // A cookie's value from the Cookie header ("" when absent).
 std::string cookie(const httplib::Request& req, const std::string& name) {

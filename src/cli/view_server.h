@@ -40,6 +40,9 @@ class ViewServer {
 // ../share/hdm/web from it (an install). Throws hdm::Error naming where it looked.
 std::string find_web_dir();
 
+// `digits` random hexadecimal digits (std::random_device): the access token, the pages' names.
+std::string random_hex(int digits);
+
 // A file of `root` named by a request path (e.g. "ik/angles.mot"), or "" when the path leaves the
 // folder: "..", an absolute path, an encoded or symlinked way out, or a file that is not a regular file.
 std::string resolve_inside(const std::string& root, const std::string& relative);
