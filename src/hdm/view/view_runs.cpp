@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <optional>
 
@@ -43,10 +42,7 @@ ViewSession run_view_stage(const ViewSession& s, ViewStage stage, const std::str
   // The calibration rescales to the analysis' mass; a fit or ID run keeps the model's own.
   if (ao.calibrate && s.summary.contains("mass_kg") && s.summary["mass_kg"].is_number())
     ao.calibration.mass_kg = s.summary["mass_kg"].get<double>();
-  for (const Marker& m : model.markers())
-    if (std::find(s.detached.begin(), s.detached.end(), m.name) == s.detached.end() && s.trial->markers.find(m.name))
-      ao.fit.markers.push_back(m.name);
-  if (ao.fit.markers.empty()) fail("hdm view: with {} detached no marker of the trial is left to fit", s.detached.size());
+  ao.fit.markers = attached_view_markers(s, s.detached);
   if (!support.empty())
     ao.dynamics.id.support = parse_support(support);
   else if (s.summary.contains("support") && s.summary["support"].is_string())

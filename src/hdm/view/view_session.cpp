@@ -17,6 +17,7 @@
 #include "hdm/fit/fit_output.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/sto.h"
+#include "hdm/io/table_csv.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/kinematics.h"
 #include "hdm/model/model_file.h"
@@ -33,50 +34,6 @@ std::string first_existing(const fs::path& dir, std::initializer_list<const char
   return {};
 }
 
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  for (auto comma = line.find(','); comma != std::string::npos; comma = line.find(',', at)) {
-    out.push_back(line.substr(at, comma - at));
-    at = comma + 1;
-  }
-  out.push_back(line.substr(at));
-  return out;
-}
-
-double number_or_nan(const std::string& text) {
-  if (text.empty()) return std::numeric_limits<double>::quiet_NaN();
-  try {
-    return std::stod(text);
-  } catch (const std::exception&) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-}
-
-// hdm's own CSV of numbers (a header row, time_s first): ik/marker_distances.csv.
-TimeSeriesTable read_number_csv(const std::string& path) {
-  std::istringstream in(read_text_file(path));
-  std::string line;
-  TimeSeriesTable t;
-  if (!std::getline(in, line)) return t;
-  const auto header = split_commas(line);
-  t.columns.assign(header.begin() + 1, header.end());
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const auto cells = split_commas(line);
-    if (cells.size() != header.size()) fail("{}: a row has {} cells where the header has {}", path, cells.size(), header.size());
-    t.time_s.push_back(number_or_nan(cells[0]));
-    std::vector<double> row;
-    for (std::size_t c = 1; c < cells.size(); ++c) row.push_back(number_or_nan(cells[c]));
-    rows.push_back(std::move(row));
-  }
-  t.values.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(t.columns.size()));
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    for (std::size_t c = 0; c < t.columns.size(); ++c) t.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
-  return t;
-}
-
 // gait_cycle.csv (quantity,side,percent,mean,sd,n,unit; gait/gait_analysis.h) as
 // {quantity: {"unit": u, side: {"percent": [...], "mean": [...], "sd": [...], "n": [...]}}}.
 nlohmann::json read_gait_cycle(const std::string& path) {
@@ -86,16 +43,16 @@ nlohmann::json read_gait_cycle(const std::string& path) {
   std::getline(in, line);
   if (line.rfind("quantity,side,percent,mean,sd,n,unit", 0) != 0) fail("{}: not a gait_cycle.csv (its header is '{}')", path, line);
   while (std::getline(in, line)) {
-    const auto c = split_commas(line);
+    const auto c = split_csv_fields(line);
     if (c.size() < 7) continue;
     nlohmann::json& q = out[c[0]];
     q["unit"] = c[6];
     nlohmann::json& side = q[c[1]];
     auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-    side["percent"].push_back(finite(number_or_nan(c[2])));
-    side["mean"].push_back(finite(number_or_nan(c[3])));
-    side["sd"].push_back(finite(number_or_nan(c[4])));
-    side["n"].push_back(finite(number_or_nan(c[5])));
+    side["percent"].push_back(finite(csv_number(c[2])));
+    side["mean"].push_back(finite(csv_number(c[3])));
+    side["sd"].push_back(finite(csv_number(c[4])));
+    side["n"].push_back(finite(csv_number(c[5])));
   }
   return out;
 }
@@ -152,7 +109,7 @@ ViewSession load_view_session(const std::string& results_dir) {
   if (const std::string t = first_existing(dir, {"id/joint_torques_hdm.sto", "id/joint_torques.sto"}); !t.empty()) s.torques = read_sto(t);
   if (fs::exists(dir / "power.sto")) s.power = read_sto((dir / "power.sto").string());
   if (fs::exists(dir / "id/residuals.sto")) s.residuals = read_sto((dir / "id/residuals.sto").string());
-  if (fs::exists(dir / "ik/marker_distances.csv")) s.marker_distances = read_number_csv((dir / "ik/marker_distances.csv").string());
+  if (fs::exists(dir / "ik/marker_distances.csv")) s.marker_distances = read_table_csv((dir / "ik/marker_distances.csv").string());
   if (fs::exists(dir / "gait_cycle.csv")) s.gait_cycle = read_gait_cycle((dir / "gait_cycle.csv").string());
   return s;
 }
@@ -322,16 +279,21 @@ std::string view_frames_blob(const ViewSession& s) {
   return blob;
 }
 
+std::vector<std::string> attached_view_markers(const ViewSession& s, const std::vector<std::string>& detached) {
+  std::vector<std::string> out;
+  for (const Marker& m : s.model->markers())
+    if (std::find(detached.begin(), detached.end(), m.name) == detached.end() && s.trial->markers.find(m.name)) out.push_back(m.name);
+  if (out.empty()) fail("hdm view: with {} detached no marker of the trial is left to fit", detached.size());
+  return out;
+}
+
 void refit_view_session(ViewSession& s, const std::vector<std::string>& detached) {
   if (s.trial == nullptr) fail("hdm view: the analysed trial ({}) is not readable here, so the fit cannot run again", s.trial_path);
   const BodyModel& model = *s.model;
   for (const std::string& name : detached)
     if (!model.find_marker(name)) fail("hdm view: '{}' is not a marker of model '{}'", name, model.name());
   FitOptions options;
-  for (const Marker& m : model.markers())
-    if (std::find(detached.begin(), detached.end(), m.name) == detached.end() && s.trial->markers.find(m.name))
-      options.markers.push_back(m.name);
-  if (options.markers.empty()) fail("hdm view: with {} detached no marker of the trial is left to fit", detached.size());
+  options.markers = attached_view_markers(s, detached);
   const FitResult fit = fit_poses(model, s.trial->markers, s.params, options);
   if (fit.frames() != s.frames())
     fail("hdm view: the re-fit has {} frames where the analysis has {}; the trial changed since it was analysed", fit.frames(), s.frames());

@@ -70,6 +70,10 @@ nlohmann::json view_series(const ViewSession& session);
 // description's "layout" gives the counts.
 std::string view_frames_blob(const ViewSession& session);
 
+// The markers a fit of the session ties: the model's markers the trial has but `detached`. Throws
+// hdm::Error when none would be left (the session's trial must be loaded).
+std::vector<std::string> attached_view_markers(const ViewSession& session, const std::vector<std::string>& detached);
+
 // Fits the poses again with the library's fit (fit_poses, the analysis' parameters) to the trial's
 // markers but `detached` ones, as hdm ik would; the torques, powers
 // and forces stay those of the analysis (kinetics_current false). Throws hdm::Error naming an unknown
