@@ -34,6 +34,12 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 # pkg-config flags would add include folders the stream does not use).
 find_library(HDM_ZMQ_LIBRARY zmq REQUIRED)
 find_path(HDM_CPPZMQ_INCLUDE_DIR zmq.hpp REQUIRED)
+# The batch catalog (src/hdm/batch): SQLite (libsqlite3-dev) and PostgreSQL's libpq (libpq-dev), linked by
+# their libraries' paths, as ZeroMQ.
+find_library(HDM_SQLITE_LIBRARY sqlite3 REQUIRED)
+find_path(HDM_SQLITE_INCLUDE_DIR sqlite3.h REQUIRED)
+find_library(HDM_PQ_LIBRARY pq REQUIRED)
+find_path(HDM_PQ_INCLUDE_DIR libpq-fe.h PATH_SUFFIXES postgresql REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

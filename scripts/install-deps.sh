@@ -25,6 +25,10 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas mypy
   python3-pip python3-venv python3-setuptools python3-wheel  # `pip install .` from the checkout
   python3-zmq          # examples/stream: the sender and the effort trigger
+  # hdm batch: its SQLite and PostgreSQL result stores, and the real services its tests start
+  # (scripts/services/: a throwaway PostgreSQL 15 server, a one-node Slurm cluster with munge)
+  libsqlite3-dev sqlite3 libpq-dev
+  postgresql slurm-wlm munge
   # fuzzing and sanitizers (optional CMake targets)
   clang-14 libclang-rt-14-dev
   # report rendering check (headless browser for tests/report and scripts/render-report.sh)

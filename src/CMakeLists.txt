@@ -28,7 +28,9 @@ target_compile_features(hdm PUBLIC cxx_std_20)
 # ODE is private: no public header includes it (its types live in sim/*_internal.h), so a consumer needs
 # ODE's library to link the archive, not its headers or its dDOUBLE.
 target_link_libraries(hdm PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
-                          PRIVATE PkgConfig::ODE "${HDM_ZMQ_LIBRARY}" tomlplusplus::tomlplusplus EXPAT::EXPAT)
+                          PRIVATE PkgConfig::ODE "${HDM_ZMQ_LIBRARY}" "${HDM_SQLITE_LIBRARY}" "${HDM_PQ_LIBRARY}" tomlplusplus::tomlplusplus
+                                  EXPAT::EXPAT)
+target_include_directories(hdm SYSTEM PRIVATE "${HDM_SQLITE_INCLUDE_DIR}" "${HDM_PQ_INCLUDE_DIR}")
 target_compile_definitions(hdm PRIVATE dDOUBLE)
 hdm_set_warnings(hdm)
 

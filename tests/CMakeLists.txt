@@ -74,3 +74,25 @@ endif()
 
 # The stream's tests speak ZeroMQ themselves (a publisher in the test).
 target_link_libraries(hdm_stream_tests PRIVATE "${HDM_ZMQ_LIBRARY}")
+
+# hdm batch against the real services (docs/batch.md): a PostgreSQL server and a single-node Slurm
+# cluster, each started by a CTest fixture (tests/batch_services.sh over scripts/services/) and
+# stopped after the tests. A service that fails to start fails the tests that need it; none skips.
+# tests/batch/services_test.py builds the trial set (the shared data, synthetic walks with noise, two
+# corrupt files) and checks the catalog against single hdm analyze runs.
+find_program(HDM_PYTHON3 python3 REQUIRED)
+foreach(service postgres slurm)
+  add_test(NAME batch.service.${service}.start
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/batch_services.sh" start ${service} "${PROJECT_BINARY_DIR}")
+  add_test(NAME batch.service.${service}.stop
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/batch_services.sh" stop ${service} "${PROJECT_BINARY_DIR}")
+  set_tests_properties(batch.service.${service}.start PROPERTIES FIXTURES_SETUP ${service} LABELS services TIMEOUT 180)
+  set_tests_properties(batch.service.${service}.stop PROPERTIES FIXTURES_CLEANUP ${service} LABELS services)
+endforeach()
+set(HDM_BATCH_TEST_ENV "HDM_EXECUTABLE=$<TARGET_FILE:hdm_cli>;HDM_BUILD_DIR=${PROJECT_BINARY_DIR};HDM_SOURCE_DIR=${PROJECT_SOURCE_DIR};HDM_DEFAULT_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
+add_test(NAME batch.postgres COMMAND "${HDM_PYTHON3}" "${CMAKE_CURRENT_SOURCE_DIR}/batch/services_test.py" postgres)
+set_tests_properties(batch.postgres PROPERTIES FIXTURES_REQUIRED postgres LABELS "services;slow" TIMEOUT 900
+                     ENVIRONMENT "${HDM_BATCH_TEST_ENV}")
+add_test(NAME batch.slurm COMMAND "${HDM_PYTHON3}" "${CMAKE_CURRENT_SOURCE_DIR}/batch/services_test.py" slurm)
+set_tests_properties(batch.slurm PROPERTIES FIXTURES_REQUIRED "postgres;slurm" LABELS "services;slow" TIMEOUT 1200
+                     ENVIRONMENT "${HDM_BATCH_TEST_ENV}")

@@ -23,5 +23,7 @@ void register_export_motion_command(CLI::App& app);
 void register_stream_command(CLI::App& app);
 void register_stream_send_command(CLI::App& app);
 void register_view_command(CLI::App& app);
+void register_batch_command(CLI::App& app);
+void register_catalog_command(CLI::App& app);
 
 }  // namespace hdm::cli

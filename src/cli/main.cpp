@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   hdm::cli::register_stream_command(app);
   hdm::cli::register_stream_send_command(app);
   hdm::cli::register_view_command(app);
+  hdm::cli::register_batch_command(app);
+  hdm::cli::register_catalog_command(app);
 
   hdm::cli::set_command_line(argc, argv);
   hdm::cli::install_interrupt_cleanup();
