@@ -45,7 +45,9 @@ BodyModel subject_model(Common& c, const Trial& trial, const Params& params) {
   if (!c.json) fmt::print("calibrating the body to the trial (give --model to skip)...\n");
   ModelOptions start = c.model;
   start.mass_kg.reset();
-  return calibrated_body(load_model_spec(start), trial, params, c.model.mass_kg, c.model.height_m, c.fit);
+  FitOptions calibration_fit = c.fit;  // the full set, without a learned prior: the experiments compare against it
+  calibration_fit.subspace.reset();
+  return calibrated_body(load_model_spec(start), trial, params, c.model.mass_kg, c.model.height_m, calibration_fit);
 }
 
 // The experiment's output folder, checked before computing: no input in it, writable.
@@ -171,13 +173,27 @@ void register_experiment_command(CLI::App& app) {
   auto reduced = std::make_shared<Common>();
   auto markers = std::make_shared<std::string>("head,hands,feet");
   auto* rm =
-      exp->add_subcommand("reduced-markers", "Fig. 11/12: per-DOF angle RMS difference (rad) between a reduced marker set and all markers");
+      exp->add_subcommand("reduced-markers", "Fig. 11/12: per-DOF angle RMS difference (deg) between a reduced marker set (and VR trackers: head, hands and feet, three markers each) and all markers, without and with a learned pose prior (--prior FILE or --leave-one-stride-out)");
   add_common(rm, *reduced, "experiment_reduced_markers");
   rm->remove_option(rm->get_option("--markers"));
   rm->add_option("--markers", *markers, "the reduced set: marker names or groups, comma separated")->capture_default_str();
-  rm->callback([reduced, markers] {
+  auto loso = std::make_shared<bool>(false);
+  auto prior_variance = std::make_shared<double>(PoseSubspaceOptions{}.variance_fraction);
+  rm->add_flag("--leave-one-stride-out", *loso,
+               "a pose prior per complete stride, learned from the full-marker fit's other frames, and the differences taken on that "
+               "stride (with --prior: a prior built from other trials instead)")
+      ->excludes(rm->get_option("--prior"));
+  rm->add_option("--prior-variance", *prior_variance, "--leave-one-stride-out: the variance fraction the priors keep")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  rm->callback([reduced, markers, loso, prior_variance] {
     run_experiment(*reduced, "reduced_markers", [&](const BodyModel& model, const Trial& trial, const Params& params) {
-      const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, split_list(*markers));
+      ReducedMarkersOptions ro;
+      ro.markers = split_list(*markers);
+      ro.prior = reduced->fit.subspace;
+      ro.prior_mode = *loso ? ReducedPrior::kLeaveOneStrideOut : ro.prior ? ReducedPrior::kGiven : ReducedPrior::kNone;
+      ro.prior_options.variance_fraction = *prior_variance;
+      const ReducedMarkersResult r = run_reduced_markers(model, trial.markers, params, reduced->fit, ro);
       return ExperimentOutput{reduced_markers_to_json(r), reduced_markers_svg(r), reduced_markers_text(r, reduced->trial, *markers)};
     });
   });

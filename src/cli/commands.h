@@ -25,5 +25,6 @@ void register_stream_send_command(CLI::App& app);
 void register_view_command(CLI::App& app);
 void register_batch_command(CLI::App& app);
 void register_catalog_command(CLI::App& app);
+void register_prior_command(CLI::App& app);
 
 }  // namespace hdm::cli

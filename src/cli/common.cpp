@@ -12,6 +12,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/core/output_folder.h"
+#include "hdm/fit/pose_subspace.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/default_model.h"
 #include "hdm/model/markerset_match.h"
@@ -131,6 +132,14 @@ void add_fit_options(CLI::App* app, FitOptions& fit, std::string& solver) {
   app->add_flag(
       "--paper-prior", [&fit](std::int64_t) { fit.prior = PosePrior::kMotors; },
       "use the paper's force-limited pose motors on every DOF instead of pose springs on unmarked joints only");
+  app->add_option_function<std::string>(
+         "--prior", [&fit](const std::string& path) { fit.subspace = std::make_shared<const PoseSubspace>(read_pose_subspace(path)); },
+         "a learned pose prior (hdm prior build): every DOF is held toward the subspace of the fits it was built from, for trials with "
+         "few markers")
+      ->check(CLI::ExistingFile);
+  app->add_option("--prior-stiffness", fit.subspace_stiffness_nm_per_rad, "stiffness of the --prior springs (N m/rad)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app->add_option("--iterations", fit.solver_iterations, "iterations of the quick solver (with --solver quick; default 50)")
       ->check(CLI::Range(1, 10000));
   app->add_option("--first", fit.first_frame, "first frame to fit (0-based)")->check(CLI::NonNegativeNumber);

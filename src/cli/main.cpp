@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   hdm::cli::register_view_command(app);
   hdm::cli::register_batch_command(app);
   hdm::cli::register_catalog_command(app);
+  hdm::cli::register_prior_command(app);
 
   hdm::cli::set_command_line(argc, argv);
   hdm::cli::install_interrupt_cleanup();

@@ -47,9 +47,14 @@ TEST(Experiments, NoiseErrorsGrowWithTheNoiseAndStartSmall) {
 
 TEST(Experiments, ReducedMarkersDifferAndTheFullSetMatchesItself) {
   const MarkerData m = walk();
-  const ReducedMarkersResult same = run_reduced_markers(model(), m, Params{}, FitOptions{}, m.labels);
+  ReducedMarkersOptions all;
+  all.markers = m.labels;
+  all.vr_trackers = false;
+  const ReducedMarkersResult same = run_reduced_markers(model(), m, Params{}, FitOptions{}, all);
   EXPECT_LT(same.mean_rms_difference_rad, 1e-9);
-  const ReducedMarkersResult r = run_reduced_markers(model(), m, Params{}, FitOptions{}, {"head", "hands", "feet"});
+  ReducedMarkersOptions few;
+  few.markers = {"head", "hands", "feet"};
+  const ReducedMarkersResult r = run_reduced_markers(model(), m, Params{}, FitOptions{}, few);
   std::printf("head, hands, feet: %d of %d markers, mean per-DOF RMS difference %.4f rad\n", r.markers_reduced, r.markers_full,
               r.mean_rms_difference_rad);
   EXPECT_LT(r.markers_reduced, r.markers_full);

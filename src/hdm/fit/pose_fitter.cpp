@@ -1,5 +1,7 @@
 #include "hdm/fit/pose_fitter.h"
 
+#include "hdm/fit/pose_subspace.h"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -108,6 +110,13 @@ struct PoseFitter::Impl {
   std::vector<FrameLog> jumps, missing;
   std::map<int, FrameLog> unmarked;
 
+  // The pose prior's subspace: per model DOF its index among the prior's DOF, and the springs' targets.
+  std::vector<int> prior_dof;
+  Eigen::VectorXd prior_q, prior_c, prior_target;
+  Pose settle_pose;
+  // Aims the prior's springs at the subspace point nearest to q (the model's DOF order).
+  void aim_prior(const Eigen::VectorXd& q);
+
   void tie(std::span<const Vec3> markers_W, int k);
   void read_frame(std::span<const Vec3> markers_W, int k);
 };
@@ -189,11 +198,51 @@ PoseFitter::PoseFitter(const BodyModel& model, const Params& params, const FitOp
       k.segment(j.first_dof, j.dof_count).setConstant(params.fit.pose_spring_nm_per_rad);
       sprung.push_back(j.name);
     }
-    m.world.set_pose_springs(k);
+    if (!options.subspace) m.world.set_pose_springs(k);
     if (!sprung.empty())
       m.start_notes.info("pose_prior", fmt::format("pose springs ({} N m/rad) hold the joints whose child segment has too few markers to fix them ({} for a ball joint, 1 otherwise): {}",
                                                    params.fit.pose_spring_nm_per_rad, kObservedBallJointMarkers, fmt::join(sprung, ", ")));
   }
+  if (options.subspace) {
+    const PoseSubspace& prior = *options.subspace;
+    if (!(options.subspace_stiffness_nm_per_rad > 0.0 && std::isfinite(options.subspace_stiffness_nm_per_rad)))
+      fail("pose fitting: the pose prior's stiffness must be > 0 N m/rad, got {}", options.subspace_stiffness_nm_per_rad);
+    std::vector<std::string> lacking;
+    for (const Dof& d : model.dofs()) {
+      const auto it = std::find(prior.dof_names.begin(), prior.dof_names.end(), d.name);
+      if (it == prior.dof_names.end()) lacking.push_back(d.name);
+      m.prior_dof.push_back(static_cast<int>(it - prior.dof_names.begin()));
+    }
+    if (!lacking.empty())
+      fail("pose fitting: the pose prior has no {} of this model (it was built from fits of another model); build it from fits of "
+           "this one (hdm prior build)",
+           fmt::join(lacking, ", "));
+    m.prior_q = prior.mean_rad;
+    m.prior_c = Eigen::VectorXd::Zero(prior.dimension());
+    m.prior_target = Eigen::VectorXd::Zero(model.dof_count());
+    Eigen::VectorXd k = Eigen::VectorXd::Constant(model.dof_count(), options.subspace_stiffness_nm_per_rad);
+    m.world.set_pose_springs(k);
+    m.aim_prior(reference_pose(model).q);
+    m.setup.info("pose_prior", fmt::format("a learned pose prior ({} components, {:.1f}% of the variance of {} fitted frames) holds every DOF "
+                                           "with {} N m/rad toward its subspace",
+                                           prior.dimension(), 100.0 * prior.explained_fraction(), prior.frames,
+                                           options.subspace_stiffness_nm_per_rad));
+  }
+}
+
+void PoseFitter::Impl::aim_prior(const Eigen::VectorXd& q) {
+  const PoseSubspace& prior = *options.subspace;
+  for (std::size_t i = 0; i < prior_dof.size(); ++i) prior_q[prior_dof[i]] = q[static_cast<Eigen::Index>(i)];
+  // mean + U (Uᵀ (q - mean)), without a temporary the size of the DOF count on the heap each step.
+  prior_q -= prior.mean_rad;
+  prior_c.noalias() = prior.components.transpose() * prior_q;
+  prior_q.noalias() = prior.components * prior_c;
+  prior_q += prior.mean_rad;
+  for (std::size_t i = 0; i < prior_dof.size(); ++i) {
+    const Dof& d = model.dofs()[i];
+    prior_target[static_cast<Eigen::Index>(i)] = std::clamp(prior_q[prior_dof[i]], d.lo_rad, d.hi_rad);
+  }
+  world.set_motor_targets(prior_target);
 }
 
 PoseFitter::~PoseFitter() = default;
@@ -336,6 +385,11 @@ const FitFrame& PoseFitter::start(std::span<const Vec3> markers_W) {
   }
   int calm = 0;
   while (m.settle_steps < m.options.settle_max_steps) {
+    if (m.options.subspace && m.settle_steps % 5 == 0) {
+      m.world.segment_poses(m.sp);
+      pose_from_segments(m.model, m.sp, m.settle_pose);
+      m.aim_prior(m.settle_pose.q);
+    }
     m.world.step(m.dt);
     ++m.settle_steps;
     calm = max_segment_speed(m.world) < m.options.settle_speed_m_s ? calm + 1 : 0;
@@ -361,6 +415,7 @@ const FitFrame& PoseFitter::step(std::span<const Vec3> markers_W) {
   if (!m.tethers) fail("pose fitting: call start() with the first frame before step()");
   const int k = m.frames;
   m.tie(markers_W, k);
+  if (m.options.subspace) m.aim_prior(m.frame.pose.q);
   const int substeps = m.options.substeps;
   const double sub_dt = m.dt / substeps;
   for (int s = 0; s < substeps; ++s) {

@@ -50,6 +50,8 @@ enum class PosePrior {
 // fixes a hinge or a universal joint (an ankle with only a heel marker), which stay free.
 inline constexpr int kObservedBallJointMarkers = 2;
 
+struct PoseSubspace;  // fit/pose_subspace.h
+
 struct FitOptions {
   bool contacts = true;              // foot-ground contact (off for treadmill trials)
   int substeps = 1;                  // world steps per frame
@@ -63,6 +65,11 @@ struct FitOptions {
   int first_frame = 0;           // 0-based, inclusive
   int last_frame = -1;           // 0-based, inclusive; -1 = the last frame
   bool strict = false;           // warnings become errors
+  // A learned pose prior (fit/pose_subspace.h, `--prior`): every DOF gets an implicit spring of this
+  // stiffness toward the subspace point nearest to the pose of the frame before (springs, whatever
+  // `prior` says), on top of the unmarked joints' springs. nullptr: none.
+  std::shared_ptr<const PoseSubspace> subspace;
+  double subspace_stiffness_nm_per_rad = 1000.0;  // on CMU 02_01 (head, hands, feet) 1000 fits closest: 20 gave 9.9 deg, 100 3.6, 300 2.3, 1000 2.0, 3000 2.0
 };
 
 // What `hdm ik` ships: the dense default above, the same fit calibration, id, analyze and the

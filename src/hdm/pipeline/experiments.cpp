@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <set>
 #include <utility>
 
@@ -18,6 +20,7 @@
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/energetics/energetics.h"
+#include "hdm/energetics/gait_events.h"
 #include "hdm/energetics/joint_springs.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/kinematics.h"
@@ -145,56 +148,227 @@ std::string noise_svg(const NoiseResult& r) {
   return report::svg_grid({a, t}, 2, 460, 300);
 }
 
+std::vector<std::string> vr_tracker_markers(const BodyModel& model, const std::vector<std::string>& labels) {
+  // head; each hand; each foot (heel and toes): up to three markers each, in the model's order.
+  auto tracker = [](const std::string& segment) -> std::string {
+    if (segment == "head") return "head";
+    if (segment.rfind("hand", 0) == 0) return segment;
+    if (segment.rfind("heel", 0) == 0 || segment.rfind("toes", 0) == 0) return "foot" + segment.substr(segment.find('_'));
+    return {};
+  };
+  std::map<std::string, int> taken;
+  std::vector<std::string> out;
+  for (const Marker& m : model.markers()) {
+    const std::string t = tracker(model.segments()[static_cast<std::size_t>(m.segment)].name);
+    if (t.empty() || std::find(labels.begin(), labels.end(), m.name) == labels.end()) continue;
+    if (taken[t] >= 3) continue;
+    ++taken[t];
+    out.push_back(m.name);
+  }
+  return out;
+}
+
+namespace {
+
+// Per-DOF RMS of a - b over the frames where `judge` is true.
+std::vector<double> rms_difference(const FitResult& a, const FitResult& b, const std::vector<bool>& judge, int dofs) {
+  std::vector<double> sum(static_cast<std::size_t>(dofs), 0.0);
+  int n = 0;
+  for (int f = 0; f < a.frames() && f < b.frames(); ++f) {
+    if (!judge[static_cast<std::size_t>(f)]) continue;
+    ++n;
+    for (int i = 0; i < dofs; ++i) {
+      const double e = a.track.poses[static_cast<std::size_t>(f)].q[i] - b.track.poses[static_cast<std::size_t>(f)].q[i];
+      sum[static_cast<std::size_t>(i)] += e * e;
+    }
+  }
+  for (double& v : sum) v = n > 0 ? std::sqrt(v / n) : 0.0;
+  return sum;
+}
+
+double mean_of(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+double knee_mean(const BodyModel& model, const std::vector<double>& v) {
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (model.dofs()[i].name.rfind("knee_flexion", 0) == 0) {
+      sum += v[i];
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+}  // namespace
+
 ReducedMarkersResult run_reduced_markers(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
-                                         const std::vector<std::string>& markers) {
-  if (markers.empty()) fail("reduced-markers: give the reduced set with --markers (names or groups such as head,hands,feet)");
+                                         const ReducedMarkersOptions& o) {
+  if (o.markers.empty()) fail("reduced-markers: give the reduced set with --markers (names or groups such as head,hands,feet)");
+  if (o.prior_mode == ReducedPrior::kGiven && !o.prior) fail("reduced-markers: --prior names no prior");
   FitOptions full = fit;
   full.markers.clear();
-  FitOptions reduced = fit;
-  reduced.markers = markers;
+  full.subspace.reset();
   const FitResult a = fit_poses(model, trial, params, full);
-  const FitResult b = fit_poses(model, trial, params, reduced);
   ReducedMarkersResult r;
+  r.prior_mode = o.prior_mode;
   r.markers_full = a.markers();
-  r.markers_reduced = b.markers();
   r.marker_rms_full_m = a.marker_rms_m;
-  r.marker_rms_reduced_m = b.marker_rms_m;
   for (const Dof& d : model.dofs()) r.dof_names.push_back(d.name);
-  r.rms_difference_rad.assign(r.dof_names.size(), 0.0);
-  for (int f = 0; f < a.frames(); ++f)
-    for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
-      const double e = a.track.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)] -
-                       b.track.poses[static_cast<std::size_t>(f)].q[static_cast<Eigen::Index>(i)];
-      r.rms_difference_rad[i] += e * e;
+  const int dofs = model.dof_count();
+  const auto frames = static_cast<std::size_t>(a.frames());
+
+  // The frames judged, and the priors: one for all of them, or one per held-out stride.
+  std::vector<std::vector<bool>> held_out;  // per prior: the frames it is judged on
+  std::vector<std::shared_ptr<const PoseSubspace>> priors;
+  std::vector<bool> judged(frames, true);
+  if (o.prior_mode == ReducedPrior::kGiven) {
+    priors.push_back(o.prior);
+    held_out.push_back(judged);
+  } else if (o.prior_mode == ReducedPrior::kLeaveOneStrideOut) {
+    const KinematicEvents ev = kinematic_gait_events(model, a.track);
+    // One side's strides: back to back, they do not overlap. The side with more of them.
+    std::vector<Stride> left, right;
+    for (const Stride& s : ev.strides) (s.side == "left" ? left : right).push_back(s);
+    const std::vector<Stride>& strides = left.size() >= right.size() ? left : right;
+    if (strides.size() < 2)
+      fail("reduced-markers: leave-one-stride-out needs at least 2 complete strides of one foot in the full-marker fit; this trial has {} "
+           "({}); give a prior built from other trials with --prior",
+           strides.size(), ev.verdict);
+    std::fill(judged.begin(), judged.end(), false);
+    for (const Stride& s : strides) {
+      std::vector<bool> out(frames, false), learn(frames, true);
+      for (int f = s.start_index; f <= s.end_index && f < static_cast<int>(frames); ++f) {
+        out[static_cast<std::size_t>(f)] = true;
+        learn[static_cast<std::size_t>(f)] = false;
+        judged[static_cast<std::size_t>(f)] = true;
+      }
+      priors.push_back(std::make_shared<const PoseSubspace>(build_pose_subspace(a.track, learn, r.dof_names, o.prior_options)));
+      held_out.push_back(std::move(out));
     }
-  double sum = 0.0;
-  for (double& v : r.rms_difference_rad) {
-    v = std::sqrt(v / a.frames());
-    sum += v;
   }
-  r.mean_rms_difference_rad = sum / static_cast<double>(r.rms_difference_rad.size());
+  r.evaluated_frames = static_cast<int>(std::count(judged.begin(), judged.end(), true));
+  if (!priors.empty()) r.prior_components = priors.front()->dimension();
+
+  auto run_case = [&](const std::string& name, const std::vector<std::string>& markers) {
+    ReducedMarkersCase c;
+    c.name = name;
+    FitOptions reduced = fit;
+    reduced.markers = markers;
+    reduced.subspace.reset();
+    const FitResult b = fit_poses(model, trial, params, reduced);
+    c.markers = b.marker_names;
+    c.marker_rms_m = b.marker_rms_m;
+    c.rms_difference_rad = rms_difference(a, b, judged, dofs);
+    c.mean_rad = mean_of(c.rms_difference_rad);
+    c.knee_rad = knee_mean(model, c.rms_difference_rad);
+    if (!priors.empty()) {
+      // Pooled over the held-out frames of every prior: the squared differences summed, then the root.
+      std::vector<double> ss(static_cast<std::size_t>(dofs), 0.0);
+      int n = 0;
+      double marker_ss = 0.0;
+      for (std::size_t p = 0; p < priors.size(); ++p) {
+        FitOptions with = reduced;
+        with.subspace = priors[p];
+        const FitResult w = fit_poses(model, trial, params, with);
+        const int k = static_cast<int>(std::count(held_out[p].begin(), held_out[p].end(), true));
+        const std::vector<double> d = rms_difference(a, w, held_out[p], dofs);
+        for (int i = 0; i < dofs; ++i) ss[static_cast<std::size_t>(i)] += d[static_cast<std::size_t>(i)] * d[static_cast<std::size_t>(i)] * k;
+        n += k;
+        marker_ss += w.marker_rms_m * w.marker_rms_m;
+      }
+      for (double& v : ss) v = n > 0 ? std::sqrt(v / n) : 0.0;
+      c.rms_difference_with_prior_rad = ss;
+      c.mean_with_prior_rad = mean_of(ss);
+      c.knee_with_prior_rad = knee_mean(model, ss);
+      c.marker_rms_with_prior_m = std::sqrt(marker_ss / static_cast<double>(priors.size()));
+    }
+    r.cases.push_back(std::move(c));
+  };
+  run_case("reduced", o.markers);
+  if (o.vr_trackers) run_case("vr_trackers", vr_tracker_markers(model, trial.labels));
+  const ReducedMarkersCase& main = r.cases.front();
+  r.markers_reduced = static_cast<int>(main.markers.size());
+  r.marker_rms_reduced_m = priors.empty() ? main.marker_rms_m : main.marker_rms_with_prior_m;
+  r.rms_difference_rad = priors.empty() ? main.rms_difference_rad : main.rms_difference_with_prior_rad;
+  r.mean_rms_difference_rad = mean_of(r.rms_difference_rad);
   return r;
 }
+
+namespace {
+
+const char* prior_mode_name(ReducedPrior p) {
+  switch (p) {
+    case ReducedPrior::kNone: return "none";
+    case ReducedPrior::kGiven: return "given";
+    case ReducedPrior::kLeaveOneStrideOut: return "leave-one-stride-out";
+  }
+  return "none";
+}
+
+constexpr double kDeg = 180.0 / M_PI;
+
+nlohmann::json case_json(const ReducedMarkersCase& c, const std::vector<std::string>& dofs, bool prior) {
+  nlohmann::json per = nlohmann::json::object(), per_prior = nlohmann::json::object();
+  for (std::size_t i = 0; i < dofs.size(); ++i) {
+    per[dofs[i]] = c.rms_difference_rad[i] * kDeg;
+    if (prior) per_prior[dofs[i]] = c.rms_difference_with_prior_rad[i] * kDeg;
+  }
+  nlohmann::json j = {{"markers", c.markers},
+                      {"markers_used", c.markers.size()},
+                      {"mean_rms_difference_deg", (prior ? c.mean_with_prior_rad : c.mean_rad) * kDeg},
+                      {"knee_rms_difference_deg", (prior ? c.knee_with_prior_rad : c.knee_rad) * kDeg},
+                      {"mean_rms_difference_deg_without_prior", c.mean_rad * kDeg},
+                      {"knee_rms_difference_deg_without_prior", c.knee_rad * kDeg},
+                      {"marker_rms_m", prior ? c.marker_rms_with_prior_m : c.marker_rms_m},
+                      {"marker_rms_m_without_prior", c.marker_rms_m},
+                      {"rms_difference_deg_without_prior", per}};
+  if (prior) j["rms_difference_deg"] = per_prior;
+  return j;
+}
+
+}  // namespace
 
 nlohmann::json reduced_markers_to_json(const ReducedMarkersResult& r) {
   nlohmann::json per = nlohmann::json::object();
   for (std::size_t i = 0; i < r.dof_names.size(); ++i) per[r.dof_names[i]] = r.rms_difference_rad[i];
-  return {{"experiment", "reduced-markers"},
-          {"markers_full", r.markers_full},
-          {"markers_reduced", r.markers_reduced},
-          {"marker_rms_full_m", r.marker_rms_full_m},
-          {"marker_rms_reduced_m", r.marker_rms_reduced_m},
-          {"mean_rms_difference_rad", r.mean_rms_difference_rad},
-          {"rms_difference_rad", per}};
+  const bool prior = r.prior_mode != ReducedPrior::kNone;
+  nlohmann::json j = {{"experiment", "reduced-markers"},
+                      {"markers_full", r.markers_full},
+                      {"markers_reduced", r.markers_reduced},
+                      {"marker_rms_full_m", r.marker_rms_full_m},
+                      {"marker_rms_reduced_m", r.marker_rms_reduced_m},
+                      {"mean_rms_difference_rad", r.mean_rms_difference_rad},
+                      {"rms_difference_rad", per},
+                      {"prior", prior_mode_name(r.prior_mode)},
+                      {"prior_components", r.prior_components},
+                      {"evaluated_frames", r.evaluated_frames}};
+  const nlohmann::json main = case_json(r.cases.front(), r.dof_names, prior);
+  for (const char* k : {"mean_rms_difference_deg", "knee_rms_difference_deg", "mean_rms_difference_deg_without_prior",
+                        "knee_rms_difference_deg_without_prior"})
+    j[k] = main[k];
+  j["reduced"] = main;
+  for (std::size_t c = 1; c < r.cases.size(); ++c) j[r.cases[c].name] = case_json(r.cases[c], r.dof_names, prior);
+  return j;
 }
 
 std::string reduced_markers_svg(const ReducedMarkersResult& r) {
-  report::BarChart b{fmt::format("angle RMS difference, {} markers against all {}", r.markers_reduced, r.markers_full),
-                     "deg",
-                     r.dof_names,
-                     {"RMS difference"},
-                     {{}}};
-  for (double v : r.rms_difference_rad) b.values[0].push_back(v * 180.0 / M_PI);
+  const bool prior = r.prior_mode != ReducedPrior::kNone;
+  std::vector<std::string> series;
+  std::vector<std::vector<double>> values;
+  for (const ReducedMarkersCase& c : r.cases) {
+    const std::string label = c.name == "reduced" ? fmt::format("{} markers", c.markers.size()) : fmt::format("VR trackers ({})", c.markers.size());
+    series.push_back(label + (prior ? ", no prior" : ""));
+    values.emplace_back();
+    for (double v : c.rms_difference_rad) values.back().push_back(v * kDeg);
+    if (prior) {
+      series.push_back(label + ", pose prior");
+      values.emplace_back();
+      for (double v : c.rms_difference_with_prior_rad) values.back().push_back(v * kDeg);
+    }
+  }
+  report::BarChart b{fmt::format("angle RMS difference against all {} markers", r.markers_full), "deg", r.dof_names, series, values};
   return report::svg_bar_chart(b, 1200, 360);
 }
 
@@ -651,11 +825,25 @@ std::string stiff_arm_text(const StiffArmResult& r, const std::string& trial) {
 }
 
 std::string reduced_markers_text(const ReducedMarkersResult& r, const std::string& trial, const std::string& markers) {
+  const bool prior = r.prior_mode != ReducedPrior::kNone;
   std::string out = fmt::format("reduced markers on {}: {} of {} markers ({}); marker RMS {:.2f} mm (all) / {:.2f} mm (reduced)\n", trial,
                                 r.markers_reduced, r.markers_full, markers, r.marker_rms_full_m * 1e3, r.marker_rms_reduced_m * 1e3);
-  out += fmt::format("  mean per-DOF angle RMS difference {:.4f} rad ({:.2f} deg)\n", r.mean_rms_difference_rad,
-                     r.mean_rms_difference_rad * 180.0 / M_PI);
-  for (std::size_t i = 0; i < r.dof_names.size(); ++i) out += fmt::format("  {:<24} {:.4f} rad\n", r.dof_names[i], r.rms_difference_rad[i]);
+  if (prior)
+    out += fmt::format("  pose prior: {} ({} components), judged on {} frames\n", prior_mode_name(r.prior_mode), r.prior_components,
+                       r.evaluated_frames);
+  for (const ReducedMarkersCase& c : r.cases) {
+    out += fmt::format("  {} ({} markers): mean per-DOF angle RMS difference {:.2f} deg, knees {:.2f} deg without the prior", c.name,
+                       c.markers.size(), c.mean_rad * kDeg, c.knee_rad * kDeg);
+    if (prior) out += fmt::format("; {:.2f} deg, knees {:.2f} deg with it", c.mean_with_prior_rad * kDeg, c.knee_with_prior_rad * kDeg);
+    out += "\n";
+  }
+  out += prior ? "  per DOF (deg), without / with the prior:\n" : "  per DOF (deg):\n";
+  const ReducedMarkersCase& c = r.cases.front();
+  for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
+    out += fmt::format("  {:<24} {:6.2f}", r.dof_names[i], c.rms_difference_rad[i] * kDeg);
+    if (prior) out += fmt::format(" / {:6.2f}", c.rms_difference_with_prior_rad[i] * kDeg);
+    out += "\n";
+  }
   return out;
 }
 

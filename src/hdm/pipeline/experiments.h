@@ -7,6 +7,7 @@
 // joint work do not depend on that choice beyond what the ground would add at the feet.
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "hdm/core/output_folder.h"
 #include "hdm/dynamics/inverse_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
+#include "hdm/fit/pose_subspace.h"
 #include "hdm/dynamics/plate_comparison.h"
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
@@ -52,16 +54,45 @@ NoiseResult run_noise_experiment(const BodyModel& model, const MarkerData& trial
 nlohmann::json noise_to_json(const NoiseResult& r);
 std::string noise_svg(const NoiseResult& r);
 
-// Fig. 11/12: per-DOF RMS difference between the angles fitted with a reduced marker set and with all.
+// Fig. 11/12: per-DOF RMS difference between the angles fitted with a reduced marker set and with all,
+// without and with a learned pose prior (fit/pose_subspace.h).
+struct ReducedMarkersCase {
+  std::string name;                  // "reduced" (the --markers set), "vr_trackers"
+  std::vector<std::string> markers;  // the reduced set's markers used
+  double marker_rms_m = 0.0, marker_rms_with_prior_m = 0.0;
+  std::vector<double> rms_difference_rad;             // per DOF, without the prior
+  std::vector<double> rms_difference_with_prior_rad;  // per DOF, with it (empty without a prior)
+  double mean_rad = 0.0, mean_with_prior_rad = 0.0;   // over the DOF
+  double knee_rad = 0.0, knee_with_prior_rad = 0.0;   // over the knees' flexion
+};
+enum class ReducedPrior {
+  kNone,              // no prior
+  kGiven,             // options.prior: a prior file (hdm prior build)
+  kLeaveOneStrideOut  // per complete stride of the full fit: a prior from the full fit's other frames, judged on that stride
+};
+struct ReducedMarkersOptions {
+  std::vector<std::string> markers;  // the reduced set: names or groups
+  ReducedPrior prior_mode = ReducedPrior::kNone;
+  std::shared_ptr<const PoseSubspace> prior;  // kGiven
+  PoseSubspaceOptions prior_options;          // kLeaveOneStrideOut
+  bool vr_trackers = true;  // also the VR-tracker case: head, both hands, both feet, three markers each
+};
 struct ReducedMarkersResult {
   std::vector<std::string> dof_names;
-  std::vector<double> rms_difference_rad;  // per DOF
+  std::vector<double> rms_difference_rad;  // per DOF: the reduced case, with the prior when there is one
   double mean_rms_difference_rad = 0.0;
   int markers_full = 0, markers_reduced = 0;
   double marker_rms_full_m = 0.0, marker_rms_reduced_m = 0.0;
+  ReducedPrior prior_mode = ReducedPrior::kNone;
+  int prior_components = 0;  // of the prior (the first stride's with leave-one-stride-out)
+  int evaluated_frames = 0;  // frames the differences are taken over (the held-out strides' with leave-one-stride-out)
+  std::vector<ReducedMarkersCase> cases;  // the reduced set first, then the VR trackers
 };
 ReducedMarkersResult run_reduced_markers(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
-                                         const std::vector<std::string>& markers);
+                                         const ReducedMarkersOptions& options);
+// The VR-tracker set of `model` among `labels`: up to three markers each on the head, each hand and each
+// foot (heel and toes).
+std::vector<std::string> vr_tracker_markers(const BodyModel& model, const std::vector<std::string>& labels);
 nlohmann::json reduced_markers_to_json(const ReducedMarkersResult& r);
 std::string reduced_markers_svg(const ReducedMarkersResult& r);
 
