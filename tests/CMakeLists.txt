@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(hdm_test_support STATIC support/test_support.cpp support/allocation_counter.cpp)
+add_library(hdm_test_support STATIC support/test_support.cpp support/allocation_counter.cpp support/process.cpp)
 target_include_directories(hdm_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 # Some tests check against ODE itself (its mass functions), so they see its headers as the library does.
 target_link_libraries(hdm_test_support PUBLIC hdm::hdm GTest::gtest PkgConfig::ODE)

@@ -19,6 +19,7 @@
 #include "hdm/batch/catalog.h"
 #include "hdm/core/file_util.h"
 #include "hdm/core/manifest.h"
+#include "support/process.h"
 #include "support/test_support.h"
 
 namespace fs = std::filesystem;
@@ -138,29 +139,8 @@ TEST(BatchCli, BadBatchesAreRefusedWithTheReason) {
   EXPECT_TRUE(fs::exists(dir + "/out/slurm/hdm-merge.sbatch"));
 }
 
-pid_t spawn_hdm(const std::vector<std::string>& args) {
-  std::vector<std::string> words{test::hdm_executable()};
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int null = open("/dev/null", O_WRONLY);
-    dup2(null, 1);
-    dup2(null, 2);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_status(pid_t pid) {
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return status;
-}
+using test::spawn_hdm;
+using test::wait_status;
 
 // path -> (status, finished_utc) of every trial.
 std::map<std::string, std::pair<std::string, std::string>> trial_states(const std::string& db) {

@@ -19,6 +19,7 @@
 #include "hdm/core/file_util.h"
 #include "hdm/core/manifest.h"
 #include "hdm/core/sha256.h"
+#include "support/process.h"
 #include "support/test_support.h"
 
 namespace hdm {
@@ -236,30 +237,8 @@ TEST_F(Outputs, TheManifestFindsAModifiedFile) {
 
 // --- interrupted runs -------------------------------------------------------------------------------
 
-// Starts hdm with `args`, its output thrown away; returns its pid.
-pid_t spawn_hdm(const std::vector<std::string>& args) {
-  std::vector<std::string> words{test::hdm_executable()};
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int null = open("/dev/null", O_WRONLY);
-    dup2(null, 1);
-    dup2(null, 2);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_status(pid_t pid) {
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return status;
-}
+using test::spawn_hdm;
+using test::wait_status;
 
 // The manifest's text, or "" when the folder does not verify.
 std::string whole_manifest(const std::string& out) {

@@ -126,6 +126,12 @@ class SqliteDatabase final : public SqlDatabase {
   sqlite3* db_ = nullptr;
 };
 
+// libpq's message without its trailing newline.
+std::string chomp(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
 // The URL without a password, for messages.
 std::string without_password(const std::string& url) {
   const std::size_t scheme = url.find("://");
@@ -141,8 +147,7 @@ class PostgresDatabase final : public SqlDatabase {
   explicit PostgresDatabase(const std::string& url) : name_(without_password(url)) {
     conn_ = PQconnectdb(url.c_str());
     if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
-      std::string why = conn_ ? PQerrorMessage(conn_) : "out of memory";
-      while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+      const std::string why = chomp(conn_ ? PQerrorMessage(conn_) : "out of memory");
       PQfinish(conn_);
       conn_ = nullptr;
       fail("cannot connect to the PostgreSQL catalog {}: {} (is the server running, and does the database exist?)", name_, why);
@@ -214,8 +219,7 @@ class PostgresDatabase final : public SqlDatabase {
 
  private:
   [[noreturn]] void fail_with(PGresult* res, const std::string& sql) const {
-    std::string why = res ? PQresultErrorMessage(res) : PQerrorMessage(conn_);
-    while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+    const std::string why = chomp(res ? PQresultErrorMessage(res) : PQerrorMessage(conn_));
     fail("catalog {}: {} in '{}'", name_, why, first_line(sql));
   }
 
