@@ -274,7 +274,12 @@ void register_batch_command(CLI::App& app) {
   add_param_options(cmd, o->params);
   cmd->add_option("--model", o->model, "one subject model for every trial (no calibration); default: calibrate each trial")
       ->check(CLI::ExistingFile);
-  add_accept_poor_option(cmd, o->accept_poor);
+  cmd->add_flag("--accept-poor", o->accept_poor,
+                "keep a trial's result that fails the quality gate, marked as poor in its summary (without it such a trial is recorded "
+                "as failed with the gate's checks, and nothing is written for it)");
+  cmd->footer(
+      "Exit codes: 0 the batch ran, whatever its trials did (a trial's failure is in the catalog: hdm batch --status, hdm catalog "
+      "summary); 1 bad input or settings (a manifest's file and line, an unreachable catalog, a bad --shard); 2 internal error.");
   cmd->add_flag("--json", o->json, "print the batch's figures as JSON");
   cmd->add_flag("--no-progress", o->no_progress, "no progress bar or per-trial lines on stderr");
   cmd->add_flag("--status", o->status, "print the catalog's counts and failures (of OUT, or --catalog) and exit");
