@@ -12,6 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/progress.h"
 #include "hdm/batch/batch.h"
 #include "hdm/batch/catalog.h"
 #include "hdm/batch/slurm.h"
@@ -46,11 +47,6 @@ struct BatchCommand {
   bool submit = false;
 };
 
-bool bar_wanted() {
-  if (const char* e = std::getenv("HDM_PROGRESS")) return std::string(e) == "1";
-  return isatty(fileno(stderr)) != 0;
-}
-
 std::string clock_text(double s) {
   const long t = std::lround(std::max(0.0, s));
   return t >= 3600 ? fmt::format("{}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60) : fmt::format("{}:{:02d}", t / 60, t % 60);
@@ -59,7 +55,7 @@ std::string clock_text(double s) {
 // The bar on a terminal; one line per finished trial elsewhere (a log, a Slurm task's output).
 class BatchBar {
  public:
-  explicit BatchBar(bool enabled) : enabled_(enabled), bar_(enabled && bar_wanted()) {}
+  explicit BatchBar(bool enabled) : enabled_(enabled), bar_(enabled && progress_wanted()) {}
   void operator()(const BatchProgress& p) {
     if (!enabled_) return;
     const int finished = p.done + p.failed;
@@ -91,12 +87,6 @@ class BatchBar {
   int last_finished_ = 0;
 };
 
-std::string self_executable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("hdm") : p.string();
-}
-
 // Runs `command`, returning its stdout; throws hdm::Error with its output when it fails.
 std::string run_capture(const std::string& command) {
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
@@ -118,7 +108,8 @@ void run_slurm(const BatchCommand& o) {
          o.catalog);
   (void)read_batch_input(o.input);  // a bad manifest fails now, not in every task
   SlurmOptions so;
-  so.hdm = self_executable();
+  const fs::path exe = executable_path();
+  so.hdm = exe.empty() ? std::string("hdm") : exe.string();
   so.input = fs::absolute(o.input).lexically_normal().string();
   so.out = fs::absolute(o.out).lexically_normal().string();
   so.catalog = o.catalog;

@@ -228,13 +228,19 @@ std::vector<std::string> input_files(const ModelOptions& model, const ParamOptio
   return files;
 }
 
+std::filesystem::path executable_path() {
+  std::error_code ec;
+  std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : exe;
+}
+
 std::string find_shared_file(const std::string& relative) {
   namespace fs = std::filesystem;
   std::vector<fs::path> roots;
   if (const char* e = std::getenv("HDM_SHARED_DATA")) roots.emplace_back(e);
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
+  const fs::path exe = executable_path();
+  if (!exe.empty()) {
     for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
       roots.push_back(p / ".." / "shared" / "data");
   }

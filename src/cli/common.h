@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -96,6 +97,9 @@ void install_interrupt_cleanup();
 // The files the shared options read (the model, a marker-set file, the parameter file), which no
 // output may overwrite; with `more` (the verb's own inputs) after them.
 std::vector<std::string> input_files(const ModelOptions& model, const ParamOptions& params, std::vector<std::string> more = {});
+
+// This hdm executable's path (/proc/self/exe), empty when it cannot be read.
+std::filesystem::path executable_path();
 
 // The CMU 02_01 walk in the shared data folder ($HDM_SHARED_DATA, or ../shared/data beside the
 // checkout the executable was built in), or "" when it is absent.

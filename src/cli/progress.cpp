@@ -9,12 +9,10 @@
 
 namespace hdm::cli {
 
-namespace {
 bool progress_wanted() {
   if (const char* e = std::getenv("HDM_PROGRESS")) return std::string(e) == "1";
   return isatty(fileno(stderr)) != 0;
 }
-}  // namespace
 
 Progress::Progress(std::string label, bool enabled)
     : label_(std::move(label)), enabled_(enabled && progress_wanted()), start_(std::chrono::steady_clock::now()), last_(start_) {}

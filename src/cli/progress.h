@@ -6,6 +6,9 @@
 
 namespace hdm::cli {
 
+// Whether progress goes on stderr: HDM_PROGRESS=1 or 0 says, else only when stderr is a terminal.
+bool progress_wanted();
+
 // A one-line progress bar on stderr (only when stderr is a terminal, or HDM_PROGRESS=1), with frames
 // per second when the caller counts frames.
 class Progress {

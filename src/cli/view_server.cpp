@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/common.h"
 #include "cli/tar_gz.h"
 #include "hdm/core/error.h"
 #include "hdm/core/file_util.h"
@@ -102,9 +103,8 @@ std::string find_web_dir() {
     return fs::exists(p / "index.html");
   };
   if (const char* env = std::getenv("HDM_WEB_DIR"); env != nullptr && *env != '\0' && ok(env)) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
+  const fs::path exe = executable_path();
+  if (!exe.empty()) {
     if (ok(exe.parent_path() / "web")) return (exe.parent_path() / "web").string();
     if (ok(exe.parent_path() / "../share/hdm/web")) return (exe.parent_path() / "../share/hdm/web").string();
   }

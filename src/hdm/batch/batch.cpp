@@ -24,6 +24,7 @@
 #include "hdm/core/sha256.h"
 #include "hdm/core/version.h"
 #include "hdm/io/axes.h"
+#include "hdm/io/text_fields.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
 #include "hdm/model/model_file.h"
@@ -43,13 +44,6 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
-}
-
-std::string trim(const std::string& s) {
-  const std::size_t a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string::npos) return {};
-  const std::size_t b = s.find_last_not_of(" \t\r\n");
-  return s.substr(a, b - a + 1);
 }
 
 // One CSV line's fields, with RFC 4180 quotes ("a,b" and "" inside quotes).
@@ -75,7 +69,7 @@ std::vector<std::string> csv_fields(const std::string& line) {
       out.back() += c;
     }
   }
-  for (std::string& f : out) f = trim(f);
+  for (std::string& f : out) f = std::string(trim_view(f));
   return out;
 }
 
@@ -88,7 +82,7 @@ std::vector<std::pair<int, std::string>> csv_lines(const std::string& path) {
   while (std::getline(in, line)) {
     ++n;
     if (n == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line = line.substr(3);  // a spreadsheet's byte-order mark
-    const std::string t = trim(line);
+    const std::string_view t = trim_view(line);
     if (t.empty() || t[0] == '#') continue;
     lines.emplace_back(n, line);
   }
