@@ -299,20 +299,22 @@ struct ViewServer::Impl {
         r.seconds = seconds;
         r.session_run = now;
         r.message = fmt::format("run {} ({}) in {:.2f} s, written to {}", now, to_string(stage), seconds, dir);
+        running = false;  // with the state, so a page that saw "done" may start the next run
       });
     } catch (const Cancelled&) {
-      set_run([](RunState& r) {
+      set_run([this](RunState& r) {
         r.state = "cancelled";
         r.message = "cancelled; the session is as it was";
+        running = false;
       });
     } catch (const std::exception& e) {
       const std::string what = e.what();
       set_run([&](RunState& r) {
         r.state = "failed";
         r.message = what;
+        running = false;
       });
     }
-    running = false;
   }
 };
 
