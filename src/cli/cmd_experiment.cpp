@@ -113,14 +113,19 @@ void register_experiment_command(CLI::App& app) {
   auto* s =
       exp->add_subcommand("stiff-arm",
                           "Fig. 10: the walk with the arms held by markers that move with the trunk but do not swing, against the normal "
-                          "walk and a walk with the arms bound to the sides; prints a table of cost measures (work per kg, torque-time "
+                          "walk, a walk with the arms bound to the sides and one with the arms held by stiff joints (--arm-stiffness); prints a table of cost measures (work per kg, torque-time "
                           "integrals, free moment, angular momentum) and their changes (%); fails when a walk loses the recording");
   add_common(s, *stiff, "experiment_stiff_arm");
   auto stiff_support = std::make_shared<std::string>("distributed");
   add_support_option(s, *stiff_support);
-  s->callback([stiff, stiff_support] {
+  auto arm_stiffness = std::make_shared<double>(1000.0);
+  s->add_option("--arm-stiffness", *arm_stiffness,
+                "the stiff-joints walk: the arm DOFs' joint stiffness about their mean angle, the arm markers left out (N m/rad)")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  s->callback([stiff, stiff_support, arm_stiffness] {
     run_experiment(*stiff, "stiff_arm", [&](const BodyModel& model, const Trial& trial, const Params& params) {
-      const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, parse_support(*stiff_support));
+      const StiffArmResult r = run_stiff_arm(model, trial.markers, params, stiff->fit, 6.0, parse_support(*stiff_support), *arm_stiffness);
       return ExperimentOutput{stiff_arm_to_json(r), stiff_arm_svg(r), stiff_arm_text(r, stiff->trial)};
     });
   });

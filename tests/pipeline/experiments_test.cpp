@@ -82,12 +82,21 @@ TEST(Experiments, StiffArmsDoLessWorkAtTheArmJoints) {
   std::vector<std::string> names;
   for (const auto& m : j["measures"]) {
     names.push_back(m["name"].get<std::string>());
-    for (const char* key : {"normal", "stiff", "bound"}) EXPECT_TRUE(m[key].is_number()) << m.dump();
+    for (const char* key : {"normal", "stiff", "bound", "stiff_joints"}) EXPECT_TRUE(m[key].is_number()) << m.dump();
   }
   for (const char* name : {"positive_work_j_per_kg", "absolute_work_j_per_kg", "torque_time_integral_nm_s", "torque_squared_integral",
                            "free_moment_rms_nm", "free_moment_peak_nm", "residual_absolute_work_j"})
     EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
   EXPECT_NEAR(r.normal.positive_work_j_per_kg * model().total_mass_kg(), r.positive_work_normal_j, 1e-9);
+  // The stiff joints hold the arms without their markers: they hardly swing, and their springs carry
+  // the arm joints' torques.
+  std::printf("stiff joints: arm swing RMS %.2f deg (normal %.2f), spring share %.2f\n", r.stiff_joints_arm_swing_deg, r.normal_arm_swing_deg,
+              r.stiff_joints_spring_share);
+  // (the synthetic walk swings its arms little, 2.9 deg RMS over the arm DOFs: within 1 deg of the set-point)
+  EXPECT_LT(r.stiff_joints_arm_swing_deg, 1.0);
+  EXPECT_LT(r.stiff_joints_arm_swing_deg, 0.25 * r.normal_arm_swing_deg);
+  EXPECT_GT(r.stiff_joints_spring_share, 0.5);
+  EXPECT_THROW(run_stiff_arm(model(), walk(), Params{}, FitOptions{}, 6.0, Support::Residual, 0.0), Error);
 }
 
 // The torque-time integrals are what their names say, checked against the ID torques summed here.
@@ -118,6 +127,9 @@ TEST(Experiments, StiffArmOnCmuRaisesTheFreeMomentAndTheWork) {
   EXPECT_GT(r.bound.free_moment_rms_nm, 1.2 * r.normal.free_moment_rms_nm);
   EXPECT_GT(r.stiff.angular_momentum_vertical_rms_kg_m2_s, 1.5 * r.normal.angular_momentum_vertical_rms_kg_m2_s);
   EXPECT_GT(r.stiff.positive_work_j_per_kg, r.normal.positive_work_j_per_kg);
+  // Arms held by stiff joints rather than by markers: the free moment rises too.
+  EXPECT_GT(r.stiff_joints.free_moment_rms_nm, 1.2 * r.normal.free_moment_rms_nm);
+  EXPECT_LT(r.stiff_joints_arm_swing_deg, 0.1 * r.normal_arm_swing_deg);
 }
 
 }  // namespace

@@ -195,7 +195,10 @@ PoseFitter::PoseFitter(const BodyModel& model, const Params& params, const FitOp
     std::vector<std::string> sprung;
     for (const Joint& j : model.joints()) {
       if (marked[static_cast<std::size_t>(j.child)] >= markers_fixing(j)) continue;
-      k.segment(j.first_dof, j.dof_count).setConstant(params.fit.pose_spring_nm_per_rad);
+      // A DOF with a joint stiffness of its own (DofSpec::stiffness_nm_per_rad) is held that firmly,
+      // toward its preferred angle as every pose spring is.
+      for (int d = j.first_dof; d < j.first_dof + j.dof_count; ++d)
+        k[d] = std::max(params.fit.pose_spring_nm_per_rad, model.dofs()[static_cast<std::size_t>(d)].stiffness_nm_per_rad);
       sprung.push_back(j.name);
     }
     if (!options.subspace) m.world.set_pose_springs(k);

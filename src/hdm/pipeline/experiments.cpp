@@ -22,6 +22,7 @@
 #include "hdm/energetics/energetics.h"
 #include "hdm/energetics/gait_events.h"
 #include "hdm/energetics/joint_springs.h"
+#include "hdm/fit/marker_selection.h"
 #include "hdm/io/ground_loads.h"
 #include "hdm/model/kinematics.h"
 #include "hdm/pipeline/body_mass.h"
@@ -373,8 +374,10 @@ std::string reduced_markers_svg(const ReducedMarkersResult& r) {
 }
 
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit, double filter_hz,
-                             Support support) {
+                             Support support, double arm_stiffness_nm_per_rad) {
   if (support == Support::MeasuredForces) fail("stiff-arm: support must be contact, distributed or residual (the walks have no plates)");
+  if (!(std::isfinite(arm_stiffness_nm_per_rad) && arm_stiffness_nm_per_rad > 0.0))
+    fail("stiff-arm: the arm joints' stiffness must be > 0 N m/rad, got {}", arm_stiffness_nm_per_rad);
   const FitResult normal = fit_poses(model, trial, params, fit);
   // The arm segments: everything below each shoulder joint (the joint whose parent is a collar, or
   // the segments named upper_arm / forearm / hand).
@@ -411,14 +414,45 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
     if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
     return out;
   };
-  const FitResult stiff_fit = fit_poses(model, with_arms([&](int d) {
-                                          double mean = 0.0;
-                                          for (const Pose& p : normal.track.poses) mean += p.q[d];
-                                          return mean / static_cast<double>(normal.track.poses.size());
-                                        }),
-                                        params, fit);
+  auto mean_angle = [&](int d) {
+    double mean = 0.0;
+    for (const Pose& p : normal.track.poses) mean += p.q[d];
+    return mean / static_cast<double>(normal.track.poses.size());
+  };
+  const FitResult stiff_fit = fit_poses(model, with_arms(mean_angle), params, fit);
   const Pose reference = reference_pose(model);
   const FitResult bound_fit = fit_poses(model, with_arms([&](int d) { return reference.q[d]; }), params, fit);
+  // Stiff joints: the model's arm DOFs given a stiffness about their mean angle, the arm markers left
+  // out, so that the joints, not markers, hold the arms. A marker within 8 cm of the shoulder's centre
+  // (the acromion's) stays: it marks the trunk's shoulder, not the arm's swing.
+  ModelSpec stiff_spec = model.spec();
+  for (JointSpec& j : stiff_spec.joints)
+    for (DofSpec& ds : j.dofs)
+      if (const auto d = model.find_dof(ds.name); d && std::find(arm_dofs.begin(), arm_dofs.end(), *d) != arm_dofs.end()) {
+        ds.preferred_deg = std::clamp(mean_angle(*d) * kDeg, ds.lo_deg, ds.hi_deg);
+        ds.stiffness_nm_per_rad = arm_stiffness_nm_per_rad;
+      }
+  const BodyModel stiff_model = BodyModel::compile(std::move(stiff_spec));
+  FitOptions joint_fit = fit;
+  joint_fit.markers.clear();
+  {
+    std::set<int> chosen;  // a chosen marker set stays chosen
+    if (!fit.markers.empty())
+      for (int mk : select_markers(model, fit.markers)) chosen.insert(mk);
+    for (const std::string& label : trial.labels) {
+      const auto mk = model.find_marker(label);
+      if (!mk) continue;
+      const Marker& marker = model.markers()[static_cast<std::size_t>(*mk)];
+      if (arm.count(marker.segment)) {
+        const auto shoulder = std::find_if(model.joints().begin(), model.joints().end(), [&](const Joint& jt) {
+          return jt.child == marker.segment && !arm.count(jt.parent);
+        });
+        if (shoulder == model.joints().end() || (marker.offset_S - shoulder->anchor_child_S).norm() > 0.08) continue;
+      }
+      if (fit.markers.empty() || chosen.count(*mk)) joint_fit.markers.push_back(label);
+    }
+  }
+  const FitResult joints_fit = fit_poses(stiff_model, trial, params, joint_fit);
 
   // The joints of the arms (their child an arm segment), left out of the work without the arms.
   std::vector<bool> arm_joint;
@@ -458,7 +492,9 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   const auto [a, ea] = measure(normal);
   const auto [b, eb] = measure(stiff_fit);
   const auto [c, ec] = measure(bound_fit);
-  for (const auto& [name, m] : {std::pair<const char*, const StiffArmMeasures*>{"normal", &a}, {"arms-held", &b}, {"arms-bound", &c}})
+  const auto [sj, esj] = measure(joints_fit);
+  for (const auto& [name, m] : {std::pair<const char*, const StiffArmMeasures*>{"normal", &a}, {"arms-held", &b}, {"arms-bound", &c},
+                                {"stiff-joints", &sj}})
     if (m->lost_track_frame >= 0)
       fail("stiff-arm: the {} walk lost the recording from frame {} with {} support (id.lost_track), so its work is not the walk's and "
            "the experiment gives no number; run it with --support distributed",
@@ -467,6 +503,24 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   r.normal = a;
   r.stiff = b;
   r.bound = c;
+  r.stiff_joints = sj;
+  r.arm_stiffness_nm_per_rad = arm_stiffness_nm_per_rad;
+  // How much the arms still swing, and the springs' share of the arm torques.
+  auto swing_deg = [&](const PoseTrack& t) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (int d : arm_dofs) {
+      double mean = 0.0;
+      for (const Pose& p : t.poses) mean += p.q[d];
+      mean /= static_cast<double>(t.poses.size());
+      for (const Pose& p : t.poses) sum += (p.q[d] - mean) * (p.q[d] - mean);
+      n += t.poses.size();
+    }
+    return n > 0 ? std::sqrt(sum / static_cast<double>(n)) * kDeg : 0.0;
+  };
+  r.normal_arm_swing_deg = swing_deg(normal.track);
+  r.stiff_joints_arm_swing_deg = swing_deg(joints_fit.track);
+  r.stiff_joints_spring_share = joint_springs(stiff_model, dynamics_of(stiff_model, params, joints_fit.track, filter_hz, support).id).spring_share;
   r.mass_kg = mass;
   for (const Joint& jt : model.joints()) r.joint_names.push_back(jt.name);
   r.support = std::string(support_name(support));
@@ -534,11 +588,18 @@ nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
                         {"normal", r.normal.*m.field},
                         {"stiff", r.stiff.*m.field},
                         {"bound", r.bound.*m.field},
+                        {"stiff_joints", r.stiff_joints.*m.field},
                         {"change_percent", finite_or_null(change_percent(r.normal.*m.field, r.stiff.*m.field))},
-                        {"bound_change_percent", finite_or_null(change_percent(r.normal.*m.field, r.bound.*m.field))}});
+                        {"bound_change_percent", finite_or_null(change_percent(r.normal.*m.field, r.bound.*m.field))},
+                        {"stiff_joints_change_percent", finite_or_null(change_percent(r.normal.*m.field, r.stiff_joints.*m.field))}});
   return {{"experiment", "stiff-arm"},
           {"measures", measures},
-          {"followed", r.normal.lost_track_frame < 0 && r.stiff.lost_track_frame < 0 && r.bound.lost_track_frame < 0},
+          {"followed", r.normal.lost_track_frame < 0 && r.stiff.lost_track_frame < 0 && r.bound.lost_track_frame < 0 &&
+                           r.stiff_joints.lost_track_frame < 0},
+          {"stiff_joints", {{"arm_stiffness_nm_per_rad", r.arm_stiffness_nm_per_rad},
+                            {"arm_swing_rms_deg", r.stiff_joints_arm_swing_deg},
+                            {"arm_swing_rms_deg_normal", r.normal_arm_swing_deg},
+                            {"spring_share", r.stiff_joints_spring_share}}},
           {"mass_kg", r.mass_kg},
           {"positive_work_normal_j", r.positive_work_normal_j},
           {"positive_work_stiff_j", r.positive_work_stiff_j},
@@ -811,12 +872,16 @@ std::string noise_text(const NoiseResult& r, const std::string& trial, int seeds
 std::string stiff_arm_text(const StiffArmResult& r, const std::string& trial) {
   std::string out = fmt::format("stiff-arm experiment on {} ({} support, {:.1f} kg; every walk followed to the end):\n", trial, r.support,
                                 r.mass_kg);
-  out += fmt::format("  {:<40} {:>12} {:>12} {:>9} {:>12} {:>9}\n", "measure", "normal", "arms held", "change", "arms bound", "change");
+  out += fmt::format("  {:<40} {:>12} {:>12} {:>9} {:>12} {:>9} {:>12} {:>9}\n", "measure", "normal", "arms held", "change", "arms bound",
+                     "change", "stiff joints", "change");
   for (const MeasureField& m : kMeasures) {
-    const double a = r.normal.*m.field, b = r.stiff.*m.field, c = r.bound.*m.field;
-    out += fmt::format("  {:<40} {:>12.4g} {:>12.4g} {:>+8.1f}% {:>12.4g} {:>+8.1f}%   {}\n", m.name, a, b, change_percent(a, b), c,
-                       change_percent(a, c), m.unit);
+    const double a = r.normal.*m.field, b = r.stiff.*m.field, c = r.bound.*m.field, d = r.stiff_joints.*m.field;
+    out += fmt::format("  {:<40} {:>12.4g} {:>12.4g} {:>+8.1f}% {:>12.4g} {:>+8.1f}% {:>12.4g} {:>+8.1f}%   {}\n", m.name, a, b,
+                       change_percent(a, b), c, change_percent(a, c), d, change_percent(a, d), m.unit);
   }
+  out += fmt::format("  stiff joints ({:g} N m/rad on the arm DOFs, arm markers left out): arm swing RMS {:.1f} deg (normal walk {:.1f}); "
+                     "the springs carry {:.0f}% of the arm torques (RMS)\n",
+                     r.arm_stiffness_nm_per_rad, r.stiff_joints_arm_swing_deg, r.normal_arm_swing_deg, 100.0 * r.stiff_joints_spring_share);
   if (r.support == "contact")
     out += fmt::format(
         "  feet: mean vertical force / weight {:.3f} normal, {:.3f} arms held; residual at its limit {:.1f}% / {:.1f}% of steps\n",

@@ -118,8 +118,16 @@ struct StiffArmMeasures {
 // walk with the arms bound to the sides (hanging straight, the model's reference pose of the arm
 // joints), as in Collins et al. 2009. Every walk must be followed to the end: a walk that loses the
 // recording (id.lost_track) makes run_stiff_arm throw, naming it, rather than report its work.
+// The arms held a second way, by the joints rather than by markers (the "stiff joints" walk): the arm
+// markers left out and every arm DOF given a joint stiffness (DofSpec::stiffness_nm_per_rad, the
+// model's own spring-damper) about its mean angle in the normal walk, which then holds the arm in
+// pose fitting as the unmarked joints' pose springs do; inverse dynamics reports that spring's share
+// of the arm torques (energetics/joint_springs.h).
 struct StiffArmResult {
-  StiffArmMeasures normal, stiff, bound;
+  StiffArmMeasures normal, stiff, bound, stiff_joints;
+  double arm_stiffness_nm_per_rad = 0.0;
+  double stiff_joints_arm_swing_deg = 0.0, normal_arm_swing_deg = 0.0;  // RMS of the arm DOFs about their mean
+  double stiff_joints_spring_share = 0.0;  // the springs' RMS torque over the arm DOFs' RMS net torque
   double positive_work_normal_j = 0.0, positive_work_stiff_j = 0.0;
   double absolute_work_normal_j = 0.0, absolute_work_stiff_j = 0.0;
   double positive_change_percent = 0.0, absolute_change_percent = 0.0;
@@ -139,9 +147,10 @@ struct StiffArmResult {
 // paper's method), Distributed (the feet carry the whole-body wrench shared over their sole points:
 // ground_forces.h) or Residual (no floor, the full pelvis residual carries the ground's share).
 StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, const Params& params, const FitOptions& fit,
-                             double filter_hz = 6.0, Support support = Support::Distributed);
-// The figures above, with "measures": a list of {name, normal, stiff, bound, change_percent (stiff
-// against normal), bound_change_percent}, and "followed" (true: every walk was followed to the end).
+                             double filter_hz = 6.0, Support support = Support::Distributed, double arm_stiffness_nm_per_rad = 1000.0);
+// The figures above, with "measures": a list of {name, normal, stiff, bound, stiff_joints,
+// change_percent (stiff against normal), bound_change_percent, stiff_joints_change_percent}, and
+// "followed" (true: every walk was followed to the end).
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r);
 std::string stiff_arm_svg(const StiffArmResult& r);
 
