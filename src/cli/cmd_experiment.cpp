@@ -1,4 +1,4 @@
-// hdm experiment noise|stiff-arm|reduced-markers: the paper's experiments (Fig. 6, 10, 11/12).
+// hdm experiment noise|weight-shift|reaching|stiff-arm|reduced-markers|stiffness: the paper's experiments (Fig. 6, 8, 9, 10, 11/12) and its future work.
 #include <fmt/format.h>
 
 #include <functional>
@@ -85,7 +85,7 @@ void run_experiment(Common& c, const std::string& name,
 
 void register_experiment_command(CLI::App& app) {
   auto* exp =
-      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), weight-shift (Fig. 8), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12), and stiffness (its future work)");
+      app.add_subcommand("experiment", "the paper's experiments: noise (Fig. 6), weight-shift (Fig. 8), reaching (Fig. 9), stiff-arm (Fig. 10), reduced-markers (Fig. 11/12), and stiffness (its future work)");
   exp->require_subcommand(1);
 
   auto noise = std::make_shared<Common>();
@@ -173,6 +173,53 @@ void register_experiment_command(CLI::App& app) {
                                               parse_support(*stiffness_support));
       return ExperimentOutput{stiffness_to_json(r), stiffness_svg(r), stiffness_text(r, stiffness->trial)};
     });
+  });
+
+  struct Reaching {
+    std::string out = "experiment_reaching";
+    ModelOptions model;
+    ParamOptions params;
+    FitOptions fit;
+    std::string solver = "dense";
+    std::string targets;
+    std::string support = "distributed";
+    bool json = false;
+  };
+  auto reach = std::make_shared<Reaching>();
+  for (const ReachTarget& t : default_reach_targets()) {
+    if (!reach->targets.empty()) reach->targets += ',';
+    reach->targets += fmt::format("{:g}:{:g}", t.forward_m, t.height_m);
+  }
+  auto* rc = exp->add_subcommand("reaching",
+                                 "Fig. 9: whole-body reaching with the right hand to targets at several distances and heights, some needing "
+                                 "a step (synthetic reaches, hdm synth --motion reach), each fitted from its markers; prints each target's "
+                                 "torque-time integral (N m s) and positive work (J) and whether the ranking follows distance and height");
+  rc->add_option("-o,--out", reach->out, "output folder (the SVG plot and the JSON summary)")->capture_default_str();
+  rc->add_option("--targets", reach->targets,
+                 "the targets, forward:height[:side] (m) comma separated: forward of the feet's midpoint, above the floor, sideways from "
+                 "the right shoulder")
+      ->capture_default_str();
+  add_model_options(rc, reach->model);
+  add_param_options(rc, reach->params);
+  add_fit_options(rc, reach->fit, reach->solver);
+  add_support_option(rc, reach->support);
+  rc->add_flag("--json", reach->json, "print the JSON summary to stdout");
+  rc->callback([reach] {
+    std::vector<ReachTarget> targets;
+    for (const std::string& t : split_list(reach->targets)) targets.push_back(parse_reach_target(t));
+    finish_fit_options(reach->fit, reach->solver, false);
+    OutputFolder out(reach->out, input_files(reach->model, reach->params, {}), command_line());
+    const Params params = load_params(reach->params);
+    const BodyModel model = load_model(reach->model);
+    const ReachingResult r = run_reaching(model, params, reach->fit, targets, 6.0, parse_support(reach->support));
+    write_experiment(out, "reaching", reaching_to_json(r), reaching_svg(r));
+    out.commit();
+    if (reach->json) {
+      print_json(reaching_to_json(r));
+      return;
+    }
+    fmt::print("{}", reaching_text(r));
+    fmt::print("wrote {}/reaching.svg and reaching.json\n", reach->out);
   });
 
   auto reduced = std::make_shared<Common>();

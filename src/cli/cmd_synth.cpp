@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "hdm/core/error.h"
 #include "hdm/core/output_folder.h"
 #include "hdm/pipeline/synthesis.h"
 
@@ -17,6 +18,7 @@ void register_synth_command(CLI::App& app) {
     ModelOptions model;
     std::string strike = "rearfoot";
     bool json = false;
+    std::string target = "0.45:1.1";
   };
   auto o = std::make_shared<Opts>();
   auto* synth = app.add_subcommand("synth",
@@ -27,7 +29,8 @@ void register_synth_command(CLI::App& app) {
           "--motion", o->synth.motion,
           "'walk' (the built-in plan of normal walking, stance foot kept on the floor), 'run' (the built-in plan of running with flight "
           "phases, its ground forces known: <out>_true_grf.mot and, for .c3d, the trial's force plates), 'weight-shift' (standing, the "
-          "weight shifted over one foot and the other, paper Fig. 8, its ground forces per foot known likewise), 'rom' (a range-of-motion calibration trial: "
+          "weight shifted over one foot and the other, paper Fig. 8, its ground forces per foot known likewise), 'reach' (standing, the right hand "
+          "reaches to --target and back, with a step when it is too far, paper Fig. 9), 'rom' (a range-of-motion calibration trial: "
           "each joint group in turn), 'static' (standing still in the neutral pose) or an angle table (.mot/.sto with hdm DOF names, "
           "as hdm ik writes; without pelvis columns it is placed on the floor)")
       ->capture_default_str();
@@ -55,6 +58,10 @@ void register_synth_command(CLI::App& app) {
   synth->add_option("--hip-angle", o->synth.shift.hip_angle_deg, "weight-shift: largest hip ab/adduction of the shift (deg)")
       ->check(CLI::Range(0.0, 20.0))
       ->capture_default_str();
+  auto* target = synth->add_option("--target", o->target,
+                                   "reach: the target, forward:height[:side] (m): forward of the feet's midpoint, above the floor, sideways "
+                                   "from the right shoulder (+: right)")
+                      ->capture_default_str();
   add_model_options(synth, o->model);
   synth
       ->add_option("--physics", o->synth.physics,
@@ -63,8 +70,10 @@ void register_synth_command(CLI::App& app) {
                    "markers, angles, torques (<out>_true_torques.sto) and ground forces (<out>_true_grf.mot) the model produced")
       ->check(CLI::IsMember({"residual", "contact"}));
   synth->add_flag("--json", o->json, "print a JSON summary");
-  synth->callback([o, seconds] {
+  synth->callback([o, seconds, target] {
     if (o->synth.motion == "weight-shift" && seconds->count() > 0) o->synth.shift.seconds = o->synth.static_seconds;
+    if (target->count() > 0 && o->synth.motion != "reach") fail("synth: --target is for --motion reach");
+    o->synth.reach.target = parse_reach_target(o->target);
     check_output_files(synthesis_files(o->out, o->synth), input_files(o->model, {}, {o->synth.motion}));
     o->synth.run.strike = parse_foot_strike(o->strike);
     const BodyModel model = load_model(o->model);

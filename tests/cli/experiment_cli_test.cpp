@@ -94,5 +94,39 @@ TEST(ExperimentCli, JointSpringsInIdAndTheStiffnessSweep) {
   EXPECT_EQ(test::run_hdm("experiment stiffness " + walk + " --stiffness 0,stiff -o " + dir + "/bad").status, 1);
 }
 
+// Fig. 9 from the command line: the default targets reproduce the paper's ranking (the comfortable
+// target cheapest, every reach with a step dearer than every one without, the cost growing with the
+// distance at each height), in the keys a script reads; a bad target is a clear error.
+TEST(ExperimentCli, ReachingRanksTheTargetsAsThePaperDid) {
+  const std::string dir = test::temp_dir("reaching_cli");
+  const test::CliRun r = test::run_hdm("experiment reaching -o " + dir + "/default --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["targets"].size(), 8u);
+  int steps = 0;
+  for (const auto& t : j["targets"]) {
+    std::printf("reach %-9s step %.2f m: torque-time %7.1f N m s (true poses %7.1f), positive work %6.1f J, GRF/weight %.3f\n",
+                t["name"].get<std::string>().c_str(), t["step_m"].get<double>(), t["torque_time_integral_nm_s"].get<double>(),
+                t["torque_time_integral_truth_nm_s"].get<double>(), t["positive_work_j"].get<double>(),
+                t["mean_vertical_grf_over_weight"].get<double>());
+    if (t["step_m"].get<double>() > 0.0) ++steps;
+    // The fit from the markers gives the cost of the poses that made them.
+    EXPECT_NEAR(t["torque_time_integral_nm_s"].get<double>(), t["torque_time_integral_truth_nm_s"].get<double>(),
+                0.05 * t["torque_time_integral_truth_nm_s"].get<double>());
+  }
+  EXPECT_EQ(steps, 4);
+  EXPECT_EQ(j["cheapest"], "0.45:1.1");
+  EXPECT_TRUE(j["steps_cost_more"].get<bool>());
+  EXPECT_TRUE(j["cost_grows_with_distance"].get<bool>());
+  EXPECT_TRUE(std::filesystem::exists(dir + "/default/reaching.svg"));
+  const test::CliRun bad = test::run_hdm("experiment reaching --targets 0.5:tall -o " + dir + "/bad", true);
+  EXPECT_EQ(bad.status, 1) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("'tall' is not a number of metres"));
+  const test::CliRun far = test::run_hdm("synth --motion reach --target 1.9:2.4 -o " + dir + "/far.c3d", true);
+  EXPECT_EQ(far.status, 1) << far.out;
+  EXPECT_THAT(far.out, HasSubstr("out of reach"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/far.c3d"));
+}
+
 }  // namespace
 }  // namespace hdm

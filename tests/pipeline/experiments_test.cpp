@@ -218,5 +218,23 @@ TEST(Experiments, StiffnessCostsMoreTheStifferTheJoints) {
   EXPECT_THROW(run_stiffness(model(), walk(), Params{}, FitOptions{}, {"knee_flexion"}, {-5.0}), Error);
 }
 
+// Fig. 9 in the library: reaching farther costs more, a step costs more than any reach without one,
+// and the figures are the inverse dynamics' (the torque-time integral is the |tau| integral).
+TEST(Experiments, ReachingFartherAndSteppingCostMore) {
+  const ReachingResult r = run_reaching(model(), Params{}, FitOptions{}, {{0.45, 1.1, 0.0}, {0.7, 1.1, 0.0}, {1.0, 1.1, 0.0}});
+  ASSERT_EQ(r.rows.size(), 3u);
+  EXPECT_EQ(r.rows[0].step_m, 0.0);
+  EXPECT_EQ(r.rows[1].step_m, 0.0);
+  EXPECT_GT(r.rows[2].step_m, 0.0);
+  EXPECT_LT(r.rows[0].torque_time_integral_nm_s, r.rows[1].torque_time_integral_nm_s);
+  EXPECT_LT(r.rows[1].torque_time_integral_nm_s, r.rows[2].torque_time_integral_nm_s);
+  EXPECT_EQ(r.cheapest, "0.45:1.1");
+  EXPECT_TRUE(r.steps_cost_more);
+  EXPECT_TRUE(r.cost_grows_with_distance);
+  for (const ReachingRow& row : r.rows) EXPECT_NEAR(row.mean_vertical_grf_over_weight, 1.0, 0.05) << row.name;
+  EXPECT_THROW(run_reaching(model(), Params{}, FitOptions{}, {}), Error);
+  EXPECT_THROW(run_reaching(model(), Params{}, FitOptions{}, {{0.45, 1.1, 0.0}}, 6.0, Support::MeasuredForces), Error);
+}
+
 }  // namespace
 }  // namespace hdm

@@ -71,4 +71,15 @@ void sole_points(const ShapeSpec& shape, const Vec3& p, const Mat3& R, std::vect
   }
 }
 
+Vec3 sole_centre_W(const BodyModel& model, const SegmentPoses& segments, int contact_group) {
+  std::vector<Vec3> points;
+  for (int s : model.contact_groups()[static_cast<std::size_t>(contact_group)].segments) {
+    const auto k = static_cast<std::size_t>(s);
+    sole_points(model.segments()[k].shape, segments.p_W[k], segments.R_W[k], points);
+  }
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& p : points) sum += p;
+  return points.empty() ? sum : Vec3(sum / static_cast<double>(points.size()));
+}
+
 }  // namespace hdm

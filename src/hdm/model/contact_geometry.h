@@ -25,4 +25,8 @@ LowestPoint lowest_contact_point(const BodyModel& model, const SegmentPoses& seg
 // half (segment +y, the plantar surface of a forefoot); a box's four lowest corners.
 void sole_points(const ShapeSpec& shape, const Vec3& p_W, const Mat3& R_WS, std::vector<Vec3>& out);
 
+// The centre (world) of a contact group's sole (a foot): the mean of its shapes' sole points, so that
+// a left and a right foot placed as mirror images have mirrored centres.
+Vec3 sole_centre_W(const BodyModel& model, const SegmentPoses& segments, int contact_group);
+
 }  // namespace hdm

@@ -837,6 +837,127 @@ std::string weight_shift_text(const WeightShiftResult& r, const std::string& tri
   return out;
 }
 
+std::vector<ReachTarget> default_reach_targets() {
+  return {{0.45, 1.1, 0.0}, {0.45, 0.5, 0.0}, {0.45, 1.6, 0.0}, {0.7, 1.1, 0.0},
+          {1.0, 1.1, 0.0},  {1.0, 0.6, 0.0},  {1.0, 1.5, 0.0},  {1.15, 1.1, 0.0}};
+}
+
+ReachingResult run_reaching(const BodyModel& model, const Params& params, const FitOptions& fit, const std::vector<ReachTarget>& targets,
+                            double filter_hz, Support support) {
+  if (targets.empty()) fail("reaching: give at least one target");
+  if (support == Support::MeasuredForces) fail("reaching: support must be contact, distributed or residual (the reaches have no plates)");
+  ReachingResult r;
+  r.support = std::string(support_name(support));
+  r.mass_kg = model.total_mass_kg();
+  auto torque_time = [](const IdResult& id) { return id.tau_nm.cwiseAbs().sum() / id.rate_hz; };
+  for (const ReachTarget& t : targets) {
+    ReachOptions o;
+    o.target = t;
+    const ReachPlan plan = reach_plan(model, o);
+    ReachingRow row;
+    row.name = t.side_m != 0.0 ? fmt::format("{:g}:{:g}:{:g}", t.forward_m, t.height_m, t.side_m) : fmt::format("{:g}:{:g}", t.forward_m, t.height_m);
+    row.target = t;
+    row.step_m = plan.step_m;
+    row.hand_error_m = plan.hand_error_m;
+    row.seconds = plan.track.frames() / plan.track.rate_hz;
+    const FitResult f = fit_poses(model, markers_from_poses(model, plan.track), params, fit);
+    const DynamicsResult dyn = dynamics_of(model, params, f.track, filter_hz, support);
+    if (dyn.id.lost_track_frame >= 0)
+      fail("reaching: the reach to {} lost the recording from frame {} with {} support (id.lost_track); the experiment gives no number",
+           row.name, dyn.id.lost_track_frame, support_name(support));
+    row.marker_rms_m = f.marker_rms_m;
+    row.torque_time_integral_nm_s = torque_time(dyn.id);
+    row.positive_work_j = compute_energetics(power_input(dyn.id, r.mass_kg), {}).total_work.positive_j;
+    row.mean_vertical_grf_over_weight = dyn.id.mean_vertical_grf_over_weight;
+    row.residual_force_rms_n = std::sqrt(dyn.id.residual_force_W.rowwise().squaredNorm().mean());
+    row.residual_torque_rms_nm = std::sqrt(dyn.id.residual_torque_W.rowwise().squaredNorm().mean());
+    row.torque_time_integral_truth_nm_s = torque_time(dynamics_of(model, params, plan.track, filter_hz, support).id);
+    r.rows.push_back(row);
+  }
+  // The ranking.
+  double cheapest = std::numeric_limits<double>::infinity(), dearest_no_step = 0.0, cheapest_step = std::numeric_limits<double>::infinity();
+  bool any_step = false, any_flat = false;
+  for (const ReachingRow& row : r.rows) {
+    if (row.step_m > 0.0) {
+      any_step = true;
+      cheapest_step = std::min(cheapest_step, row.torque_time_integral_nm_s);
+    } else {
+      any_flat = true;
+      dearest_no_step = std::max(dearest_no_step, row.torque_time_integral_nm_s);
+      if (row.torque_time_integral_nm_s < cheapest) {
+        cheapest = row.torque_time_integral_nm_s;
+        r.cheapest = row.name;
+      }
+    }
+  }
+  r.steps_cost_more = any_step && any_flat && cheapest_step > dearest_no_step;
+  // Per height and side: the cost in order of distance.
+  r.cost_grows_with_distance = true;
+  int pairs = 0;
+  for (const ReachingRow& a : r.rows)
+    for (const ReachingRow& b : r.rows)
+      if (a.target.height_m == b.target.height_m && a.target.side_m == b.target.side_m && a.target.forward_m < b.target.forward_m) {
+        ++pairs;
+        if (!(b.torque_time_integral_nm_s > a.torque_time_integral_nm_s)) r.cost_grows_with_distance = false;
+      }
+  if (pairs == 0) r.cost_grows_with_distance = false;
+  return r;
+}
+
+nlohmann::json reaching_to_json(const ReachingResult& r) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const ReachingRow& row : r.rows)
+    rows.push_back({{"name", row.name},
+                    {"forward_m", row.target.forward_m},
+                    {"height_m", row.target.height_m},
+                    {"side_m", row.target.side_m},
+                    {"step_m", row.step_m},
+                    {"torque_time_integral_nm_s", row.torque_time_integral_nm_s},
+                    {"torque_time_integral_truth_nm_s", row.torque_time_integral_truth_nm_s},
+                    {"positive_work_j", row.positive_work_j},
+                    {"hand_error_m", row.hand_error_m},
+                    {"marker_rms_m", row.marker_rms_m},
+                    {"mean_vertical_grf_over_weight", row.mean_vertical_grf_over_weight},
+                    {"residual_force_rms_n", row.residual_force_rms_n},
+                    {"residual_torque_rms_nm", row.residual_torque_rms_nm},
+                    {"seconds", row.seconds}});
+  return {{"experiment", "reaching"},
+          {"support", r.support},
+          {"mass_kg", r.mass_kg},
+          {"targets", rows},
+          {"cheapest", r.cheapest},
+          {"steps_cost_more", r.steps_cost_more},
+          {"cost_grows_with_distance", r.cost_grows_with_distance}};
+}
+
+std::string reaching_svg(const ReachingResult& r) {
+  std::vector<std::string> names;
+  std::vector<double> cost, work;
+  for (const ReachingRow& row : r.rows) {
+    names.push_back(row.step_m > 0.0 ? fmt::format("{} (step {:.2f} m)", row.name, row.step_m) : row.name);
+    cost.push_back(row.torque_time_integral_nm_s);
+    work.push_back(row.positive_work_j);
+  }
+  report::BarChart b{fmt::format("reaching cost per target (forward:height, m): cheapest {}, steps dearer: {}", r.cheapest,
+                                 r.steps_cost_more ? "yes" : "no"),
+                     "N m s / J", names, {"torque-time integral (N m s)", "positive work (J)"}, {cost, work}};
+  return report::svg_bar_chart(b, 1200, 380);
+}
+
+std::string reaching_text(const ReachingResult& r) {
+  std::string out = fmt::format("reaching experiment ({} support, {:.1f} kg): the right hand to each target and back\n", r.support, r.mass_kg);
+  out += fmt::format("  {:<14} {:>8} {:>18} {:>14} {:>12} {:>10} {:>10}\n", "target", "step m", "torque-time N m s", "(true poses)",
+                     "+work J", "hand mm", "GRF/W");
+  for (const ReachingRow& row : r.rows)
+    out += fmt::format("  {:<14} {:>8.2f} {:>18.1f} {:>14.1f} {:>12.1f} {:>10.1f} {:>10.3f}\n", row.name, row.step_m,
+                       row.torque_time_integral_nm_s, row.torque_time_integral_truth_nm_s, row.positive_work_j, row.hand_error_m * 1e3,
+                       row.mean_vertical_grf_over_weight);
+  out += fmt::format("  cheapest without a step: {}; every reach with a step dearer than every one without: {}; the cost grows with "
+                     "the distance at each height: {}\n",
+                     r.cheapest, r.steps_cost_more ? "yes" : "no", r.cost_grows_with_distance ? "yes" : "no");
+  return out;
+}
+
 BodyModel calibrated_body(const ModelSpec& start, const Trial& trial, const Params& params, std::optional<double> mass_kg,
                           std::optional<double> height_m, const FitOptions& fit) {
   CalibrationOptions co;

@@ -19,6 +19,7 @@
 #include "hdm/dynamics/plate_comparison.h"
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
+#include "hdm/synth/reach_plan.h"
 #include "hdm/model/model_spec.h"
 #include "hdm/sim/params.h"
 
@@ -202,6 +203,40 @@ StiffnessResult run_stiffness(const BodyModel& model, const MarkerData& trial, c
 nlohmann::json stiffness_to_json(const StiffnessResult& r);
 std::string stiffness_svg(const StiffnessResult& r);
 std::string stiffness_text(const StiffnessResult& r, const std::string& trial);
+
+// Fig. 9: whole-body reaching. Each target is a reach of the right hand (synth/reach_plan.h: with a
+// step when the target is too far to touch with the feet in place), its markers from the model,
+// fitted, and its inverse dynamics in `support`; the cost of each is the torque-time integral (the
+// paper's "integrated net torque", sum over DOFs of the integral of |tau| dt) and the joints' positive
+// work. The paper ranked its targets by distance and height: the one at a comfortable height and
+// distance cheapest, the ones that need a step dearer than all that do not.
+struct ReachingRow {
+  std::string name;  // "forward:height[:side]"
+  ReachTarget target;
+  double step_m = 0.0;
+  double torque_time_integral_nm_s = 0.0, positive_work_j = 0.0;
+  double torque_time_integral_truth_nm_s = 0.0;  // inverse dynamics on the plan's own poses (no markers, no fit)
+  double hand_error_m = 0.0, marker_rms_m = 0.0;
+  double mean_vertical_grf_over_weight = 0.0, residual_force_rms_n = 0.0, residual_torque_rms_nm = 0.0;
+  double seconds = 0.0;  // the reach's duration
+};
+struct ReachingResult {
+  std::string support;
+  double mass_kg = 0.0;
+  std::vector<ReachingRow> rows;
+  // The paper's ranking: the cheapest target without a step, and whether every reach with a step costs
+  // more than every reach without one; per height, whether the cost grows with the distance.
+  std::string cheapest;
+  bool steps_cost_more = false, cost_grows_with_distance = false;
+};
+// The paper's eight targets as this plan places them: four within reach (a comfortable one at chest
+// height, one low, one high, one far), four that need a step (as far, at three heights, one farther).
+std::vector<ReachTarget> default_reach_targets();
+ReachingResult run_reaching(const BodyModel& model, const Params& params, const FitOptions& fit, const std::vector<ReachTarget>& targets,
+                            double filter_hz = 6.0, Support support = Support::Distributed);
+nlohmann::json reaching_to_json(const ReachingResult& r);
+std::string reaching_svg(const ReachingResult& r);
+std::string reaching_text(const ReachingResult& r);
 
 // The subject's body for an experiment run without a subject model: `start` calibrated to the trial,
 // rescaled to `mass_kg` (unset: the file's recorded mass, else the fitted volumes).

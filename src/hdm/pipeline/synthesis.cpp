@@ -117,6 +117,12 @@ SynthesisResult synthesize(const BodyModel& model, const SynthesisOptions& o) {
     r.shift = weight_shift_plan(model, wo);
     r.truth = r.shift->track;
     r.placement.max_stance_slip_m = r.shift->max_foot_slip_m;
+  } else if (o.motion == "reach") {
+    ReachOptions ro = o.reach;
+    ro.rate_hz = o.walk.rate_hz;
+    r.reach = reach_plan(model, ro);
+    r.truth = r.reach->track;
+    r.placement.max_stance_slip_m = r.reach->max_stance_slip_m;
   } else {
     r.truth = planned_motion(model, o, r.placement, r.diagnostics);
   }
@@ -242,6 +248,19 @@ nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& 
                          {"max_foot_slip_m", p.max_foot_slip_m},
                          {"max_cop_offset_m", p.max_cop_offset_m}};
   }
+  if (r.reach) {
+    const ReachPlan& p = *r.reach;
+    j["reach"] = {{"target_forward_m", p.options.target.forward_m},
+                  {"target_height_m", p.options.target.height_m},
+                  {"target_side_m", p.options.target.side_m},
+                  {"target_W_m", {p.target_W.x(), p.target_W.y(), p.target_W.z()}},
+                  {"step_m", p.step_m},
+                  {"hand_error_m", p.hand_error_m},
+                  {"max_stance_slip_m", p.max_stance_slip_m},
+                  {"max_com_offset_m", p.max_com_offset_m},
+                  {"hold_start_s", p.hold_start_frame / p.track.rate_hz},
+                  {"hold_end_s", p.hold_end_frame / p.track.rate_hz}};
+  }
   return j;
 }
 
@@ -272,6 +291,14 @@ std::string synthesis_text(const SynthesisResult& r, const SynthesisOptions& o, 
         "of pressure {:.1e} m\n",
         p.options.seconds, p.options.hip_angle_deg, p.max_com_shift_m, 100.0 * p.min_foot_share, stem, p.max_foot_slip_m,
         p.max_cop_offset_m);
+  } else if (r.reach) {
+    const ReachPlan& p = *r.reach;
+    out += fmt::format(
+        "reach with the right hand to {:g} m forward, {:g} m high, {:g} m sideways{}: the hand within {:.1f} mm of it while it holds; "
+        "standing feet move {:.1e} m, the centre of mass {:.1e} m from over the support at most\n",
+        p.options.target.forward_m, p.options.target.height_m, p.options.target.side_m,
+        p.step_m > 0.0 ? fmt::format(" after a step of {:.2f} m", p.step_m) : std::string(), p.hand_error_m * 1e3, p.max_stance_slip_m,
+        p.max_com_offset_m);
   } else {
     out += fmt::format("pelvis travels {:.2f} m; lowest point {:.1e} m below / {:.1e} m above the floor at worst\n", r.distance_m,
                        r.placement.max_penetration_m, r.placement.max_float_m);

@@ -14,6 +14,7 @@
 #include "hdm/io/motion_data.h"
 #include "hdm/model/body_model.h"
 #include "hdm/model/pose_track.h"
+#include "hdm/synth/reach_plan.h"
 #include "hdm/synth/run_plan.h"
 #include "hdm/synth/synthetic_trial.h"
 #include "hdm/synth/weight_shift_plan.h"
@@ -21,13 +22,14 @@
 namespace hdm {
 
 struct SynthesisOptions {
-  std::string motion = "walk";  // walk | run | weight-shift | rom | static | an angle table (.mot/.sto, hdm DOF names)
+  std::string motion = "walk";  // walk | run | weight-shift | reach | rom | static | an angle table (.mot/.sto, hdm DOF names)
   double noise_mm = 0.0;        // Gaussian marker noise, standard deviation per coordinate (mm)
   std::uint64_t seed = 1;
   WalkOptions walk;             // walk: stride time; walk and run: strides; every motion: rate_hz
   RunOptions run;               // run: speed, step frequency, duty factor, foot strike (strides and rate from `walk`)
   double static_seconds = 2.0;  // static: duration (s)
   WeightShiftOptions shift;     // weight-shift: duration, hip angle (its rate from `walk`)
+  ReachOptions reach;           // reach: the target (its rate from `walk`)
   std::string physics;          // "" (kinematic), "residual" or "contact"; not with run, which has its forces
 };
 
@@ -37,6 +39,7 @@ struct SynthesisResult {
   std::optional<IdResult> physics;  // with physics: the torques, ground forces and residuals the model produced
   std::optional<RunPlan> run;       // run: the plan, with its known ground forces and stance times
   std::optional<WeightShiftPlan> shift;  // weight-shift: the plan, with its known ground forces per foot
+  std::optional<ReachPlan> reach;        // reach: the plan, its target and step
   PlacementReport placement;
   double distance_m = 0.0;  // pelvis travel
   Diagnostics diagnostics;

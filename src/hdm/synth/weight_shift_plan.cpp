@@ -25,19 +25,6 @@ int dof(const BodyModel& model, const char* name) {
   return *d;
 }
 
-// The centre (world) of a foot's sole: the mean of its contact shapes' bottom points (sole_points: a
-// flat box's four lowest corners, not one of them, so that a left and a right foot stay mirror images).
-Vec3 foot_centre(const BodyModel& model, const SegmentPoses& sp, int group) {
-  std::vector<Vec3> points;
-  for (int s : model.contact_groups()[static_cast<std::size_t>(group)].segments) {
-    const auto k = static_cast<std::size_t>(s);
-    sole_points(model.segments()[k].shape, sp.p_W[k], sp.R_W[k], points);
-  }
-  Vec3 sum = Vec3::Zero();
-  for (const Vec3& p : points) sum += p;
-  return sum / static_cast<double>(points.size());
-}
-
 }  // namespace
 
 WeightShiftPlan weight_shift_plan(const BodyModel& model, const WeightShiftOptions& o) {
@@ -58,7 +45,7 @@ WeightShiftPlan weight_shift_plan(const BodyModel& model, const WeightShiftOptio
   const Pose reference = reference_pose(model);
   SegmentPoses sp;
   forward_kinematics(model, reference, sp);
-  const Vec3 right_foot = foot_centre(model, sp, 0);
+  const Vec3 right_foot = sole_centre_W(model, sp, 0);
 
   // The ankles turn the feet back flat: the sign of inversion that undoes a hip's adduction, found on
   // the model (its axes need not be exactly parallel, so the feet's tilt is measured below).
@@ -90,7 +77,7 @@ WeightShiftPlan weight_shift_plan(const BodyModel& model, const WeightShiftOptio
     SegmentPoses& seg = placed[static_cast<std::size_t>(k)];
     forward_kinematics(model, p, seg);
     // The right foot stays where it stands.
-    const Vec3 move = right_foot - foot_centre(model, seg, 0);
+    const Vec3 move = right_foot - sole_centre_W(model, seg, 0);
     p.root_position_W += move;
     forward_kinematics(model, p, seg);
     r.track.poses.push_back(p);
@@ -122,7 +109,7 @@ WeightShiftPlan weight_shift_plan(const BodyModel& model, const WeightShiftOptio
     const Vec3& c = r.com_W[i];
     // The centre of pressure on the floor (z = 0) where F's moment about c vanishes.
     const Vec3 cop(c.x() - c.z() * F.x() / F.z(), c.y() - c.z() * F.y() / F.z(), 0.0);
-    const Vec3 fr = foot_centre(model, placed[i], 0), fl = foot_centre(model, placed[i], 1);
+    const Vec3 fr = sole_centre_W(model, placed[i], 0), fl = sole_centre_W(model, placed[i], 1);
     const double share_l = std::clamp((cop.x() - fr.x()) / (fl.x() - fr.x()), 0.0, 1.0);
     r.min_foot_share = std::min({r.min_foot_share, share_l, 1.0 - share_l});
     r.max_com_shift_m = std::max(r.max_com_shift_m, std::abs(c.x() - r.com_W.front().x()));
