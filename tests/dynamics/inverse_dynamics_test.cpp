@@ -17,6 +17,7 @@
 #include "hdm/sim/world.h"
 #include "hdm/synth/ground_placement.h"
 #include "hdm/synth/walk_plan.h"
+#include "hdm/synth/weight_shift_plan.h"
 #include "support/allocation_counter.h"
 #include "support/test_support.h"
 
@@ -127,6 +128,35 @@ TEST(DistributedContacts, StandingFeetCarryTheWeightEvenlyAndStaticsHold) {
   const StaticsCheck st = statics_check(m, params, r, k);
   std::printf("distributed standing statics: worst joint torque error %.4f N m (largest %.2f N m)\n", st.worst_nm, st.largest_nm);
   EXPECT_LT(st.worst_nm, 0.01 * st.largest_nm + 0.05);
+}
+
+// Balance by the feet, not by the pelvis (issue 23, item 4): a body shifting its weight from one foot
+// to the other and back, its centre of pressure moving across the support, is held by the ground
+// forces the distributed support finds under the soles and the ankle and hip torques they imply; the
+// pelvis residual carries no moment, and the feet's total matches the plan's known force.
+TEST(DistributedContacts, AWeightShiftIsHeldByTheFeetWithoutPelvisTorque) {
+  const BodyModel& m = model();
+  const WeightShiftPlan plan = weight_shift_plan(m, WeightShiftOptions{});
+  IdOptions opt;
+  opt.support = Support::Distributed;
+  const IdResult r = inverse_dynamics(m, Params{}, plan.track, opt);
+  ASSERT_LT(r.lost_track_frame, 0);
+  double torque_ss = 0.0, worst_torque = 0.0, worst_force_error = 0.0;
+  const int settle = 10;  // the first steps of both passes settle the joints
+  for (int k = settle; k + settle < r.steps(); ++k) {
+    const double t = r.residual_torque_W.row(k).norm();
+    torque_ss += t * t;
+    worst_torque = std::max(worst_torque, t);
+    const Vec3 feet = r.grf_W[0].row(k).transpose() + r.grf_W[1].row(k).transpose();
+    const Vec3 known = plan.ground[0].force_W[static_cast<std::size_t>(k)] + plan.ground[1].force_W[static_cast<std::size_t>(k)];
+    worst_force_error = std::max(worst_force_error, (feet - known).norm());
+  }
+  const double rms = std::sqrt(torque_ss / (r.steps() - 2 * settle));
+  std::printf("weight shift, distributed support: pelvis residual moment RMS %.4f N m (peak %.4f); feet's total within %.2f N of the known "
+              "force (weight %.0f N)\n",
+              rms, worst_torque, worst_force_error, r.weight_n);
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(worst_force_error, 0.01 * r.weight_n);
 }
 
 // On a treadmill the standing feet ride the belt: the belt's velocity is found from the feet, and with

@@ -102,5 +102,61 @@ TEST(JointSprings, TheModelFileCarriesThemAndRefusesNegativeOnes) {
   EXPECT_THROW(knee_spring(-1.0, 0.0), Error);
 }
 
+// A time profile of the spring: at each step, k(t) (q - q0) + c(t) qdot with k and c scaled by the
+// profile's factor, linear between its pairs and held beyond them; the model file carries it and
+// refuses profiles that go back in time, negative factors or a profile without a spring to scale.
+TEST(JointSprings, AStiffnessProfileScalesTheSpringOverTime) {
+  ModelSpec spec = default_model_spec();
+  for (JointSpec& j : spec.joints)
+    for (DofSpec& d : j.dofs)
+      if (d.name == "knee_flexion_r") {
+        d.stiffness_nm_per_rad = 200.0;
+        d.damping_nm_s_per_rad = 4.0;
+        d.stiffness_profile = {{{0.25, 0.0}}, {{0.5, 2.0}}, {{0.75, 1.0}}};
+      }
+  const BodyModel model = BodyModel::compile(spec);
+  const IdResult id = knee_motion(model);
+  const int knee = *model.find_dof("knee_flexion_r");
+  const Dof& dof = model.dofs()[static_cast<std::size_t>(knee)];
+  const JointSpringResult r = joint_springs(model, id);
+  // The factor by hand: 0 before 0.25 s, up to 2 at 0.5 s, down to 1 at 0.75 s, then 1.
+  auto factor = [](double t) {
+    if (t <= 0.25) return 0.0;
+    if (t <= 0.5) return 2.0 * (t - 0.25) / 0.25;
+    if (t <= 0.75) return 2.0 - (t - 0.5) / 0.25;
+    return 1.0;
+  };
+  for (int k : {10, 149, 200, 299, 375, 500, 599}) {
+    const double t = id.time_s[static_cast<std::size_t>(k)] + 0.5 / id.rate_hz;
+    const double q = 0.5 * (id.achieved[k].q[knee] + id.achieved[k + 1].q[knee]);
+    const double expected = -factor(t) * (200.0 * (q - dof.preferred_rad) + 4.0 * id.qdot_rad_s(k, knee));
+    EXPECT_NEAR(r.spring_nm(k, knee), expected, 1e-9) << "step " << k;
+    EXPECT_NEAR(spring_factor(dof, t), factor(t), 1e-12) << "step " << k;
+  }
+  const std::string text = format_model(spec);
+  EXPECT_NE(text.find("stiffness_profile = [[0.25, 0.0], [0.5, 2.0], [0.75, 1.0]]"), std::string::npos) << text.substr(0, 200);
+  const BodyModel back = BodyModel::compile(parse_model(text, "subject.toml"));
+  EXPECT_EQ(back.dofs()[static_cast<std::size_t>(knee)].stiffness_profile, dof.stiffness_profile);
+  auto with_profile = [&](std::vector<std::array<double, 2>> profile, double k) {
+    ModelSpec s = default_model_spec();
+    for (JointSpec& j : s.joints)
+      for (DofSpec& d : j.dofs)
+        if (d.name == "knee_flexion_r") d.stiffness_nm_per_rad = k, d.stiffness_profile = std::move(profile);
+    return BodyModel::compile(s);
+  };
+  EXPECT_THROW(with_profile({{{0.5, 1.0}}, {{0.5, 2.0}}}, 100.0), Error);   // not increasing
+  EXPECT_THROW(with_profile({{{0.0, -1.0}}}, 100.0), Error);                // a negative factor
+  EXPECT_THROW(with_profile({{{0.0, 1.0}}}, 0.0), Error);                   // nothing to scale
+  // In the file, an entry that is not two numbers names the key.
+  std::string bad = text;
+  bad.replace(bad.find("[[0.25, 0.0], [0.5, 2.0], [0.75, 1.0]]"), 38, "[[0.25], [0.5, 2]]");
+  try {
+    parse_model(bad, "subject.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stiffness_profile"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace hdm

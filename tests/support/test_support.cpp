@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+
+#include <fmt/format.h>
 
 namespace hdm::test {
 
@@ -34,7 +37,10 @@ std::string temp_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string leaf = name;
   if (info) leaf = std::string(info->test_suite_name()) + "_" + info->name() + "_" + name;
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / "hdm-tests" / leaf;
+  // One root per checkout, so that two suites running at once (a CI clone beside a working tree) never
+  // share a test's folder.
+  const std::string root = fmt::format("hdm-tests-{:08x}", std::hash<std::string>{}(HDM_SOURCE_DIR) & 0xffffffffu);
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / root / leaf;
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();

@@ -14,6 +14,8 @@
 //     summed torque is T+ + T- = max(|tau|, k / alpha): the muscle torque-time integral, sum over DOFs
 //     of the integral of max(|tau|, k / alpha) dt, grows with k once k / alpha exceeds |tau|, and its
 //     excess over the integral of |tau| dt is the co-contraction's cost.
+// A DOF's stiffness_profile makes k and c change over the trial (both times the profile's factor at
+// each step's time), as a subject who braces for part of a movement co-contracts for that part.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -36,6 +38,10 @@ struct JointSpringResult {
   double cocontraction_torque_time_nm_s = 0.0;  // the difference: what the stiffness costs
   double spring_share = 0.0;  // RMS of tau_s over RMS of tau, over the DOFs with a spring
 };
+
+// The factor a DOF's stiffness_profile gives at time t (s, the trial's clock): linear between its
+// [time_s, factor] pairs, held beyond them; 1 without a profile.
+double spring_factor(const Dof& dof, double t_s);
 
 // The springs of `model`'s DOFs over an inverse-dynamics result (its torques, DOF rates and the poses
 // it reached: q at each step's middle). Throws hdm::Error for alpha <= 0.

@@ -183,6 +183,18 @@ BodyModel BodyModel::compile_checked(ModelSpec spec) {
             ds.damping_nm_s_per_rad >= 0.0))
         fail("{}dof '{}': stiffness_nm_per_rad and damping_nm_s_per_rad must be finite and not negative, got {} and {}", dat, ds.name,
              ds.stiffness_nm_per_rad, ds.damping_nm_s_per_rad);
+      for (std::size_t i = 0; i < ds.stiffness_profile.size(); ++i) {
+        const auto& [t, f] = ds.stiffness_profile[i];
+        if (!(std::isfinite(t) && std::isfinite(f) && f >= 0.0))
+          fail("{}dof '{}': stiffness_profile entry {} must be [time_s, factor] with a finite time and a factor >= 0, got [{}, {}]", dat,
+               ds.name, i + 1, t, f);
+        if (i > 0 && !(t > ds.stiffness_profile[i - 1][0]))
+          fail("{}dof '{}': stiffness_profile times must increase; entry {} ({} s) is not after entry {} ({} s)", dat, ds.name, i + 1, t,
+               i, ds.stiffness_profile[i - 1][0]);
+      }
+      if (!ds.stiffness_profile.empty() && ds.stiffness_nm_per_rad == 0.0 && ds.damping_nm_s_per_rad == 0.0)
+        fail("{}dof '{}': a stiffness_profile scales the DOF's stiffness_nm_per_rad and damping_nm_s_per_rad; give one of them", dat,
+             ds.name);
       Dof d;
       d.name = ds.name;
       d.joint = joint_id;
@@ -193,6 +205,7 @@ BodyModel BodyModel::compile_checked(ModelSpec spec) {
       d.preferred_rad = ds.preferred_deg * kDegToRad;
       d.stiffness_nm_per_rad = ds.stiffness_nm_per_rad;
       d.damping_nm_s_per_rad = ds.damping_nm_s_per_rad;
+      d.stiffness_profile = ds.stiffness_profile;
       axes.push_back(d.axis);
       m.dofs_.push_back(std::move(d));
     }

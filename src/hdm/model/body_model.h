@@ -33,6 +33,7 @@ struct Dof {
   double preferred_rad = 0.0;
   double stiffness_nm_per_rad = 0.0;  // the spring-damper about preferred_rad (DofSpec), 0: none
   double damping_nm_s_per_rad = 0.0;
+  std::vector<std::array<double, 2>> stiffness_profile;  // [time_s, factor] (DofSpec), empty: constant
 };
 
 struct Joint {

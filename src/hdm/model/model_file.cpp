@@ -86,6 +86,20 @@ DofSpec read_dof(const toml::table& t, const std::string& file, const std::strin
   if (auto p = r.number("preferred_deg")) d.preferred_deg = *p;
   if (auto k = r.number("stiffness_nm_per_rad")) d.stiffness_nm_per_rad = *k;
   if (auto c = r.number("damping_nm_s_per_rad")) d.damping_nm_s_per_rad = *c;
+  if (const toml::array* profile = r.array("stiffness_profile")) {
+    for (std::size_t i = 0; i < profile->size(); ++i) {
+      const toml::array* pair = profile->get(i)->as_array();
+      std::array<double, 2> v{};
+      bool ok = pair && pair->size() == 2;
+      for (std::size_t k = 0; ok && k < 2; ++k) {
+        const auto x = pair->get(k)->value<double>();
+        ok = x.has_value();
+        if (ok) v[k] = *x;
+      }
+      if (!ok) r.fail_key("stiffness_profile", fmt::format("entry {} must be [time_s, factor], two numbers", i + 1));
+      d.stiffness_profile.push_back(v);
+    }
+  }
   r.finish();
   return d;
 }
@@ -283,6 +297,12 @@ std::string format_model(const ModelSpec& spec) {
       std::string spring;  // written only when set, so that a model without springs reads as before
       if (d.stiffness_nm_per_rad != 0.0) spring += fmt::format(", stiffness_nm_per_rad = {}", num(d.stiffness_nm_per_rad));
       if (d.damping_nm_s_per_rad != 0.0) spring += fmt::format(", damping_nm_s_per_rad = {}", num(d.damping_nm_s_per_rad));
+      if (!d.stiffness_profile.empty()) {
+        spring += ", stiffness_profile = [";
+        for (std::size_t i = 0; i < d.stiffness_profile.size(); ++i)
+          spring += fmt::format("{}[{}, {}]", i ? ", " : "", num(d.stiffness_profile[i][0]), num(d.stiffness_profile[i][1]));
+        spring += "]";
+      }
       out += fmt::format("  {{ name = {}, axis = {}, limits_deg = [{}, {}], preferred_deg = {}{} }},\n", quoted(d.name), vec(d.axis),
                          num(d.lo_deg), num(d.hi_deg), num(d.preferred_deg), spring);
     }

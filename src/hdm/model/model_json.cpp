@@ -54,6 +54,11 @@ nlohmann::json model_to_json(const BodyModel& model) {
                       {"lo_deg", d.lo_rad * kRadToDeg},
                       {"hi_deg", d.hi_rad * kRadToDeg},
                       {"preferred_deg", d.preferred_rad * kRadToDeg}});
+      if (d.stiffness_nm_per_rad != 0.0 || d.damping_nm_s_per_rad != 0.0) {
+        dofs.back()["stiffness_nm_per_rad"] = d.stiffness_nm_per_rad;
+        dofs.back()["damping_nm_s_per_rad"] = d.damping_nm_s_per_rad;
+        if (!d.stiffness_profile.empty()) dofs.back()["stiffness_profile"] = d.stiffness_profile;
+      }
     }
     joints.push_back(std::move(o));
   }

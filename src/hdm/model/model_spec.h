@@ -7,6 +7,7 @@
 // Frames: every segment frame has its origin at the segment's centre (the centre of its shape) and, in
 // the reference pose, is parallel to the world frame: z up, the subject facing +y, +x to the subject's
 // right. Joint anchors and marker offsets are given in these segment frames.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,10 @@ struct DofSpec {
   // reports the spring's share and what the co-contraction costs. 0: none.
   double stiffness_nm_per_rad = 0.0;
   double damping_nm_s_per_rad = 0.0;
+  // A time profile of the spring (co-contraction that changes over the trial): [time_s, factor] pairs
+  // on the trial's clock, times increasing, factors >= 0; stiffness and damping are multiplied by the
+  // factor, linear between the pairs and held beyond them. Empty: constant.
+  std::vector<std::array<double, 2>> stiffness_profile;
   SourceLocation where;
 };
 
