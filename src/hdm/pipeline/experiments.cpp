@@ -533,6 +533,7 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   for (const Work& j : ea.joint_work) r.positive_work_by_joint_normal_j.push_back(j.positive_j);
   for (const Work& j : eb.joint_work) r.positive_work_by_joint_stiff_j.push_back(j.positive_j);
   for (const Work& j : ec.joint_work) r.bound_positive_work_by_joint_j.push_back(j.positive_j);
+  for (const Work& j : esj.joint_work) r.stiff_joints_positive_work_by_joint_j.push_back(j.positive_j);
   r.positive_change_percent = 100.0 * (r.positive_work_stiff_j / r.positive_work_normal_j - 1.0);
   r.absolute_change_percent = 100.0 * (r.absolute_work_stiff_j / r.absolute_work_normal_j - 1.0);
   r.grf_over_weight_normal = a.mean_vertical_grf_over_weight;
@@ -576,10 +577,11 @@ nlohmann::json finite_or_null(double v) {
 }  // namespace
 
 nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
-  nlohmann::json normal = nlohmann::json::object(), stiff = nlohmann::json::object();
+  nlohmann::json normal = nlohmann::json::object(), stiff = nlohmann::json::object(), joints = nlohmann::json::object();
   for (std::size_t j = 0; j < r.joint_names.size(); ++j) {
     normal[r.joint_names[j]] = r.positive_work_by_joint_normal_j[j];
     stiff[r.joint_names[j]] = r.positive_work_by_joint_stiff_j[j];
+    if (j < r.stiff_joints_positive_work_by_joint_j.size()) joints[r.joint_names[j]] = r.stiff_joints_positive_work_by_joint_j[j];
   }
   nlohmann::json measures = nlohmann::json::array();
   for (const MeasureField& m : kMeasures)
@@ -619,7 +621,8 @@ nlohmann::json stiff_arm_to_json(const StiffArmResult& r) {
           {"lost_track_frame_normal", r.lost_track_frame_normal >= 0 ? nlohmann::json(r.lost_track_frame_normal) : nlohmann::json(nullptr)},
           {"lost_track_frame_stiff", r.lost_track_frame_stiff >= 0 ? nlohmann::json(r.lost_track_frame_stiff) : nlohmann::json(nullptr)},
           {"positive_work_by_joint_normal_j", normal},
-          {"positive_work_by_joint_stiff_j", stiff}};
+          {"positive_work_by_joint_stiff_j", stiff},
+          {"positive_work_by_joint_stiff_joints_j", joints}};
 }
 
 std::string stiff_arm_svg(const StiffArmResult& r) {
@@ -627,19 +630,23 @@ std::string stiff_arm_svg(const StiffArmResult& r) {
                                  r.positive_work_stiff_j, r.positive_change_percent),
                      "J",
                      r.joint_names,
-                     {"normal", "arms held", "arms bound"},
-                     {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j, {}}};
-  // The bound walk's per-joint work is the third bar where it was computed (NaN: none).
+                     {"normal", "arms held", "arms bound", "stiff joints"},
+                     {r.positive_work_by_joint_normal_j, r.positive_work_by_joint_stiff_j, {}, {}}};
+  // The bound and stiff-joint walks' per-joint work are the third and fourth bars where they were
+  // computed (NaN: none).
   b.values[2].assign(r.joint_names.size(), std::numeric_limits<double>::quiet_NaN());
+  b.values[3] = b.values[2];
   if (r.bound_positive_work_by_joint_j.size() == r.joint_names.size()) b.values[2] = r.bound_positive_work_by_joint_j;
+  if (r.stiff_joints_positive_work_by_joint_j.size() == r.joint_names.size()) b.values[3] = r.stiff_joints_positive_work_by_joint_j;
   report::LinePlot f;
-  f.title = fmt::format("vertical free moment at the feet: RMS {:.2f} N·m normal, {:.2f} arms held, {:.2f} arms bound",
-                        r.normal.free_moment_rms_nm, r.stiff.free_moment_rms_nm, r.bound.free_moment_rms_nm);
+  f.title = fmt::format("vertical free moment at the feet: RMS {:.2f} N·m normal, {:.2f} arms held, {:.2f} arms bound, {:.2f} stiff joints",
+                        r.normal.free_moment_rms_nm, r.stiff.free_moment_rms_nm, r.bound.free_moment_rms_nm, r.stiff_joints.free_moment_rms_nm);
   f.x_label = "time (s)";
   f.y_label = "free moment (N·m)";
   f.series = {report::Series("normal", r.normal.time_s, r.normal.free_moment_nm, "", "#1f77b4"),
               report::Series("arms held", r.stiff.time_s, r.stiff.free_moment_nm, "", "#d62728"),
-              report::Series("arms bound", r.bound.time_s, r.bound.free_moment_nm, "dashed", "#2ca02c")};
+              report::Series("arms bound", r.bound.time_s, r.bound.free_moment_nm, "dashed", "#2ca02c"),
+              report::Series("stiff joints", r.stiff_joints.time_s, r.stiff_joints.free_moment_nm, "", "#9467bd")};
   // One file, one root: the bars above the curves.
   return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1200\" height=\"680\" viewBox=\"0 0 1200 680\">\n<g>" +
          report::svg_bar_chart(b, 1200, 360) + "</g>\n<g transform=\"translate(0,360)\">" + report::svg_line_plot(f, 1200, 320) +

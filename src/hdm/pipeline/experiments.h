@@ -135,6 +135,7 @@ struct StiffArmResult {
   double residual_absolute_work_normal_j = 0.0, residual_absolute_work_stiff_j = 0.0;  // what the pelvis residual did
   std::vector<std::string> joint_names;
   std::vector<double> positive_work_by_joint_normal_j, positive_work_by_joint_stiff_j, bound_positive_work_by_joint_j;
+  std::vector<double> stiff_joints_positive_work_by_joint_j;
   double marker_rms_normal_m = 0.0, marker_rms_stiff_m = 0.0;
   std::string support = "contact";
   // Contact support: the mean vertical ground force over weight and the residual's saturated share of
