@@ -61,6 +61,18 @@ struct ExperimentOutput {
   std::string svg, text;
 };
 
+// <name>.json and <name>.svg written whole into `out` (the folder `dir`), then the JSON or the text printed.
+void finish_experiment(OutputFolder& out, const std::string& dir, const std::string& name, const ExperimentOutput& r, bool json) {
+  write_experiment(out, name, r.summary, r.svg);
+  out.commit();
+  if (json) {
+    print_json(r.summary);
+    return;
+  }
+  fmt::print("{}", r.text);
+  fmt::print("wrote {}/{}.svg and {}.json\n", dir, name, name);
+}
+
 // The run every experiment verb shares: the output folder checked first, the parameters and the trial
 // read, the subject's body, then `compute`; <name>.json and <name>.svg written whole, and the JSON or
 // the text printed.
@@ -70,15 +82,7 @@ void run_experiment(Common& c, const std::string& name,
   const Params params = load_params(c.params);
   const Trial trial = read_trial(c.trial, read_options(c.trial_options));
   const BodyModel model = subject_model(c, trial, params);
-  const ExperimentOutput r = compute(model, trial, params);
-  write_experiment(out, name, r.summary, r.svg);
-  out.commit();
-  if (c.json) {
-    print_json(r.summary);
-    return;
-  }
-  fmt::print("{}", r.text);
-  fmt::print("wrote {}/{}.svg and {}.json\n", c.out, name, name);
+  finish_experiment(out, c.out, name, compute(model, trial, params), c.json);
 }
 
 }  // namespace
@@ -212,14 +216,7 @@ void register_experiment_command(CLI::App& app) {
     const Params params = load_params(reach->params);
     const BodyModel model = load_model(reach->model);
     const ReachingResult r = run_reaching(model, params, reach->fit, targets, 6.0, parse_support(reach->support));
-    write_experiment(out, "reaching", reaching_to_json(r), reaching_svg(r));
-    out.commit();
-    if (reach->json) {
-      print_json(reaching_to_json(r));
-      return;
-    }
-    fmt::print("{}", reaching_text(r));
-    fmt::print("wrote {}/reaching.svg and reaching.json\n", reach->out);
+    finish_experiment(out, reach->out, "reaching", {reaching_to_json(r), reaching_svg(r), reaching_text(r)}, reach->json);
   });
 
   auto reduced = std::make_shared<Common>();

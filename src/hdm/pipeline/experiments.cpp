@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include "hdm/calibrate/calibrate.h"
@@ -53,6 +54,18 @@ std::vector<double> vertical_angular_momentum(const BodyModel& model, const Pose
   std::vector<double> out;
   for (const Vec3& h : angular_momentum_W(model, poses, track.dt())) out.push_back(h.z());
   return out;
+}
+
+// The paper's "integrated net torque": the sum over the joint DOFs of the integral of |tau| dt (N m s).
+double torque_time_integral(const IdResult& id) {
+  return id.tau_nm.cwiseAbs().sum() / id.rate_hz;
+}
+
+// The mean of DOF d's angle over a track (rad).
+double mean_angle(const PoseTrack& track, int d) {
+  double mean = 0.0;
+  for (const Pose& p : track.poses) mean += p.q[d];
+  return mean / static_cast<double>(track.poses.size());
 }
 
 double rms(const std::vector<double>& v) {
@@ -414,12 +427,7 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
     if (replaced == 0) fail("stiff-arm: the trial has no markers on the arms");
     return out;
   };
-  auto mean_angle = [&](int d) {
-    double mean = 0.0;
-    for (const Pose& p : normal.track.poses) mean += p.q[d];
-    return mean / static_cast<double>(normal.track.poses.size());
-  };
-  const FitResult stiff_fit = fit_poses(model, with_arms(mean_angle), params, fit);
+  const FitResult stiff_fit = fit_poses(model, with_arms([&](int d) { return mean_angle(normal.track, d); }), params, fit);
   const Pose reference = reference_pose(model);
   const FitResult bound_fit = fit_poses(model, with_arms([&](int d) { return reference.q[d]; }), params, fit);
   // Stiff joints: the model's arm DOFs given a stiffness about their mean angle, the arm markers left
@@ -429,7 +437,7 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   for (JointSpec& j : stiff_spec.joints)
     for (DofSpec& ds : j.dofs)
       if (const auto d = model.find_dof(ds.name); d && std::find(arm_dofs.begin(), arm_dofs.end(), *d) != arm_dofs.end()) {
-        ds.preferred_deg = std::clamp(mean_angle(*d) * kDeg, ds.lo_deg, ds.hi_deg);
+        ds.preferred_deg = std::clamp(mean_angle(normal.track, *d) * kDeg, ds.lo_deg, ds.hi_deg);
         ds.stiffness_nm_per_rad = arm_stiffness_nm_per_rad;
       }
   const BodyModel stiff_model = BodyModel::compile(std::move(stiff_spec));
@@ -471,7 +479,7 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
       if (!arm_joint[j]) without_arms += e.joint_work[j].positive_j;
     m.positive_work_without_arms_j_per_kg = without_arms / mass;
     const double dt = 1.0 / id.rate_hz;
-    m.torque_time_integral_nm_s = id.tau_nm.cwiseAbs().sum() * dt;
+    m.torque_time_integral_nm_s = torque_time_integral(id);
     m.torque_squared_integral = id.tau_nm.squaredNorm() * dt;
     m.free_moment_nm.assign(static_cast<std::size_t>(id.steps()), 0.0);
     for (const Eigen::VectorXd& foot : id.free_moment_nm)
@@ -487,12 +495,12 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
     m.mean_vertical_grf_over_weight = id.mean_vertical_grf_over_weight;
     m.residual_saturated_fraction = id.residual_saturated_fraction;
     m.lost_track_frame = id.lost_track_frame;
-    return std::make_pair(m, e);
+    return std::make_tuple(m, e, id);
   };
-  const auto [a, ea] = measure(normal);
-  const auto [b, eb] = measure(stiff_fit);
-  const auto [c, ec] = measure(bound_fit);
-  const auto [sj, esj] = measure(joints_fit);
+  const auto [a, ea, ida] = measure(normal);
+  const auto [b, eb, idb] = measure(stiff_fit);
+  const auto [c, ec, idc] = measure(bound_fit);
+  const auto [sj, esj, idsj] = measure(joints_fit);
   for (const auto& [name, m] : {std::pair<const char*, const StiffArmMeasures*>{"normal", &a}, {"arms-held", &b}, {"arms-bound", &c},
                                 {"stiff-joints", &sj}})
     if (m->lost_track_frame >= 0)
@@ -510,9 +518,7 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
     double sum = 0.0;
     std::size_t n = 0;
     for (int d : arm_dofs) {
-      double mean = 0.0;
-      for (const Pose& p : t.poses) mean += p.q[d];
-      mean /= static_cast<double>(t.poses.size());
+      const double mean = mean_angle(t, d);
       for (const Pose& p : t.poses) sum += (p.q[d] - mean) * (p.q[d] - mean);
       n += t.poses.size();
     }
@@ -520,7 +526,9 @@ StiffArmResult run_stiff_arm(const BodyModel& model, const MarkerData& trial, co
   };
   r.normal_arm_swing_deg = swing_deg(normal.track);
   r.stiff_joints_arm_swing_deg = swing_deg(joints_fit.track);
-  r.stiff_joints_spring_share = joint_springs(stiff_model, dynamics_of(stiff_model, params, joints_fit.track, filter_hz, support).id).spring_share;
+  // The model's stiffness does not enter inverse dynamics (its net torques are the motion's), so the
+  // walk's own inverse dynamics gives the springs' share.
+  r.stiff_joints_spring_share = joint_springs(stiff_model, idsj).spring_share;
   r.mass_kg = mass;
   for (const Joint& jt : model.joints()) r.joint_names.push_back(jt.name);
   r.support = std::string(support_name(support));
@@ -856,7 +864,6 @@ ReachingResult run_reaching(const BodyModel& model, const Params& params, const 
   ReachingResult r;
   r.support = std::string(support_name(support));
   r.mass_kg = model.total_mass_kg();
-  auto torque_time = [](const IdResult& id) { return id.tau_nm.cwiseAbs().sum() / id.rate_hz; };
   for (const ReachTarget& t : targets) {
     ReachOptions o;
     o.target = t;
@@ -873,12 +880,12 @@ ReachingResult run_reaching(const BodyModel& model, const Params& params, const 
       fail("reaching: the reach to {} lost the recording from frame {} with {} support (id.lost_track); the experiment gives no number",
            row.name, dyn.id.lost_track_frame, support_name(support));
     row.marker_rms_m = f.marker_rms_m;
-    row.torque_time_integral_nm_s = torque_time(dyn.id);
+    row.torque_time_integral_nm_s = torque_time_integral(dyn.id);
     row.positive_work_j = compute_energetics(power_input(dyn.id, r.mass_kg), {}).total_work.positive_j;
     row.mean_vertical_grf_over_weight = dyn.id.mean_vertical_grf_over_weight;
-    row.residual_force_rms_n = std::sqrt(dyn.id.residual_force_W.rowwise().squaredNorm().mean());
-    row.residual_torque_rms_nm = std::sqrt(dyn.id.residual_torque_W.rowwise().squaredNorm().mean());
-    row.torque_time_integral_truth_nm_s = torque_time(dynamics_of(model, params, plan.track, filter_hz, support).id);
+    row.residual_force_rms_n = dyn.id.residual_force_rms_n;
+    row.residual_torque_rms_nm = dyn.id.residual_torque_rms_nm;
+    row.torque_time_integral_truth_nm_s = torque_time_integral(dynamics_of(model, params, plan.track, filter_hz, support).id);
     r.rows.push_back(row);
   }
   // The ranking.

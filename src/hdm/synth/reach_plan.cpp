@@ -9,6 +9,7 @@
 
 #include "hdm/core/error.h"
 #include "hdm/core/rotation.h"
+#include "hdm/io/text_fields.h"
 #include "hdm/model/contact_geometry.h"
 #include "hdm/model/kinematics.h"
 
@@ -73,16 +74,15 @@ class ReachIk {
       }
       if (!better) break;
     }
-    SegmentPoses sp;
-    forward_kinematics(model_, pose, sp);
-    return (sp.p_W[static_cast<std::size_t>(hand_)] - g.hand).norm();
+    forward_kinematics(model_, pose, reached_);
+    return (reached_.p_W[static_cast<std::size_t>(hand_)] - g.hand).norm();
   }
 
-  double foot_error(const Pose& pose, const Goals& g, int foot) const {
-    SegmentPoses sp;
-    forward_kinematics(model_, pose, sp);
-    return (sp.p_W[static_cast<std::size_t>(heel_[foot])] - g.foot_p[foot]).norm();
+  // Of the pose the last solve reached: a foot's distance from its goal, and the centre of mass.
+  double foot_error(const Goals& g, int foot) const {
+    return (reached_.p_W[static_cast<std::size_t>(heel_[foot])] - g.foot_p[foot]).norm();
   }
+  Vec3 centre_of_mass() const { return center_of_mass_W(model_, reached_); }
 
  private:
   static constexpr int kResiduals = 6 + 6 + 3 + 2;
@@ -158,6 +158,7 @@ class ReachIk {
   int hand_;
   int n_ = 0;
   mutable SegmentPoses sp_;
+  SegmentPoses reached_;
 };
 
 int segment(const BodyModel& model, const char* name) {
@@ -170,18 +171,11 @@ int segment(const BodyModel& model, const char* name) {
 
 ReachTarget parse_reach_target(const std::string& text) {
   std::vector<double> v;
-  std::size_t at = 0;
-  while (at <= text.size()) {
-    const std::size_t end = std::min(text.find(':', at), text.size());
-    const std::string part = text.substr(at, end - at);
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
+  for (std::string_view part : split_fields(text, ':')) {
+    double x = 0.0;
+    if (parse_field(part, x) != FieldKind::kNumber)
       fail("reach target '{}': '{}' is not a number of metres; give forward:height[:side], e.g. 0.45:1.1", text, part);
-    }
-    at = end + 1;
+    v.push_back(x);
   }
   if (v.size() < 2 || v.size() > 3) fail("reach target '{}': give forward:height[:side] in metres, e.g. 0.45:1.1", text);
   return {v[0], v[1], v.size() > 2 ? v[2] : 0.0};
@@ -295,10 +289,9 @@ ReachPlan reach_plan(const BodyModel& model, const ReachOptions& o) {
     const double hand_error = ik.solve(pose, f, k == 0 ? 30 : 10);
     if (k >= r.hold_start_frame && k < r.hold_end_frame) r.hand_error_m = std::max(r.hand_error_m, hand_error);
     // A standing foot that slid, and the centre of mass away from its target.
-    r.max_stance_slip_m = std::max(r.max_stance_slip_m, ik.foot_error(pose, f, 1));
-    if (!step || t < t_swing || t >= t_back) r.max_stance_slip_m = std::max(r.max_stance_slip_m, ik.foot_error(pose, f, 0));
-    const Vec3 com = center_of_mass_W(model, forward_kinematics(model, pose));
-    r.max_com_offset_m = std::max(r.max_com_offset_m, horizontal(com - f.com).norm());
+    r.max_stance_slip_m = std::max(r.max_stance_slip_m, ik.foot_error(f, 1));
+    if (!step || t < t_swing || t >= t_back) r.max_stance_slip_m = std::max(r.max_stance_slip_m, ik.foot_error(f, 0));
+    r.max_com_offset_m = std::max(r.max_com_offset_m, horizontal(ik.centre_of_mass() - f.com).norm());
     r.track.poses.push_back(pose);
   }
   return r;
