@@ -372,7 +372,8 @@ const FitFrame& PoseFitter::start(std::span<const Vec3> markers_W) {
     start.root_orientation_W = Quat(T.R * start.root_orientation_W.toRotationMatrix());
     m.world.set_pose(start);
   }
-  m.tethers = std::make_unique<MarkerTethers>(m.world, m.model_marker, m.params.fit.marker_cfm, m.params.world.erp);
+  m.tethers = std::make_unique<MarkerTethers>(m.world, m.model_marker, m.params.fit.marker_cfm, m.params.world.erp,
+                                              m.options.fold_marker_links ? TetherRows::kFolded : TetherRows::kBallJoints);
 
   // Settle onto the first frame: markers held still until the body stops moving. The dense solver
   // settles exactly; an iterative one keeps a small jitter that never quite stops.

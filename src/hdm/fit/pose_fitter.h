@@ -58,6 +58,9 @@ struct FitOptions {
   std::vector<std::string> markers;  // names or groups (marker_selection.h); empty = all the trial has
   int solver_iterations = 0;         // 0: dense dWorldStep; n > 0: dWorldQuickStep with n iterations
   double over_relaxation = 1.3;      // the quick solver's SOR factor
+  // The marker links folded into their segments' masses (sim/marker_tethers.h, the same equations
+  // without the 3 solver rows per marker); false: one ball joint per marker, as the paper built it.
+  bool fold_marker_links = true;
   PosePrior prior = PosePrior::kUnmarkedSprings;
   double settle_speed_m_s = 1e-3;  // settled when no segment point moves faster than this
   int settle_max_steps = 4000;

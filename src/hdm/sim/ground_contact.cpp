@@ -31,6 +31,7 @@ struct GroundContact::Impl {
   std::vector<ContactPoint> points;
   std::vector<dJointID> ids;
   std::vector<dJointFeedback> feedback;
+  std::vector<Vec3> geom_origin_S;  // the body origins the geoms were last placed for (OdeWorld::origin_S)
 };
 
 GroundContact::GroundContact(detail::OdeWorld& ode, const BodyModel& model, const Params& params, SimMode mode)
@@ -38,6 +39,7 @@ GroundContact::GroundContact(detail::OdeWorld& ode, const BodyModel& model, cons
   Impl& m = *impl_;
   const auto& segs = model.segments();
   m.geoms.assign(segs.size(), nullptr);
+  m.geom_origin_S.assign(segs.size(), Vec3::Zero());
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const Segment& s = segs[i];
     if (s.contact_group < 0) continue;
@@ -111,6 +113,13 @@ void GroundContact::before_step(double dt) {
   dJointGroupEmpty(m.joints);
   points.clear();
   ids.clear();
+  // A segment's shape stays centred on its frame when its body's origin moves (marker tethers).
+  for (std::size_t i = 0; i < m.geoms.size(); ++i) {
+    if (!m.geoms[i] || m.geom_origin_S[i] == m.ode.origin_S[i]) continue;
+    const Vec3 o = -m.ode.origin_S[i];
+    dGeomSetOffsetPosition(m.geoms[i], o.x(), o.y(), o.z());
+    m.geom_origin_S[i] = m.ode.origin_S[i];
+  }
   if (!m.enabled) return;
   const int max_points = params.contact.max_points_per_foot;
   // In dynamics the floor is probed a margin higher: a point within the margin gets a contact of

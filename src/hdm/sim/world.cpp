@@ -1,6 +1,7 @@
 #include "hdm/sim/world.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -16,14 +17,91 @@ using detail::vec_of;
 
 namespace {
 
-void set_body_pose(dBodyID b, const Vec3& p, const Mat3& R) {
-  dBodySetPosition(b, p.x(), p.y(), p.z());
+// Places a segment's body: the segment's frame at p, R, the body's origin at origin_S in that frame.
+void set_body_pose(dBodyID b, const Vec3& p, const Mat3& R, const Vec3& origin_S) {
+  const Vec3 o = p + R * origin_S;
+  dBodySetPosition(b, o.x(), o.y(), o.z());
   const Quat q(R);
   const dQuaternion dq{q.w(), q.x(), q.y(), q.z()};
   dBodySetQuaternion(b, dq);
 }
 
+// The segment's frame of a body whose origin sits at origin_S in it.
+Mat3 body_rotation(dBodyID b) {
+  return quat_of(b).normalized().toRotationMatrix();
+}
+Vec3 segment_origin_W(dBodyID b, const Mat3& R, const Vec3& origin_S) {
+  return vec_of(dBodyGetPosition(b)) - R * origin_S;
+}
+Vec3 segment_velocity_W(dBodyID b, const Mat3& R, const Vec3& origin_S) {
+  return vec_of(dBodyGetLinearVel(b)) - vec_of(dBodyGetAngularVel(b)).cross(R * origin_S);
+}
+
+// A structural joint's two anchors in world, the one on body 1 and the one on body 2.
+struct Anchors {
+  dJointID joint;
+  int type;
+  Vec3 on_1, on_2;
+};
+
 }  // namespace
+
+void detail::move_body_origin(OdeWorld& ode, std::size_t i, const Vec3& origin_S) {
+  dBodyID b = ode.bodies[i];
+  const Vec3 d_S = origin_S - ode.origin_S[i];
+  if (d_S.isZero(0.0)) return;
+  // A body has at most a parent joint, a few children and their two motors each: no heap.
+  std::array<Anchors, 32> saved{};
+  std::size_t n = 0;
+  const int count = dBodyGetNumJoints(b);
+  for (int k = 0; k < count; ++k) {
+    dJointID j = dBodyGetJoint(b, k);
+    const int type = dJointGetType(j);
+    dVector3 a1, a2;
+    switch (type) {
+      case dJointTypeBall:
+        dJointGetBallAnchor(j, a1);
+        dJointGetBallAnchor2(j, a2);
+        break;
+      case dJointTypeHinge:
+        dJointGetHingeAnchor(j, a1);
+        dJointGetHingeAnchor2(j, a2);
+        break;
+      case dJointTypeUniversal:
+        dJointGetUniversalAnchor(j, a1);
+        dJointGetUniversalAnchor2(j, a2);
+        break;
+      default:
+        continue;  // motors act on rotations only; contacts are made anew every step
+    }
+    if (n == saved.size()) fail("move_body_origin: segment {} has more than {} structural joints", i, saved.size());
+    saved[n++] = Anchors{j, type, vec_of(a1), vec_of(a2)};
+  }
+  const Vec3 d = body_rotation(b) * d_S;
+  const Vec3 p = vec_of(dBodyGetPosition(b)) + d;
+  const Vec3 v = vec_of(dBodyGetLinearVel(b)) + vec_of(dBodyGetAngularVel(b)).cross(d);
+  dBodySetPosition(b, p.x(), p.y(), p.z());
+  dBodySetLinearVel(b, v.x(), v.y(), v.z());
+  ode.origin_S[i] = origin_S;
+  // Each joint gets its anchors back where they were on both bodies. ODE sets both from one world
+  // point: body 2 is shifted by the joint's separation for that call, then put back.
+  for (std::size_t k = 0; k < n; ++k) {
+    const Anchors& a = saved[k];
+    dBodyID b2 = dJointGetBody(a.joint, 1);
+    const Vec3 p2 = b2 ? vec_of(dBodyGetPosition(b2)) : Vec3::Zero();
+    if (b2) {
+      const Vec3 shifted = p2 + (a.on_1 - a.on_2);
+      dBodySetPosition(b2, shifted.x(), shifted.y(), shifted.z());
+    }
+    if (a.type == dJointTypeBall)
+      dJointSetBallAnchor(a.joint, a.on_1.x(), a.on_1.y(), a.on_1.z());
+    else if (a.type == dJointTypeHinge)
+      dJointSetHingeAnchor(a.joint, a.on_1.x(), a.on_1.y(), a.on_1.z());
+    else
+      dJointSetUniversalAnchor(a.joint, a.on_1.x(), a.on_1.y(), a.on_1.z());
+    if (b2) dBodySetPosition(b2, p2.x(), p2.y(), p2.z());
+  }
+}
 
 struct World::Impl {
   Impl(const BodyModel& m, const Params& p, SimMode s) : model(m), params(p), mode(s) {}
@@ -112,6 +190,7 @@ void World::Impl::build() {
   // segment frames are also world axes while the joints are created.
   const auto& segs = model.segments();
   ode.bodies.resize(segs.size());
+  ode.origin_S.assign(segs.size(), Vec3::Zero());
   const SegmentPoses ref = forward_kinematics(model, reference_pose(model));
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const Segment& s = segs[i];
@@ -120,7 +199,7 @@ void World::Impl::build() {
     const Mat3& I = s.mass.inertia_kg_m2;
     dMassSetParameters(&mass, s.mass.mass_kg, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
     dBodySetMass(b, &mass);
-    set_body_pose(b, ref.p_W[i], ref.R_W[i]);
+    set_body_pose(b, ref.p_W[i], ref.R_W[i], Vec3::Zero());
     dBodySetData(b, reinterpret_cast<void*>(static_cast<std::intptr_t>(i)));
     ode.bodies[i] = b;
   }
@@ -237,7 +316,7 @@ void World::set_pose(const Pose& pose) {
   const SegmentPoses sp = forward_kinematics(model, pose);
   const auto& bodies = impl_->ode.bodies;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
-    set_body_pose(bodies[i], sp.p_W[i], sp.R_W[i]);
+    set_body_pose(bodies[i], sp.p_W[i], sp.R_W[i], impl_->ode.origin_S[i]);
     dBodySetLinearVel(bodies[i], 0, 0, 0);
     dBodySetAngularVel(bodies[i], 0, 0, 0);
   }
@@ -250,8 +329,8 @@ void World::set_pose(const Pose& pose, const Pose& next, double dt) {
   const SegmentPoses b = forward_kinematics(impl_->model, next);
   const auto& bodies = impl_->ode.bodies;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
-    const Vec3 v = (b.p_W[i] - a.p_W[i]) / dt;
     const Vec3 w = log_so3(b.R_W[i] * a.R_W[i].transpose()) / dt;
+    const Vec3 v = (b.p_W[i] - a.p_W[i]) / dt + w.cross(a.R_W[i] * impl_->ode.origin_S[i]);
     dBodySetLinearVel(bodies[i], v.x(), v.y(), v.z());
     dBodySetAngularVel(bodies[i], w.x(), w.y(), w.z());
   }
@@ -262,8 +341,8 @@ void World::segment_poses(SegmentPoses& out) const {
   out.p_W.resize(bodies.size());
   out.R_W.resize(bodies.size());
   for (std::size_t i = 0; i < bodies.size(); ++i) {
-    out.p_W[i] = vec_of(dBodyGetPosition(bodies[i]));
-    out.R_W[i] = quat_of(bodies[i]).normalized().toRotationMatrix();
+    out.R_W[i] = body_rotation(bodies[i]);
+    out.p_W[i] = segment_origin_W(bodies[i], out.R_W[i], impl_->ode.origin_S[i]);
   }
 }
 
@@ -285,10 +364,12 @@ Pose World::pose() const {
 }
 
 Vec3 World::position_W(int segment) const {
-  return vec_of(dBodyGetPosition(impl_->ode.bodies.at(static_cast<std::size_t>(segment))));
+  dBodyID b = impl_->ode.bodies.at(static_cast<std::size_t>(segment));
+  return segment_origin_W(b, body_rotation(b), impl_->ode.origin_S[static_cast<std::size_t>(segment)]);
 }
 Vec3 World::linear_velocity_W(int segment) const {
-  return vec_of(dBodyGetLinearVel(impl_->ode.bodies.at(static_cast<std::size_t>(segment))));
+  dBodyID b = impl_->ode.bodies.at(static_cast<std::size_t>(segment));
+  return segment_velocity_W(b, body_rotation(b), impl_->ode.origin_S[static_cast<std::size_t>(segment)]);
 }
 Vec3 World::angular_velocity_W(int segment) const {
   return vec_of(dBodyGetAngularVel(impl_->ode.bodies.at(static_cast<std::size_t>(segment))));
@@ -417,6 +498,7 @@ void World::step(double dt) {
   ode::ensure_initialized();
   if (m.feedback) segment_poses(m.pre_step);
   m.update_joint_motors(dt);
+  if (m.ode.before_step) m.ode.before_step(dt);
   m.residual->before_step(dt);
   m.ground->before_step(dt);
   try {
@@ -500,9 +582,12 @@ JointWrench World::joint_wrench(int joint) const {
   }
   w.actuated_torque_W = vec_of(fb[1].t2) + vec_of(fb[2].t2);
   w.stop_torque_W = vec_of(fb[2].t2);
-  const Vec3 com = m.pre_step.p_W[static_cast<std::size_t>(jt.child)];
+  // ODE's torque is about the body's origin before the step: the centre of mass but where marker
+  // tethers moved it.
+  const auto c = static_cast<std::size_t>(jt.child);
+  const Vec3 origin = m.pre_step.p_W[c] + m.pre_step.R_W[c] * m.ode.origin_S[c];
   const Vec3 anchor = joint_anchor_from_child_W(jt, m.pre_step);
-  w.torque_W = t + (com - anchor).cross(w.force_W);
+  w.torque_W = t + (origin - anchor).cross(w.force_W);
   return w;
 }
 
@@ -534,9 +619,9 @@ double World::kinetic_energy_j() const {
   double e = 0.0;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const auto& mp = impl_->model.segments()[i].mass;
-    const Vec3 v = vec_of(dBodyGetLinearVel(bodies[i]));
+    const Mat3 R = body_rotation(bodies[i]);
+    const Vec3 v = segment_velocity_W(bodies[i], R, impl_->ode.origin_S[i]);
     const Vec3 w = vec_of(dBodyGetAngularVel(bodies[i]));
-    const Mat3 R = quat_of(bodies[i]).normalized().toRotationMatrix();
     e += 0.5 * mp.mass_kg * v.squaredNorm() + 0.5 * w.dot(R * mp.inertia_kg_m2 * R.transpose() * w);
   }
   return e;
@@ -545,7 +630,7 @@ double World::kinetic_energy_j() const {
 Vec3 World::center_of_mass_W() const {
   const auto& bodies = impl_->ode.bodies;
   Vec3 c = Vec3::Zero();
-  for (std::size_t i = 0; i < bodies.size(); ++i) c += impl_->model.segments()[i].mass.mass_kg * vec_of(dBodyGetPosition(bodies[i]));
+  for (std::size_t i = 0; i < bodies.size(); ++i) c += impl_->model.segments()[i].mass.mass_kg * position_W(static_cast<int>(i));
   return c / impl_->model.total_mass_kg();
 }
 
@@ -554,10 +639,12 @@ void World::save_state(WorldState& s) const {
   s.time_s = impl_->time_s;
   s.bodies.resize(bodies.size());
   for (std::size_t i = 0; i < bodies.size(); ++i) {
+    // The segment's frame and its velocity, whatever the body's origin (position_W, linear_velocity_W).
     auto& b = s.bodies[i];
-    const dReal* p = dBodyGetPosition(bodies[i]);
+    const Vec3 pv = position_W(static_cast<int>(i)), vv = linear_velocity_W(static_cast<int>(i));
+    const dReal* p = pv.data();
     const dReal* q = dBodyGetQuaternion(bodies[i]);
-    const dReal* v = dBodyGetLinearVel(bodies[i]);
+    const dReal* v = vv.data();
     const dReal* w = dBodyGetAngularVel(bodies[i]);
     for (int k = 0; k < 3; ++k) b[static_cast<std::size_t>(k)] = p[k];
     for (int k = 0; k < 4; ++k) b[static_cast<std::size_t>(3 + k)] = q[k];
@@ -578,11 +665,14 @@ void World::restore_state(const WorldState& state) {
     fail("restore_state: the state holds {} bodies, this world has {}", state.bodies.size(), bodies.size());
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const auto& b = state.bodies[i];
-    dBodySetPosition(bodies[i], b[0], b[1], b[2]);
     const dQuaternion q{b[3], b[4], b[5], b[6]};
     dBodySetQuaternion(bodies[i], q);
-    dBodySetLinearVel(bodies[i], b[7], b[8], b[9]);
-    dBodySetAngularVel(bodies[i], b[10], b[11], b[12]);
+    const Vec3 o = body_rotation(bodies[i]) * impl_->ode.origin_S[i];
+    const Vec3 w{b[10], b[11], b[12]};
+    const Vec3 p = Vec3{b[0], b[1], b[2]} + o, v = Vec3{b[7], b[8], b[9]} + w.cross(o);
+    dBodySetPosition(bodies[i], p.x(), p.y(), p.z());
+    dBodySetLinearVel(bodies[i], v.x(), v.y(), v.z());
+    dBodySetAngularVel(bodies[i], w.x(), w.y(), w.z());
   }
   impl_->time_s = state.time_s;
 }
