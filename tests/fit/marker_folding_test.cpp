@@ -7,7 +7,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hdm/calibrate/calibrate.h"
+#include "hdm/dynamics/inverse_dynamics.h"
+#include "hdm/dynamics/pose_lowpass.h"
 #include "hdm/fit/pose_fitter.h"
+#include "hdm/model/model_file.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
 #include "hdm/synth/synthetic_trial.h"
@@ -83,6 +87,61 @@ TEST(MarkerFolding, TheCmuWalkFitsAsWithBallJoints) {
   EXPECT_LT(g.rms_rad, 1e-3);
   EXPECT_LT(g.worst_rad, 2e-2) << g.worst_dof << " frame " << g.worst_frame;
   EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, 5e-5);
+}
+
+// Inverse dynamics (the default support) of both fits of a calibrated subject: the torques differ by
+// at most `whole_body` of their RMS over all DOF, and no DOF carrying more than 5 N m RMS by more
+// than `per_dof` of its own.
+void expect_same_torques(const char* what, const BodyModel& model, const MarkerData& markers, double whole_body, double per_dof) {
+  const Pair p = fit_both(model, markers);
+  const Params params;
+  const IdResult a = inverse_dynamics(model, params, lowpass_poses(p.folded.track, 6.0), IdOptions{});
+  const IdResult b = inverse_dynamics(model, params, lowpass_poses(p.rows.track, 6.0), IdOptions{});
+  ASSERT_EQ(a.tau_nm.rows(), b.tau_nm.rows());
+  const Eigen::MatrixXd d = a.tau_nm - b.tau_nm;
+  const double whole = d.norm() / b.tau_nm.norm();
+  double worst = 0.0;
+  std::string worst_dof;
+  for (int i = 0; i < model.dof_count(); ++i) {
+    const double rms = b.tau_nm.col(i).norm() / std::sqrt(static_cast<double>(b.tau_nm.rows()));
+    if (rms < 5.0) continue;
+    const double rel = d.col(i).norm() / b.tau_nm.col(i).norm();
+    if (rel > worst) {
+      worst = rel;
+      worst_dof = model.dofs()[static_cast<std::size_t>(i)].name;
+    }
+  }
+  std::printf("%s: torques of the folded fit vs the ball-joint fit: %.3f%% of their RMS over the whole body, worst DOF %s %.3f%%; "
+              "lost track %d vs %d\n",
+              what, 100.0 * whole, worst_dof.c_str(), 100.0 * worst, a.lost_track_frame, b.lost_track_frame);
+  EXPECT_LT(whole, whole_body);
+  EXPECT_LT(worst, per_dof) << worst_dof;
+  EXPECT_EQ(a.lost_track_frame, b.lost_track_frame);
+}
+
+// The performance issue's target: the same downstream torques within 2%.
+TEST(MarkerFolding, CmuAndSubject01TorquesAreThoseOfTheBallJointFit) {
+  HDM_SHARED_FILE_OR_SKIP(cmu_path, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const std::string dir = "opensim-gait2354-subject01/Pipelines/Gait2354_Simbody/";
+  HDM_SHARED_FILE_OR_SKIP(walk, dir + "subject01_walk1.trc");
+  HDM_SHARED_FILE_OR_SKIP(still, dir + "subject01_static.trc");
+  const Params params;
+  {
+    const Trial trial = read_trial(cmu_path);
+    CalibrationOptions co;
+    co.mass_kg = 70.0;
+    const BodyModel model = BodyModel::compile(calibrate_subject(default_model_spec(), trial.markers, nullptr, params, co).spec);
+    expect_same_torques("CMU 02_01", model, trial.markers, 0.02, 0.05);
+  }
+  {
+    const Trial motion = read_trial(walk), standing = read_trial(still);
+    ModelSpec spec = default_model_spec();
+    spec.markers = load_markerset("opensim-gait2354").markers;
+    CalibrationOptions co;
+    co.mass_kg = 72.6;
+    const BodyModel model = BodyModel::compile(calibrate_subject(spec, motion.markers, &standing.markers, params, co).spec);
+    expect_same_torques("subject01", model, motion.markers, 0.02, 0.05);
+  }
 }
 
 }  // namespace

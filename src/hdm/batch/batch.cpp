@@ -373,6 +373,7 @@ nlohmann::json analyze_one(const BatchTrial& t, const TrialSettings& s, const Ba
   AnalysisOptions ao = s.analysis;
   ao.calibrate = o.model_path.empty();
   ao.calibration.mass_kg = t.mass_kg;
+  if (o.jobs > 1) ao.calibration.threads = 1;  // the workers fill the cores already
   ao.dynamics.id.support = choose_support(s.support, false);
   ModelSpec spec = o.model_path.empty() ? default_model_spec() : read_model_file(o.model_path);
   if (!ao.calibrate && t.mass_kg) spec.subject.mass_kg = *t.mass_kg;

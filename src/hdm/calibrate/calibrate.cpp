@@ -5,11 +5,15 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <future>
 #include <limits>
 #include <numbers>
 #include <set>
+#include <thread>
 
 #include "hdm/calibrate/joint_centres.h"
 #include "hdm/calibrate/segment_scaling.h"
@@ -26,6 +30,40 @@ using Clock = std::chrono::steady_clock;
 constexpr int kPoseDim = 6;              // root position and rotation increment, before the DOF
 constexpr double kLimitMargin = 0.1;     // rad beyond a joint's range before the size update penalises it
 constexpr double kUnseenDofSigma = 1.0;  // rad: how loosely each frame's angles are tied to the pose fit's
+
+// Runs body(0) and body(1), the two halves of some per-frame work, on two threads when threads > 1.
+// Each half sums into its own accumulators and the caller adds them in a fixed order, so the answer
+// is the same bit for bit with one thread or two.
+template <class Body>
+void for_both_halves(int threads, Body&& body) {
+  if (threads <= 1) {
+    body(0);
+    body(1);
+    return;
+  }
+  std::exception_ptr failed;
+  std::thread second([&] {
+    try {
+      body(1);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+  });
+  try {
+    body(0);
+  } catch (...) {
+    second.join();
+    throw;
+  }
+  second.join();
+  if (failed) std::rethrow_exception(failed);
+}
+
+// Frames [begin, end) of half h of n frames.
+std::pair<std::size_t, std::size_t> half_range(std::size_t n, std::size_t h) {
+  const std::size_t mid = n / 2;
+  return h == 0 ? std::pair{std::size_t{0}, mid} : std::pair{mid, n};
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -165,13 +203,21 @@ class SizeFit {
     for (int it = 0; it < o_.max_lm_iterations; ++it) {
       out.iterations = it + 1;
       // Normal equations, frames eliminated (Schur complement on the shared parameters).
-      Eigen::MatrixXd Hss = Eigen::MatrixXd::Zero(nsh_, nsh_);
-      Eigen::VectorXd gs = Eigen::VectorXd::Zero(nsh_);
-      std::vector<Eigen::MatrixXd> Hpp(frames_.size()), Hps(frames_.size());
-      std::vector<Eigen::VectorXd> gp(frames_.size());
+      const std::size_t nf = frames_.size();
+      std::array<Eigen::MatrixXd, 2> Hss_half;
+      std::array<Eigen::VectorXd, 2> gs_half;
+      std::vector<Eigen::MatrixXd> Hpp(nf), Hps(nf);
+      std::vector<Eigen::VectorXd> gp(nf);
       JointAnchors anchors;
       scaling_.anchors(s_, anchors);
-      for (std::size_t f = 0; f < frames_.size(); ++f) linearize(frames_[f], anchors, Hpp[f], Hps[f], gp[f], Hss, gs);
+      for_both_halves(o_.threads, [&](std::size_t h) {
+        Hss_half[h] = Eigen::MatrixXd::Zero(nsh_, nsh_);
+        gs_half[h] = Eigen::VectorXd::Zero(nsh_);
+        const auto [begin, end] = half_range(nf, h);
+        for (std::size_t f = begin; f < end; ++f) linearize(frames_[f], anchors, Hpp[f], Hps[f], gp[f], Hss_half[h], gs_half[h]);
+      });
+      Eigen::MatrixXd Hss = Hss_half[0] + Hss_half[1];
+      Eigen::VectorXd gs = gs_half[0] + gs_half[1];
       add_priors(Hss, gs);
 
       bool improved = false;
@@ -179,18 +225,27 @@ class SizeFit {
         Eigen::MatrixXd S = Hss;
         Eigen::VectorXd b = -gs;
         S.diagonal() += lambda * (Hss.diagonal().array() + 1e-9).matrix();
-        std::vector<Eigen::LLT<Eigen::MatrixXd>> inv(frames_.size());  // of Hpp + damping, per frame
-        std::vector<Eigen::VectorXd> y(frames_.size());                // (Hpp + damping)^-1 gp
-        for (std::size_t f = 0; f < frames_.size(); ++f) {
-          Eigen::MatrixXd A = Hpp[f];
-          A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
-          inv[f].compute(A);
-          y[f] = inv[f].solve(gp[f]);
-          // S -= Hps^T A^-1 Hps as a symmetric rank update with Z = L^-1 Hps (half the work of the product).
-          const Eigen::MatrixXd Z = inv[f].matrixL().solve(Hps[f]);
-          S.selfadjointView<Eigen::Lower>().rankUpdate(Z.transpose(), -1.0);
-          b.noalias() += Hps[f].transpose() * y[f];
-        }
+        std::vector<Eigen::LLT<Eigen::MatrixXd>> inv(nf);  // of Hpp + damping, per frame
+        std::vector<Eigen::VectorXd> y(nf);                // (Hpp + damping)^-1 gp
+        std::array<Eigen::MatrixXd, 2> S_half;             // each half's - sum Hps^T A^-1 Hps (lower triangle)
+        std::array<Eigen::VectorXd, 2> b_half;
+        for_both_halves(o_.threads, [&](std::size_t h) {
+          S_half[h] = Eigen::MatrixXd::Zero(nsh_, nsh_);
+          b_half[h] = Eigen::VectorXd::Zero(nsh_);
+          const auto [begin, end] = half_range(nf, h);
+          for (std::size_t f = begin; f < end; ++f) {
+            Eigen::MatrixXd A = Hpp[f];
+            A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
+            inv[f].compute(A);
+            y[f] = inv[f].solve(gp[f]);
+            // S -= Hps^T A^-1 Hps as a symmetric rank update with Z = L^-1 Hps (half the work of the product).
+            const Eigen::MatrixXd Z = inv[f].matrixL().solve(Hps[f]);
+            S_half[h].selfadjointView<Eigen::Lower>().rankUpdate(Z.transpose(), -1.0);
+            b_half[h].noalias() += Hps[f].transpose() * y[f];
+          }
+        });
+        S += S_half[0] + S_half[1];
+        b += b_half[0] + b_half[1];
         S.triangularView<Eigen::StrictlyUpper>() = S.transpose();
         const Eigen::VectorXd ds = S.ldlt().solve(b);
         if (!ds.allFinite()) {
@@ -202,11 +257,14 @@ class SizeFit {
         for (int k = 0; k < ns_; ++k) s_new[k] = std::clamp(s_new[k], lo_, hi_);
         std::vector<Vec3> off_new = offsets_;
         for (int m = 0; m < nm_; ++m) off_new[static_cast<std::size_t>(m)] += ds.segment<3>(ns_ + 3 * m);
-        std::vector<Pose> poses_new(frames_.size());
-        for (std::size_t f = 0; f < frames_.size(); ++f) {
-          const Eigen::VectorXd dp = -(y[f] + inv[f].solve(Hps[f] * ds));
-          poses_new[f] = perturbed(frames_[f].pose, dp);
-        }
+        std::vector<Pose> poses_new(nf);
+        for_both_halves(o_.threads, [&](std::size_t h) {
+          const auto [begin, end] = half_range(nf, h);
+          for (std::size_t f = begin; f < end; ++f) {
+            const Eigen::VectorXd dp = -(y[f] + inv[f].solve(Hps[f] * ds));
+            poses_new[f] = perturbed(frames_[f].pose, dp);
+          }
+        });
         const double new_cost = total_cost(s_new, off_new, &poses_new);
         if (new_cost < cost) {
           improved = true;
@@ -511,13 +569,17 @@ class SizeFit {
   double total_cost(const Eigen::VectorXd& s, const std::vector<Vec3>& offsets, const std::vector<Pose>* poses) const {
     JointAnchors anchors;
     scaling_.anchors(s, anchors);
-    double c = 0.0;
-    SegmentPoses sp;
-    Eigen::VectorXd r;
-    for (std::size_t f = 0; f < frames_.size(); ++f) {
-      residuals(frames_[f], anchors, poses ? (*poses)[f] : frames_[f].pose, offsets, r, sp);
-      c += r.squaredNorm();
-    }
+    std::array<double, 2> half{0.0, 0.0};
+    for_both_halves(o_.threads, [&](std::size_t h) {
+      SegmentPoses sp;
+      Eigen::VectorXd r;
+      const auto [begin, end] = half_range(frames_.size(), h);
+      for (std::size_t f = begin; f < end; ++f) {
+        residuals(frames_[f], anchors, poses ? (*poses)[f] : frames_[f].pose, offsets, r, sp);
+        half[h] += r.squaredNorm();
+      }
+    });
+    double c = half[0] + half[1];
     for (int k = 0; k < ns_; ++k) c += std::pow((s[k] - overall_) / o_.scale_prior, 2);
     for (int m = 0; m < nm_; ++m)
       c += (offsets[static_cast<std::size_t>(m)] - scaled_template(m, s)).squaredNorm() / (o_.offset_prior_m * o_.offset_prior_m);
@@ -761,14 +823,12 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   const BodyModel base = BodyModel::compile(base_spec);
   const SegmentScaling scaling(base, o.symmetric);
 
-  // Starting point: the start model as given, fitted once for the "before" figure.
-  // (The "before" figure only: with the iterative solver, which fits markers as well as the dense
-  // one at a tenth of the cost; every fit the sizes and offsets are computed from is dense.)
+  // Starting point: the start model as given, fitted once for the "before" figure and the fallback
+  // at the end. Nothing else waits for it: with two threads it runs on the second core beside the
+  // first size guess's fit.
   if (progress) progress(0, o.max_rounds, "fitting the starting model");
-  FitOptions quick_fit = o.fit;
-  if (quick_fit.solver_iterations == 0) quick_fit.solver_iterations = kinematics_fit_options().solver_iterations;
-  const FitResult start_fit = fit_poses(base, motion, params, quick_fit);
-  r.marker_rms_m_start = start_fit.marker_rms_m;
+  std::future<FitResult> start_job = std::async(o.threads > 1 ? std::launch::async : std::launch::deferred,
+                                                [&] { return fit_poses(base, motion, params, o.fit); });
   r.segment_lengths_m_start = segment_lengths_m(base);
 
   // Uniform first guess of the size from the markers' vertical extent (or the given height).
@@ -810,6 +870,8 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   if (progress) progress(0, o.max_rounds, "pose fitting with the first size guess");
   BodyModel model = BodyModel::compile(subject_spec(s, offsets));
   FitResult fit = fit_poses(model, motion, params, o.fit);
+  const FitResult start_fit = start_job.get();
+  r.marker_rms_m_start = start_fit.marker_rms_m;
   double best = fit.marker_rms_m;
   r.rms_by_round_m.push_back(best);
   Eigen::VectorXd best_s = s;
@@ -818,6 +880,7 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
   Eigen::MatrixXd best_pulls;          // the best round's size gradient by source (size_gradient_by_source)
   std::set<std::string> held_away;     // joints of the limbs a static frame holds away from neutral
   const std::vector<Limb> limbs = side_limbs(base);
+
   for (int round = 1; round <= o.max_rounds; ++round) {
     // Anchor update, then the joint size/offset/pose update.
     offsets = update_marker_offsets(model, fit, motion);

@@ -63,6 +63,10 @@ struct CalibrationOptions {
   double proportion_min = 0.8;       // each segment's factors stay within these multiples of the overall
   double proportion_max = 1.2;       // size factor (the spread of adult body proportions)
   bool sole_floor = true;           // a standing foot's sole lies on the floor (pins the feet's frames)
+  // Threads for the size updates' per-frame work: 2 runs the two halves of the frames on two cores,
+  // 1 one after the other. The halves are summed in the same order either way, so the result does not
+  // depend on it. `hdm batch`, which runs trials in parallel already, uses 1.
+  int threads = 2;
   FitOptions fit;                   // pose fitting used in each round
 };
 
