@@ -1,15 +1,23 @@
 #include "hdm/pipeline/benchmark.h"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "hdm/calibrate/calibrate.h"
+#include "hdm/core/output_folder.h"
 #include "hdm/dynamics/run_dynamics.h"
 #include "hdm/fit/pose_fitter.h"
 #include "hdm/io/trial_io.h"
 #include "hdm/model/default_model.h"
+#include "hdm/pipeline/analysis.h"
+#include "hdm/pipeline/analysis_output.h"
+#include "hdm/pipeline/stages.h"
 #include "hdm/stream/stream_runner.h"
 #include "hdm/synth/synthetic_trial.h"
 
@@ -26,6 +34,35 @@ double mean_angle_error(const FitResult& fit, const std::vector<Pose>& truth) {
       ++n;
     }
   return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+// Wall time (s) of the whole analysis as `hdm analyze TRIAL -o DIR` runs it with its defaults: read,
+// choose the marker set, calibrate, fit, dynamics, replays, energetics, every output and the report.
+double analyze_seconds(const std::string& trial_path, const Params& params) {
+  const std::string dir = (std::filesystem::temp_directory_path() / fmt::format("hdm-bench-analyze-{}", getpid())).string();
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    OutputFolder out(dir, {trial_path});
+    const Trial trial = read_trial(trial_path);
+    ModelSpec spec = default_model_spec();
+    const MarkersetChoice markerset = choose_trial_markerset(spec, "", trial, params);
+    AnalysisOptions ao;
+    AnalysisResult r = analyze_trial(spec, trial, nullptr, params, ao);
+    r.markerset = markerset.describe();
+    const AnalysisContext context{trial_path, "", {}};
+    write_analysis(out, r, params, context);
+    out.commit();
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  return seconds;
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux reports kB
 }
 
 }  // namespace
@@ -51,9 +88,12 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
   }
   const BodyModel model = BodyModel::compile(spec);
   const FitOptions shipped = kinematics_fit_options();  // every stage: dense, pose springs where unmarked
-  FitOptions plain;                                     // the paper: dense solver, force-limited motors on every DOF
-  plain.solver_iterations = 0;
+  FitOptions plain;                                     // the paper: dense solver, force-limited motors on every DOF,
+  plain.solver_iterations = 0;                          // a ball joint per marker
   plain.prior = PosePrior::kMotors;
+  plain.fold_marker_links = false;
+  FitOptions rows = shipped;  // the shipped fit with the paper's ball-joint marker links: the same equations, 3 rows per marker
+  rows.fold_marker_links = false;
   FitOptions quick = shipped;  // --solver quick: QuickStep, 50 iterations
   quick.solver_iterations = 50;
   auto best_fps = [&](const FitOptions& fo, FitResult& last) {
@@ -64,15 +104,27 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
     }
     return best;
   };
-  FitResult fs, fp, fq;
+  FitResult fs, fp, fq, fr;
   const double fps = best_fps(shipped, fs);
   const double fps_plain = best_fps(plain, fp);
   const double fps_quick = best_fps(quick, fq);
+  const double fps_rows = best_fps(rows, fr);
+  double fold_angle_rms = 0.0;  // the folded fit against the ball-joint one, all DOF and frames
+  {
+    double ss = 0.0;
+    long n = 0;
+    for (int f = 0; f < fs.frames() && f < fr.frames(); ++f) {
+      ss += (fs.track.poses[static_cast<std::size_t>(f)].q - fr.track.poses[static_cast<std::size_t>(f)].q).squaredNorm();
+      n += fs.track.poses[static_cast<std::size_t>(f)].q.size();
+    }
+    fold_angle_rms = n ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
+  }
   // What the shipped solver trades: accuracy on the synthetic walk with known angles.
   const SyntheticTrial synth = synthesize_walk(model, WalkOptions{});
   const double err = mean_angle_error(fit_poses(model, synth.markers, params, shipped), synth.truth.poses);
   const double err_plain = mean_angle_error(fit_poses(model, synth.markers, params, plain), synth.truth.poses);
   const double err_quick = mean_angle_error(fit_poses(model, synth.markers, params, quick), synth.truth.poses);
+  const double err_rows = mean_angle_error(fit_poses(model, synth.markers, params, rows), synth.truth.poses);
   // Inverse dynamics (contact mode) on the shipped fit: unlimited motors (shipped) against the
   // paper's force-limited ones, both with the dense solver (iterative solvers are never used for
   // torques). Without a torque at a limit both solve the same equations, but a foot's contact split need not be unique.
@@ -102,6 +154,27 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
   int id_first_difference = -1;
   for (int k = 0; k < id_steps_compared && id_first_difference < 0; ++k)
     if (id_diff.row(k).maxCoeff() > 1.0) id_first_difference = k;
+  // The whole analysis, as hdm analyze runs it on this trial (a file; the synthetic walk is written to
+  // one first), best of the repeats.
+  double analyze_s = 0.0;
+  {
+    std::string path = trial_name;
+    std::string made;
+    if (trial_name.starts_with("synthetic")) {
+      made = (std::filesystem::temp_directory_path() / fmt::format("hdm-bench-walk-{}.trc", getpid())).string();
+      Trial walk;
+      walk.source_path = made;
+      walk.markers = markers;
+      write_trial(made, walk);
+      path = made;
+    }
+    if (log) log("the whole analysis (hdm analyze)...");
+    for (int i = 0; i < o.repeats; ++i) {
+      const double t = analyze_seconds(path, params);
+      analyze_s = i == 0 ? t : std::min(analyze_s, t);
+    }
+    if (!made.empty()) std::filesystem::remove(made);
+  }
   // The live stream: the trial replayed in real time at 120, 240 and 480 Hz through hdm stream's loop
   // (live analysis with the default support, every record serialized to JSON), 4 s at each rate.
   nlohmann::json stream = nlohmann::json::object();
@@ -158,7 +231,26 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
       {"ik_marker_rms_m", fs.marker_rms_m},
       {"ik_marker_rms_m_plain", fp.marker_rms_m},
       {"ik_synthetic_angle_error_rad", err},
-      {"ik_synthetic_angle_error_rad_plain", err_plain}};
+      {"ik_synthetic_angle_error_rad_plain", err_plain},
+      // The performance issue's names: the accurate fit every stage uses, the paper's as the baseline,
+      // the default inverse dynamics and the whole analysis.
+      {"fit_fps", fps},
+      {"fit_fps_plain", fps_plain},
+      {"fit_speedup", fps / fps_plain},
+      {"fit_configuration", "the shipped fit: dense dWorldStep, marker links folded into the segments, pose springs where unmarked"},
+      {"fit_configuration_plain", "the paper: dense dWorldStep, a ball joint per marker, force-limited pose motors on all 48 DOF"},
+      {"fit_fps_ball_joints", fps_rows},
+      {"fit_configuration_ball_joints", "the shipped fit with a ball joint per marker (before folding)"},
+      {"fit_folding_speedup", fps / fps_rows},
+      {"fit_folded_vs_ball_joints_angle_rms_rad", fold_angle_rms},
+      {"fit_marker_rms_m", fs.marker_rms_m},
+      {"fit_synthetic_angle_error_rad", err},
+      {"fit_synthetic_angle_error_rad_ball_joints", err_rows},
+      {"id_fps_default", id_fps_distributed},
+      {"id_configuration_default", "the default support (distributed)"},
+      {"id_default_speedup", id_fps_distributed / id_fps_plain},
+      {"analyze_s", analyze_s},
+      {"peak_rss_mb", peak_rss_mb()}};
   figures.update(stream);
   return figures;
 }
@@ -177,6 +269,11 @@ std::string benchmark_text(const nlohmann::json& j, int repeats) {
       "  quick   (QuickStep 50, pose springs):         {:7.0f} frames/s, marker RMS {:.2f} mm, synthetic walk angle error {:.4f} rad\n",
       j["ik_fps_quick"].get<double>(), j["ik_marker_rms_m_quick"].get<double>() * 1e3,
       j["ik_synthetic_angle_error_rad_quick"].get<double>());
+  out += fmt::format(
+      "  ball-joint links (shipped, a ball joint per marker): {:7.0f} frames/s, synthetic walk angle error {:.4f} rad; folding is "
+      "{:.2f}x faster, angles {:.2g} rad RMS apart\n",
+      j["fit_fps_ball_joints"].get<double>(), j["fit_synthetic_angle_error_rad_ball_joints"].get<double>(),
+      j["fit_folding_speedup"].get<double>(), j["fit_folded_vs_ball_joints_angle_rms_rad"].get<double>());
   out += fmt::format("  speed-up of the shipped configuration over the paper's {:.2f}x; --solver quick {:.2f}x the shipped\n",
                      j["ik_speedup"].get<double>(), j["ik_quick_speedup"].get<double>());
   out += fmt::format("inverse dynamics with contact, one thread, best of {}:\n", repeats);
@@ -188,6 +285,8 @@ std::string benchmark_text(const nlohmann::json& j, int repeats) {
       "than the plain limit; the rest is the contact split, which need not be unique)\n",
       j["id_speedup"].get<double>(), j["id_rms_torque_difference_nm"].get<double>(), j["id_max_torque_difference_nm"].get<double>(),
       j["id_first_step_differing_by_1_nm"].get<int>(), j["id_motor_over_limit_steps"].get<int>());
+  out += fmt::format("whole analysis (hdm analyze: calibration, fit, dynamics, replays, outputs), best of {}: {:.3f} s; peak RSS {:.0f} MB\n",
+                     repeats, j["analyze_s"].get<double>(), j["peak_rss_mb"].get<double>());
   if (j.contains("stream_p50_ms"))
     for (const char* suffix : {"", "_240", "_480"}) {
       const std::string s(suffix);

@@ -18,7 +18,10 @@ struct BenchmarkOptions {
 // The figures: ik_fps, ik_fps_plain, ik_speedup, ik_fps_dense, id_fps, id_fps_plain, id_speedup,
 // id_fps_distributed, their configurations, accuracy and torque differences, and the live stream's
 // receive -> publish latency over a real-time replay: stream_p50_ms, stream_p99_ms, stream_max_ms,
-// stream_drops at 120 Hz and the same with _240 and _480. `log` gets progress lines.
+// stream_drops at 120 Hz and the same with _240 and _480; and fit_fps (the accurate fit every stage
+// uses), fit_fps_plain (the paper's), fit_fps_ball_joints (the same fit with a ball joint per marker),
+// id_fps_default (the default support), analyze_s (the whole hdm analyze of the trial, best of the
+// repeats) and peak_rss_mb. `log` gets progress lines.
 nlohmann::json run_benchmark(const BenchmarkOptions& options, const std::function<void(const std::string&)>& log = {});
 // The same as a few lines of text.
 std::string benchmark_text(const nlohmann::json& figures, int repeats);
