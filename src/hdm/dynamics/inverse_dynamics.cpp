@@ -45,6 +45,9 @@ class Engine {
     double plate_min_force_n = 20.0;
     bool unlimited_motors = true;
     int step_check_every = 0;
+    // The step check of a checked step waits for check_loaded(): the distributed support's held pass,
+    // whose world the one-pass frame is checked on.
+    bool defer_check = false;
   };
 
   Engine(const BodyModel& model, const Params& params, const Config& config)
@@ -80,6 +83,11 @@ class Engine {
     frame_.segment_torque_W.assign(segments_of_ground_.size(), Vec3::Zero());
     frame_.segment_point_W.assign(segments_of_ground_.size(), Vec3::Zero());
     frame_.achieved.q.setZero(D);
+    axes_W_.assign(J, Mat3::Zero());
+    anchor_W_.assign(J, Vec3::Zero());
+    anchor_parent_W_.assign(J, Vec3::Zero());
+    delta_force_.assign(J, Vec3::Zero());
+    delta_torque_.assign(J, Vec3::Zero());
     q_pre_.q.setZero(D);
     q_motor_.q.setZero(D);
     q_free_.q.setZero(D);
@@ -105,7 +113,6 @@ class Engine {
     const Pose& next = *input.next;
     const double dt = dt_;
     const int J = static_cast<int>(model_.joints().size());
-    const int F = static_cast<int>(model_.contact_groups().size());
     const int root = model_.root_segment();
     IdFrame& out = frame_;
     out.step = k;
@@ -135,13 +142,16 @@ class Engine {
       const SmallVec qd = G * (R_P.transpose() * w_rel);
       // The stops' part is reported apart (range-of-motion constraint, not the dynamics of the motion).
       const Vec3 net_W = jw.torque_W - jw.stop_torque_W;
+      const auto js = static_cast<std::size_t>(j);
+      anchor_W_[js] = joint_anchor_from_child_W(jt, pre_);
+      anchor_parent_W_[js] = joint_anchor_from_parent_W(jt, pre_);
       for (int i = 0; i < n; ++i) {
         const Vec3 a = R_P * A.col(i);
+        axes_W_[js].col(i) = a;
         out.tau_nm[jt.first_dof + i] = net_W.dot(a);
         out.stop_torque_nm[jt.first_dof + i] = jw.stop_torque_W.dot(a);
         out.qdot_rad_s[jt.first_dof + i] = qd[i];
       }
-      const auto js = static_cast<std::size_t>(j);
       out.joint_torque_W[js] = net_W;
       out.joint_force_W[js] = jw.force_W;
       out.actuated_torque_W[js] = jw.actuated_torque_W;
@@ -149,6 +159,122 @@ class Engine {
       out.omega_rel_W[js] = w_rel;
     }
 
+    fill_ground(out);
+
+    const ResidualWrench res = world_.residual().wrench();  // a copy: the step check steps the world again
+    for (std::size_t i = 0; i < 6; ++i) {
+      out.residual[i] = res.component[i];
+      out.saturated[i] = res.saturated[i];
+    }
+    out.residual_force_W = res.force_W;
+    out.residual_torque_W = res.torque_W;
+    out.pelvis_velocity_W = world_.linear_velocity_W(root);
+    out.pelvis_angular_velocity_W = world_.angular_velocity_W(root);
+    out.motor_over_limit = config_.unlimited_motors && (out.tau_nm.array().abs() > params_.dynamics.motor_fmax_nm).any();
+    out.checked = check;
+    out.check_rad = out.check_contact_rad = out.check_contact_grf_n = kNaN;
+    pending_check_ = check && config_.defer_check;
+    if (check && !config_.defer_check) check_step(out, res, dt);
+    world_.pose(out.achieved);
+    return out;
+  }
+
+  // The frame of `held`'s step (the pelvis held on its path, no ground) with the feet's loads `plates`
+  // applied: with the motion prescribed, the loads only move what holds it. Each joint above a loaded
+  // foot takes the load's moment about its centre (its DOF torques along their axes, the part across
+  // a hinge's or a universal joint's free axes in its structural rows), and the residual what the feet
+  // leave. The held step's check, if due, runs on its world with this frame's torques and loads.
+  const IdFrame& add_loads(Engine& held, std::span<const PlateSample> plates) {
+    IdFrame& out = frame_;
+    const IdFrame& h = held.frame_;
+    const SegmentPoses& pre = held.pre_;
+    const int J = static_cast<int>(model_.joints().size());
+    const int root = model_.root_segment();
+    out.step = h.step;
+    out.tau_nm = h.tau_nm;
+    out.qdot_rad_s = h.qdot_rad_s;
+    out.stop_torque_nm = h.stop_torque_nm;
+    out.joint_torque_W = h.joint_torque_W;
+    out.joint_force_W = h.joint_force_W;
+    out.actuated_torque_W = h.actuated_torque_W;
+    out.omega_rel_W = h.omega_rel_W;
+    out.pelvis_velocity_W = h.pelvis_velocity_W;
+    out.pelvis_angular_velocity_W = h.pelvis_angular_velocity_W;
+    out.achieved = h.achieved;
+    loads_.clear();
+    plate_loads(model_, plates, pre, config_.plate_min_force_n, loads_);
+    pre_ = pre;
+    // Each load, from its segment up to the root: every joint on the way passes its force on and takes
+    // its moment about the joint's centre on the child. A soft joint's two centres stand a little apart,
+    // and the force crosses there as a couple: each joint also takes the couples of the joints below it
+    // on the way (without them the torques are off by the separation times the force, a few hundredths
+    // of a N m at the toes).
+    std::fill(delta_force_.begin(), delta_force_.end(), Vec3::Zero());
+    std::fill(delta_torque_.begin(), delta_torque_.end(), Vec3::Zero());
+    const Vec3& c = pre.p_W[static_cast<std::size_t>(root)];
+    Vec3 residual_force = h.residual_force_W, residual_torque = h.residual_torque_W;
+    for (const AppliedLoad& l : loads_) {
+      const Vec3 moment(0.0, 0.0, l.free_moment_nm);
+      Vec3 apart = Vec3::Zero();  // the separations (parent side - child side) of the joints passed
+      for (int j = model_.segments()[static_cast<std::size_t>(l.segment)].parent_joint; j >= 0;) {
+        const auto js = static_cast<std::size_t>(j);
+        delta_force_[js] -= l.force_W;
+        delta_torque_[js] -= (l.cop_W - held.anchor_W_[js]).cross(l.force_W) + moment + apart.cross(l.force_W);
+        apart += held.anchor_parent_W_[js] - held.anchor_W_[js];
+        j = model_.segments()[static_cast<std::size_t>(model_.joints()[js].parent)].parent_joint;
+      }
+      residual_force -= l.force_W;
+      residual_torque -= (l.cop_W - c).cross(l.force_W) + moment + apart.cross(l.force_W);
+    }
+    for (int j = 0; j < J; ++j) {
+      const Joint& jt = model_.joints()[static_cast<std::size_t>(j)];
+      const auto js = static_cast<std::size_t>(j);
+      const Vec3& df = delta_force_[js];
+      const Vec3& dt = delta_torque_[js];
+      out.joint_force_W[js] += df;
+      out.joint_torque_W[js] += dt;
+      const Mat3& axes = held.axes_W_[js];
+      for (int i = 0; i < jt.dof_count; ++i) out.tau_nm[jt.first_dof + i] += dt.dot(axes.col(i));
+      // The part the DOF rows carry: all of it at a ball joint; at a universal joint all but the part
+      // along the cross of its two axes; at a hinge the part along its axis.
+      Vec3 actuated = dt;
+      if (jt.dof_count == 2) {
+        const Vec3 n = axes.col(0).cross(axes.col(1)).normalized();
+        actuated -= dt.dot(n) * n;
+      } else if (jt.dof_count == 1) {
+        const Vec3 a = axes.col(0).normalized();
+        actuated = dt.dot(a) * a;
+      }
+      out.actuated_torque_W[js] += actuated;
+      out.actuated_torque_P[js] = pre.R_W[static_cast<std::size_t>(jt.parent)].transpose() * out.actuated_torque_W[js];
+    }
+    fill_ground(out);
+    ResidualWrench res;
+    res.force_W = residual_force;
+    res.torque_W = residual_torque;
+    const Mat3& R = pre.R_W[static_cast<std::size_t>(root)];
+    for (std::size_t i = 0; i < 6; ++i) {
+      res.component[i] = i < 3 ? res.force_W[static_cast<Eigen::Index>(i)] : res.torque_W.dot(R.col(static_cast<Eigen::Index>(i) - 3));
+      out.residual[i] = res.component[i];
+      out.saturated[i] = false;  // the caller measures it against the contact-mode limits
+    }
+    out.residual_force_W = res.force_W;
+    out.residual_torque_W = res.torque_W;
+    out.motor_over_limit = config_.unlimited_motors && (out.tau_nm.array().abs() > params_.dynamics.motor_fmax_nm).any();
+    out.checked = held.pending_check_;
+    out.check_rad = out.check_contact_rad = out.check_contact_grf_n = kNaN;
+    if (held.pending_check_) {
+      held.loads_ = loads_;
+      held.check_step(out, res, held.dt_);
+      held.pending_check_ = false;
+    }
+    return out;
+  }
+
+ private:
+  // The frame's ground forces per foot and per contact segment, from the contacts or the applied loads.
+  void fill_ground(IdFrame& out) {
+    const int F = static_cast<int>(model_.contact_groups().size());
     // Ground forces per foot.
     for (int g = 0; g < F; ++g) {
       points_.clear();
@@ -202,25 +328,8 @@ class Engine {
         out.segment_torque_W[i] += (l.cop_W - com).cross(l.force_W) + Vec3(0.0, 0.0, l.free_moment_nm);
       }
     }
-
-    const ResidualWrench res = world_.residual().wrench();  // a copy: the step check steps the world again
-    for (std::size_t i = 0; i < 6; ++i) {
-      out.residual[i] = res.component[i];
-      out.saturated[i] = res.saturated[i];
-    }
-    out.residual_force_W = res.force_W;
-    out.residual_torque_W = res.torque_W;
-    out.pelvis_velocity_W = world_.linear_velocity_W(root);
-    out.pelvis_angular_velocity_W = world_.angular_velocity_W(root);
-    out.motor_over_limit = config_.unlimited_motors && (out.tau_nm.array().abs() > params_.dynamics.motor_fmax_nm).any();
-    out.checked = check;
-    out.check_rad = out.check_contact_rad = out.check_contact_grf_n = kNaN;
-    if (check) check_step(out, res, dt);
-    world_.pose(out.achieved);
-    return out;
   }
 
- private:
   // Rewind, switch the motors off, apply what they did as plain torques, step again: once with the
   // ground forces of the step applied as plain loads too (contacts off: an identity, round-off only),
   // and in contact mode once more with the contacts solved again (where a foot's several contacts can
@@ -286,6 +395,11 @@ class Engine {
   std::vector<Vec3> points_, forces_;
   std::vector<int> segments_of_ground_;
   std::map<int, int> ground_index_;  // segment -> its place in segments_of_ground_
+  std::vector<Mat3> axes_W_;              // per joint, the last step's DOF rate axes in world (columns)
+  std::vector<Vec3> anchor_W_;            // per joint, its centre on the child at the last step's start
+  std::vector<Vec3> anchor_parent_W_;     // per joint, its centre on the parent then
+  std::vector<Vec3> delta_force_, delta_torque_;  // add_loads: per joint, what the loads change
+  bool pending_check_ = false;            // defer_check: this step's check waits for add_loads
 };
 
 bool arm_joint(const Joint& j) {
@@ -410,6 +524,7 @@ struct InverseDynamicsSolver::Impl {
   std::unique_ptr<Engine> engine;
   std::unique_ptr<Engine> held;                         // Support::Distributed
   std::unique_ptr<GroundForceDistributor> distributor;  // Support::Distributed
+  bool one_pass = false;                                // Support::Distributed: the loads added to the held pass
   Pose current;                                         // the target of the last step (frame k)
   int steps = 0;
   double rate_hz = 0.0;
@@ -426,8 +541,11 @@ InverseDynamicsSolver::InverseDynamicsSolver(const BodyModel& model, const Param
   c.contacts = options.support == Support::Contact;
   c.plate_min_force_n = options.support == Support::Distributed ? kVirtualPlateMinForceN : options.plate_min_force_n;
   if (options.support == Support::Distributed) {
+    // One pass (the default): the held pass's world carries the step check of the loaded frame.
     Engine::Config h = c;
-    h.step_check_every = 0;
+    m.one_pass = options.unlimited_motors && !options.distributed_second_pass;
+    h.step_check_every = m.one_pass ? c.step_check_every : 0;
+    h.defer_check = m.one_pass;
     m.held = std::make_unique<Engine>(model, m.params, h);
   }
   m.engine = std::make_unique<Engine>(model, m.params, c);
@@ -468,11 +586,15 @@ const IdFrame& InverseDynamicsSolver::step(const IdStepInput& input) {
     const IdFrame& h = m.held->step(k, input, {});
     // 2. That wrench shared out over the sole points.
     m.distributor->step(m.current, *input.next, h.residual_force_W, h.residual_torque_W);
-    // 3. The step again with the feet's loads applied; the residual keeps what they could not carry.
+    // 3. The feet's loads applied (added to the held pass's frame, or the step again with them); the
+    // residual keeps what they could not carry.
     IdFrame& f = m.engine->frame();
     f.virtual_plates = m.distributor->feet();
     f.unmatched = m.distributor->unmatched();
-    m.engine->step(k, input, m.distributor->feet());
+    if (m.one_pass)
+      m.engine->add_loads(*m.held, m.distributor->feet());
+    else
+      m.engine->step(k, input, m.distributor->feet());
     // Saturated: beyond the contact-mode residual's limit on one of its enabled DOF.
     for (std::size_t i = 0; i < 6; ++i) {
       const double lim = m.params.residual.limit[i];

@@ -73,6 +73,11 @@ struct IdOptions {
   // Every n-th step is checked by rewinding and stepping again with the recovered torques and no
   // motors (0: no check).
   int step_check_every = 10;
+  // Support::Distributed with unlimited motors: the motion is prescribed, so the feet's loads change
+  // the held pass's torques linearly (each joint above a loaded foot takes the load's moment about its
+  // centre, the residual what the feet do not carry); that is one dense pass a step. true: step the
+  // world a second time with the loads applied, the reference the one pass is tested against.
+  bool distributed_second_pass = false;
 };
 
 // A virtual plate of the distributed contact model is applied down to this force (N); recorded plates
