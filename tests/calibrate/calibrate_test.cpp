@@ -163,6 +163,25 @@ TEST(Calibrate, CmuWalkFitsWithinTenMillimetres) {
   }
 }
 
+// The size updates run the two halves of their frames on two threads, summed in a fixed order: one
+// thread and two give the same calibration bit for bit.
+TEST(Calibrate, OneThreadAndTwoGiveTheSameSubject) {
+  HDM_SHARED_FILE_OR_SKIP(path, "cmu-02_01-walk/examples/cooper-motion.c3d");
+  const Trial trial = read_trial(path);
+  CalibrationOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const CalibrationResult a = calibrate_subject(default_model_spec(), trial.markers, nullptr, Params{}, one);
+  const CalibrationResult b = calibrate_subject(default_model_spec(), trial.markers, nullptr, Params{}, two);
+  std::printf("CMU 02_01 calibrated on one core in %.2f s, on two in %.2f s; marker RMS %.4f / %.4f mm\n", a.seconds, b.seconds,
+              a.marker_rms_m * 1e3, b.marker_rms_m * 1e3);
+  EXPECT_EQ(a.marker_rms_m, b.marker_rms_m);
+  EXPECT_EQ(a.marker_rms_m_start, b.marker_rms_m_start);
+  EXPECT_EQ(a.rms_by_round_m, b.rms_by_round_m);
+  ASSERT_EQ(a.scale_factors.size(), b.scale_factors.size());
+  for (const auto& [name, factor] : a.scale_factors) EXPECT_EQ(factor, b.scale_factors.at(name)) << name;
+}
+
 TEST(Calibrate, OpenSimSubject01WithItsOwnMarkerNames) {
   HDM_SHARED_FILE_OR_SKIP(walk, "opensim-gait2354-subject01/Pipelines/Gait2354_Simbody/subject01_walk1.trc");
   HDM_SHARED_FILE_OR_SKIP(still, "opensim-gait2354-subject01/Pipelines/Gait2354_Simbody/subject01_static.trc");

@@ -38,7 +38,7 @@ double mean_angle_error(const FitResult& fit, const std::vector<Pose>& truth) {
 
 // Wall time (s) of the whole analysis as `hdm analyze TRIAL -o DIR` runs it with its defaults: read,
 // choose the marker set, calibrate, fit, dynamics, replays, energetics, every output and the report.
-double analyze_seconds(const std::string& trial_path, const Params& params) {
+double analyze_seconds(const std::string& trial_path, const Params& params, const AnalysisOptions& ao) {
   const std::string dir = (std::filesystem::temp_directory_path() / fmt::format("hdm-bench-analyze-{}", getpid())).string();
   const auto t0 = std::chrono::steady_clock::now();
   {
@@ -46,7 +46,6 @@ double analyze_seconds(const std::string& trial_path, const Params& params) {
     const Trial trial = read_trial(trial_path);
     ModelSpec spec = default_model_spec();
     const MarkersetChoice markerset = choose_trial_markerset(spec, "", trial, params);
-    AnalysisOptions ao;
     AnalysisResult r = analyze_trial(spec, trial, nullptr, params, ao);
     r.markerset = markerset.describe();
     const AnalysisContext context{trial_path, "", {}};
@@ -130,20 +129,24 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
   // torques). Without a torque at a limit both solve the same equations, but a foot's contact split need not be unique.
   // The dense fit through the recipe hdm id runs (filter, floor), without the checks and the replay.
   DynamicsOptions id_shipped;
+  id_shipped.id.support = Support::Contact;  // the paper's support: the default is the distributed one (below)
   id_shipped.id.step_check_every = 0;
   id_shipped.replay = false;
   DynamicsOptions id_plain = id_shipped;
   id_plain.id.unlimited_motors = false;
   DynamicsOptions id_distributed = id_shipped;
-  id_distributed.id.support = Support::Distributed;
+  id_distributed.id.support = IdOptions{}.support;  // the default
   IdResult is, ip;
-  double id_fps = 0.0, id_fps_plain = 0.0, id_fps_distributed = 0.0;
+  DynamicsOptions id_two_pass = id_distributed;  // the distributed support's reference: a second dense pass
+  id_two_pass.id.distributed_second_pass = true;
+  double id_fps = 0.0, id_fps_plain = 0.0, id_fps_distributed = 0.0, id_fps_two_pass = 0.0;
   for (int i = 0; i < o.repeats; ++i) {
     is = run_dynamics(model, params, fs.track, id_shipped).id;
     id_fps = std::max(id_fps, is.fps);
     ip = run_dynamics(model, params, fs.track, id_plain).id;
     id_fps_plain = std::max(id_fps_plain, ip.fps);
     id_fps_distributed = std::max(id_fps_distributed, run_dynamics(model, params, fs.track, id_distributed).id.fps);
+    id_fps_two_pass = std::max(id_fps_two_pass, run_dynamics(model, params, fs.track, id_two_pass).id.fps);
   }
   const int id_steps_compared = std::min(is.steps(), ip.steps());
   const Eigen::MatrixXd id_diff = (is.tau_nm.topRows(id_steps_compared) - ip.tau_nm.topRows(id_steps_compared)).cwiseAbs();
@@ -156,7 +159,7 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
     if (id_diff.row(k).maxCoeff() > 1.0) id_first_difference = k;
   // The whole analysis, as hdm analyze runs it on this trial (a file; the synthetic walk is written to
   // one first), best of the repeats.
-  double analyze_s = 0.0;
+  double analyze_s = 0.0, analyze_s_before = 0.0;
   {
     std::string path = trial_name;
     std::string made;
@@ -168,10 +171,17 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
       write_trial(made, walk);
       path = made;
     }
-    if (log) log("the whole analysis (hdm analyze)...");
+    if (log) log("the whole analysis (hdm analyze), and as it ran before the performance work...");
+    // Before: a ball joint per marker, the distributed support's second dense pass, one core.
+    AnalysisOptions before;
+    before.fit.fold_marker_links = false;
+    before.calibration.threads = 1;
+    before.dynamics.id.distributed_second_pass = true;
     for (int i = 0; i < o.repeats; ++i) {
-      const double t = analyze_seconds(path, params);
+      const double t = analyze_seconds(path, params, AnalysisOptions{});
       analyze_s = i == 0 ? t : std::min(analyze_s, t);
+      const double tb = analyze_seconds(path, params, before);
+      analyze_s_before = i == 0 ? tb : std::min(analyze_s_before, tb);
     }
     if (!made.empty()) std::filesystem::remove(made);
   }
@@ -205,7 +215,7 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
       {"id_speedup", id_fps / id_fps_plain},
       {"id_fps_distributed", id_fps_distributed},
       {"id_configuration", "dense dWorldStep, contact, tracking motors without force limit"},
-      {"id_configuration_distributed", "the distributed contact model: two dense passes and a least-squares split"},
+      {"id_configuration_distributed", "the distributed contact model (the default): the pelvis held in one dense pass, its wrench shared over the soles by least squares, the loads added to that pass"},
       {"id_configuration_plain", "dense dWorldStep, contact, force-limited tracking motors (the paper)"},
       {"id_max_torque_difference_nm", id_torque_diff},
       {"id_rms_torque_difference_nm", id_torque_diff_rms},
@@ -249,7 +259,12 @@ nlohmann::json run_benchmark(const BenchmarkOptions& o, const std::function<void
       {"id_fps_default", id_fps_distributed},
       {"id_configuration_default", "the default support (distributed)"},
       {"id_default_speedup", id_fps_distributed / id_fps_plain},
+      {"id_fps_default_two_pass", id_fps_two_pass},
+      {"id_one_pass_speedup", id_fps_distributed / id_fps_two_pass},
       {"analyze_s", analyze_s},
+      {"analyze_s_before", analyze_s_before},
+      {"analyze_configuration_before", "ball-joint marker links, the distributed support's second dense pass, calibration on one core"},
+      {"analyze_speedup", analyze_s_before / analyze_s},
       {"peak_rss_mb", peak_rss_mb()}};
   figures.update(stream);
   return figures;
@@ -279,14 +294,18 @@ std::string benchmark_text(const nlohmann::json& j, int repeats) {
   out += fmt::format("inverse dynamics with contact, one thread, best of {}:\n", repeats);
   out += fmt::format("  shipped (dense, motors without force limit):  {:7.0f} frames/s\n", j["id_fps"].get<double>());
   out += fmt::format("  plain   (dense, force-limited motors, paper): {:7.0f} frames/s\n", j["id_fps_plain"].get<double>());
-  out += fmt::format("  distributed contact model (--support distributed): {:7.0f} frames/s\n", j["id_fps_distributed"].get<double>());
+  out += fmt::format("  distributed contact model (the default, one pass): {:7.0f} frames/s; with its second dense pass {:7.0f} ({:.2f}x)\n",
+                     j["id_fps_distributed"].get<double>(), j["id_fps_default_two_pass"].get<double>(), j["id_one_pass_speedup"].get<double>());
   out += fmt::format(
       "  speed-up {:.2f}x; torque difference RMS {:.3g} N m, largest {:.3g} N m, first over 1 N m at step {} ({} steps needed more "
       "than the plain limit; the rest is the contact split, which need not be unique)\n",
       j["id_speedup"].get<double>(), j["id_rms_torque_difference_nm"].get<double>(), j["id_max_torque_difference_nm"].get<double>(),
       j["id_first_step_differing_by_1_nm"].get<int>(), j["id_motor_over_limit_steps"].get<int>());
-  out += fmt::format("whole analysis (hdm analyze: calibration, fit, dynamics, replays, outputs), best of {}: {:.3f} s; peak RSS {:.0f} MB\n",
-                     repeats, j["analyze_s"].get<double>(), j["peak_rss_mb"].get<double>());
+  out += fmt::format(
+      "whole analysis (hdm analyze: calibration, fit, dynamics, replays, outputs), best of {}: {:.3f} s; before the performance work "
+      "(ball-joint links, two passes, one core) {:.3f} s ({:.2f}x); peak RSS {:.0f} MB\n",
+      repeats, j["analyze_s"].get<double>(), j["analyze_s_before"].get<double>(), j["analyze_speedup"].get<double>(),
+      j["peak_rss_mb"].get<double>());
   if (j.contains("stream_p50_ms"))
     for (const char* suffix : {"", "_240", "_480"}) {
       const std::string s(suffix);
