@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "hdm/calibrate/calibrate.h"
 #include "hdm/dynamics/inverse_dynamics.h"
@@ -75,6 +76,31 @@ TEST(MarkerFolding, TheSyntheticWalkFitsAsWithBallJoints) {
   EXPECT_LT(g.worst_rad, 2e-3) << g.worst_dof << " frame " << g.worst_frame;
   EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, 2e-5);
   EXPECT_TRUE(p.folded.settled);
+}
+
+// Gaps and jumps release a marker's link and tie it again: its segment's folded mass and origin are
+// made again each time, and the fit still follows the ball-joint one.
+TEST(MarkerFolding, GapsAndJumpsRefoldTheSegments) {
+  const BodyModel model = BodyModel::compile(default_model_spec());
+  SyntheticTrial walk = synthesize_walk(model, WalkOptions{});
+  MarkerData& m = walk.markers;
+  const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  // A heel marker gone for 30 frames, the right hand's markers for 10 (the segment has none left), and
+  // a thigh marker that jumps 20 cm for 3 frames.
+  auto column = [&](const char* name) { return *m.find(name); };
+  for (int f = 40; f < 70; ++f) m.at(f, column("LHEE")) = nan;
+  for (const char* name : {"RWRA", "RWRB", "RFIN"})
+    if (m.find(name))
+      for (int f = 100; f < 110; ++f) m.at(f, column(name)) = nan;
+  for (int f = 150; f < 153; ++f) m.at(f, column("RTHI")) += Vec3(0.2, 0.0, 0.0);
+  const Pair p = fit_both(model, m);
+  report("synthetic walk with gaps and a jump", model, p);
+  EXPECT_GT(p.folded.frames_flagged, 40);
+  EXPECT_EQ(p.folded.frames_flagged, p.rows.frames_flagged);
+  const Agreement g = agreement(model, p.folded, p.rows);
+  EXPECT_LT(g.rms_rad, 1e-4);
+  EXPECT_LT(g.worst_rad, 5e-3) << g.worst_dof << " frame " << g.worst_frame;
+  EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, 2e-5);
 }
 
 TEST(MarkerFolding, TheCmuWalkFitsAsWithBallJoints) {
