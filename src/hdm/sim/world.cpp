@@ -26,7 +26,8 @@ void set_body_pose(dBodyID b, const Vec3& p, const Mat3& R, const Vec3& origin_S
   dBodySetQuaternion(b, dq);
 }
 
-// The segment's frame of a body whose origin sits at origin_S in it.
+// A body's rotation, its segment's (moving the body's origin does not turn it); and the segment's
+// origin and its velocity for a body whose origin sits at origin_S in the segment's frame.
 Mat3 body_rotation(dBodyID b) {
   return quat_of(b).normalized().toRotationMatrix();
 }
