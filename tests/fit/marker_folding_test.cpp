@@ -58,23 +58,24 @@ Pair fit_both(const BodyModel& model, const MarkerData& markers) {
   return Pair{fit_poses(model, markers, Params{}, folded), fit_poses(model, markers, Params{}, rows)};
 }
 
-void report(const char* what, const BodyModel& model, const Pair& p) {
+// Prints how far the two fits are apart and checks it: angles within rms_rad RMS and worst_rad at
+// any DOF and frame, marker RMS within marker_m.
+void expect_agree(const char* what, const BodyModel& model, const Pair& p, double rms_rad, double worst_rad, double marker_m) {
   const Agreement g = agreement(model, p.folded, p.rows);
   std::printf("%s: folded vs ball-joint links: angles %.2e rad RMS, worst %.2e rad (%s, frame %d); marker RMS %.4f vs %.4f mm; "
               "settle %d vs %d steps; %.0f vs %.0f frames/s\n",
               what, g.rms_rad, g.worst_rad, g.worst_dof.c_str(), g.worst_frame, p.folded.marker_rms_m * 1e3, p.rows.marker_rms_m * 1e3,
               p.folded.settle_steps, p.rows.settle_steps, p.folded.fps, p.rows.fps);
+  EXPECT_LT(g.rms_rad, rms_rad);
+  EXPECT_LT(g.worst_rad, worst_rad) << g.worst_dof << " frame " << g.worst_frame;
+  EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, marker_m);
 }
 
 TEST(MarkerFolding, TheSyntheticWalkFitsAsWithBallJoints) {
   const BodyModel model = BodyModel::compile(default_model_spec());
   const SyntheticTrial walk = synthesize_walk(model, WalkOptions{});
   const Pair p = fit_both(model, walk.markers);
-  report("synthetic walk", model, p);
-  const Agreement g = agreement(model, p.folded, p.rows);
-  EXPECT_LT(g.rms_rad, 1e-4);
-  EXPECT_LT(g.worst_rad, 2e-3) << g.worst_dof << " frame " << g.worst_frame;
-  EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, 2e-5);
+  expect_agree("synthetic walk", model, p, 1e-4, 2e-3, 2e-5);
   EXPECT_TRUE(p.folded.settled);
 }
 
@@ -94,13 +95,9 @@ TEST(MarkerFolding, GapsAndJumpsRefoldTheSegments) {
       for (int f = 100; f < 110; ++f) m.at(f, column(name)) = nan;
   for (int f = 150; f < 153; ++f) m.at(f, column("RTHI")) += Vec3(0.2, 0.0, 0.0);
   const Pair p = fit_both(model, m);
-  report("synthetic walk with gaps and a jump", model, p);
+  expect_agree("synthetic walk with gaps and a jump", model, p, 1e-4, 5e-3, 2e-5);
   EXPECT_GT(p.folded.frames_flagged, 40);
   EXPECT_EQ(p.folded.frames_flagged, p.rows.frames_flagged);
-  const Agreement g = agreement(model, p.folded, p.rows);
-  EXPECT_LT(g.rms_rad, 1e-4);
-  EXPECT_LT(g.worst_rad, 5e-3) << g.worst_dof << " frame " << g.worst_frame;
-  EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, 2e-5);
 }
 
 TEST(MarkerFolding, TheCmuWalkFitsAsWithBallJoints) {
@@ -108,11 +105,7 @@ TEST(MarkerFolding, TheCmuWalkFitsAsWithBallJoints) {
   const Trial trial = read_trial(path);
   const BodyModel model = BodyModel::compile(default_model_spec());
   const Pair p = fit_both(model, trial.markers);
-  report("CMU 02_01", model, p);
-  const Agreement g = agreement(model, p.folded, p.rows);
-  EXPECT_LT(g.rms_rad, 1e-3);
-  EXPECT_LT(g.worst_rad, 2e-2) << g.worst_dof << " frame " << g.worst_frame;
-  EXPECT_NEAR(p.folded.marker_rms_m, p.rows.marker_rms_m, 5e-5);
+  expect_agree("CMU 02_01", model, p, 1e-3, 2e-2, 5e-5);
 }
 
 // Inverse dynamics (the default support) of both fits of a calibrated subject: the torques differ by

@@ -31,38 +31,34 @@ constexpr int kPoseDim = 6;              // root position and rotation increment
 constexpr double kLimitMargin = 0.1;     // rad beyond a joint's range before the size update penalises it
 constexpr double kUnseenDofSigma = 1.0;  // rad: how loosely each frame's angles are tied to the pose fit's
 
-// Runs body(0) and body(1), the two halves of some per-frame work, on two threads when threads > 1.
-// Each half sums into its own accumulators and the caller adds them in a fixed order, so the answer
-// is the same bit for bit with one thread or two.
+// Runs body(h, begin, end) for the two halves h = 0, 1 of frames [0, n), on two threads when
+// threads > 1. Each half sums into its own accumulators and the caller adds them in a fixed order, so
+// the answer is the same bit for bit with one thread or two.
 template <class Body>
-void for_both_halves(int threads, Body&& body) {
+void for_both_halves(int threads, std::size_t n, Body&& body) {
+  const std::size_t mid = n / 2;
+  auto half = [&](std::size_t h) { h == 0 ? body(std::size_t{0}, std::size_t{0}, mid) : body(std::size_t{1}, mid, n); };
   if (threads <= 1) {
-    body(0);
-    body(1);
+    half(0);
+    half(1);
     return;
   }
   std::exception_ptr failed;
   std::thread second([&] {
     try {
-      body(1);
+      half(1);
     } catch (...) {
       failed = std::current_exception();
     }
   });
   try {
-    body(0);
+    half(0);
   } catch (...) {
     second.join();
     throw;
   }
   second.join();
   if (failed) std::rethrow_exception(failed);
-}
-
-// Frames [begin, end) of half h of n frames.
-std::pair<std::size_t, std::size_t> half_range(std::size_t n, std::size_t h) {
-  const std::size_t mid = n / 2;
-  return h == 0 ? std::pair{std::size_t{0}, mid} : std::pair{mid, n};
 }
 
 double median(std::vector<double> v) {
@@ -210,10 +206,9 @@ class SizeFit {
       std::vector<Eigen::VectorXd> gp(nf);
       JointAnchors anchors;
       scaling_.anchors(s_, anchors);
-      for_both_halves(o_.threads, [&](std::size_t h) {
+      for_both_halves(o_.threads, nf, [&](std::size_t h, std::size_t begin, std::size_t end) {
         Hss_half[h] = Eigen::MatrixXd::Zero(nsh_, nsh_);
         gs_half[h] = Eigen::VectorXd::Zero(nsh_);
-        const auto [begin, end] = half_range(nf, h);
         for (std::size_t f = begin; f < end; ++f) linearize(frames_[f], anchors, Hpp[f], Hps[f], gp[f], Hss_half[h], gs_half[h]);
       });
       Eigen::MatrixXd Hss = Hss_half[0] + Hss_half[1];
@@ -229,10 +224,9 @@ class SizeFit {
         std::vector<Eigen::VectorXd> y(nf);                // (Hpp + damping)^-1 gp
         std::array<Eigen::MatrixXd, 2> S_half;             // each half's - sum Hps^T A^-1 Hps (lower triangle)
         std::array<Eigen::VectorXd, 2> b_half;
-        for_both_halves(o_.threads, [&](std::size_t h) {
+        for_both_halves(o_.threads, nf, [&](std::size_t h, std::size_t begin, std::size_t end) {
           S_half[h] = Eigen::MatrixXd::Zero(nsh_, nsh_);
           b_half[h] = Eigen::VectorXd::Zero(nsh_);
-          const auto [begin, end] = half_range(nf, h);
           for (std::size_t f = begin; f < end; ++f) {
             Eigen::MatrixXd A = Hpp[f];
             A.diagonal() += lambda * (Hpp[f].diagonal().array() + 1e-9).matrix();
@@ -258,8 +252,7 @@ class SizeFit {
         std::vector<Vec3> off_new = offsets_;
         for (int m = 0; m < nm_; ++m) off_new[static_cast<std::size_t>(m)] += ds.segment<3>(ns_ + 3 * m);
         std::vector<Pose> poses_new(nf);
-        for_both_halves(o_.threads, [&](std::size_t h) {
-          const auto [begin, end] = half_range(nf, h);
+        for_both_halves(o_.threads, nf, [&](std::size_t, std::size_t begin, std::size_t end) {
           for (std::size_t f = begin; f < end; ++f) {
             const Eigen::VectorXd dp = -(y[f] + inv[f].solve(Hps[f] * ds));
             poses_new[f] = perturbed(frames_[f].pose, dp);
@@ -570,10 +563,9 @@ class SizeFit {
     JointAnchors anchors;
     scaling_.anchors(s, anchors);
     std::array<double, 2> half{0.0, 0.0};
-    for_both_halves(o_.threads, [&](std::size_t h) {
+    for_both_halves(o_.threads, frames_.size(), [&](std::size_t h, std::size_t begin, std::size_t end) {
       SegmentPoses sp;
       Eigen::VectorXd r;
-      const auto [begin, end] = half_range(frames_.size(), h);
       for (std::size_t f = begin; f < end; ++f) {
         residuals(frames_[f], anchors, poses ? (*poses)[f] : frames_[f].pose, offsets, r, sp);
         half[h] += r.squaredNorm();
@@ -923,9 +915,9 @@ CalibrationResult calibrate_subject(const ModelSpec& start, const MarkerData& mo
     if (small_gain) break;
   }
   // A calibration never hands back a model that fits worse than the one it started from (a start that
-  // already is the subject, as for a synthetic trial made with it): when the start's quick fit comes
-  // within 2x of the best round (the quick solver fits a little differently), the start is fitted
-  // densely and kept if it beats every round.
+  // already is the subject, as for a synthetic trial made with it): when the start's fit comes within
+  // 2x of the best round, the start is fitted again with the subject's mass and height (the first fit
+  // was made without them, and the fit's physics feels the mass) and kept if it beats every round.
   if (start_fit.marker_rms_m < 2.0 * best) {
     const Eigen::VectorXd ones = Eigen::VectorXd::Ones(scaling.size());
     FitResult start_dense = fit_poses(BodyModel::compile(subject_spec(ones, templ)), motion, params, o.fit);

@@ -45,8 +45,8 @@ class Engine {
     double plate_min_force_n = 20.0;
     bool unlimited_motors = true;
     int step_check_every = 0;
-    // The step check of a checked step waits for check_loaded(): the distributed support's held pass,
-    // whose world the one-pass frame is checked on.
+    // The step check of a checked step waits for add_loads() of the engine given this one as `held`:
+    // the distributed support's held pass, whose world the one-pass frame is checked on.
     bool defer_check = false;
   };
 

@@ -7,7 +7,7 @@
 
 namespace hdm {
 
-using detail::quat_of;
+using detail::rotation_of;
 using detail::vec_of;
 
 namespace {
@@ -125,10 +125,7 @@ MarkerTethers::~MarkerTethers() {
   for (const Impl::Carrier& c : m.carriers) {
     dBodyID b = m.ode->bodies[c.segment];
     detail::move_body_origin(*m.ode, c.segment, Vec3::Zero());
-    dMass mass;
-    const Mat3& I = c.inertia_S;
-    dMassSetParameters(&mass, c.mass_kg, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
-    dBodySetMass(b, &mass);
+    detail::set_body_mass(b, c.mass_kg, c.inertia_S);
     dBodySetGravityMode(b, 1);
     dBodySetGyroscopicMode(b, 1);
   }
@@ -186,9 +183,7 @@ void MarkerTethers::Impl::fold(Carrier& c, double dt) {
   Mat3 I = c.inertia_O_S;
   for (std::size_t t : c.tethers)
     if (tethers[t].tied) I += w * point_inertia(tethers[t].offset_S - origin_S);
-  dMass dm;
-  dMassSetParameters(&dm, mass, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
-  dBodySetMass(ode->bodies[c.segment], &dm);
+  detail::set_body_mass(ode->bodies[c.segment], mass, I);
   detail::move_body_origin(*ode, c.segment, origin_S);
   c.changed = false;
 }
@@ -199,7 +194,7 @@ void MarkerTethers::Impl::before_step(double dt) {
   for (Carrier& c : carriers) {
     if (c.changed || new_dt) fold(c, dt);
     dBodyID b = ode->bodies[c.segment];
-    const Mat3 R = quat_of(b).normalized().toRotationMatrix();
+    const Mat3 R = rotation_of(b);
     const Vec3 p = vec_of(dBodyGetPosition(b));
     const Vec3 v = vec_of(dBodyGetLinearVel(b));
     const Vec3 omega = vec_of(dBodyGetAngularVel(b));

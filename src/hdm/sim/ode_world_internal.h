@@ -43,4 +43,15 @@ inline Quat quat_of(dBodyID b) {
   return {q[0], q[1], q[2], q[3]};
 }
 
+inline Mat3 rotation_of(dBodyID b) {
+  return quat_of(b).normalized().toRotationMatrix();
+}
+
+// A body's mass and its inertia about its origin (body frame).
+inline void set_body_mass(dBodyID b, double mass_kg, const Mat3& I) {
+  dMass m;
+  dMassSetParameters(&m, mass_kg, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
+  dBodySetMass(b, &m);
+}
+
 }  // namespace hdm::detail

@@ -105,7 +105,7 @@ void Residual::before_step(double dt) {
     return;
   }
   const Vec3 p = vec_of(dBodyGetPosition(m.pelvis));
-  const Mat3 R = quat_of(m.pelvis).normalized().toRotationMatrix();
+  const Mat3 R = detail::rotation_of(m.pelvis);
   const Vec3 e_lin = m.p - p;
   Mat3 R_target = m.R.toRotationMatrix();
   // Without a yaw residual the body may turn about the vertical as its feet make it; pitch and roll

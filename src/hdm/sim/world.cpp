@@ -12,7 +12,7 @@
 namespace hdm {
 
 using detail::param_id;
-using detail::quat_of;
+using detail::rotation_of;
 using detail::vec_of;
 
 namespace {
@@ -26,11 +26,8 @@ void set_body_pose(dBodyID b, const Vec3& p, const Mat3& R, const Vec3& origin_S
   dBodySetQuaternion(b, dq);
 }
 
-// A body's rotation, its segment's (moving the body's origin does not turn it); and the segment's
-// origin and its velocity for a body whose origin sits at origin_S in the segment's frame.
-Mat3 body_rotation(dBodyID b) {
-  return quat_of(b).normalized().toRotationMatrix();
-}
+// The segment's origin and its velocity for a body whose origin sits at origin_S in the segment's
+// frame (moving the body's origin does not turn it: the body's rotation is the segment's).
 Vec3 segment_origin_W(dBodyID b, const Mat3& R, const Vec3& origin_S) {
   return vec_of(dBodyGetPosition(b)) - R * origin_S;
 }
@@ -78,7 +75,7 @@ void detail::move_body_origin(OdeWorld& ode, std::size_t i, const Vec3& origin_S
     if (n == saved.size()) fail("move_body_origin: segment {} has more than {} structural joints", i, saved.size());
     saved[n++] = Anchors{j, type, vec_of(a1), vec_of(a2)};
   }
-  const Vec3 d = body_rotation(b) * d_S;
+  const Vec3 d = rotation_of(b) * d_S;
   const Vec3 p = vec_of(dBodyGetPosition(b)) + d;
   const Vec3 v = vec_of(dBodyGetLinearVel(b)) + vec_of(dBodyGetAngularVel(b)).cross(d);
   dBodySetPosition(b, p.x(), p.y(), p.z());
@@ -196,10 +193,7 @@ void World::Impl::build() {
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const Segment& s = segs[i];
     dBodyID b = dBodyCreate(ode.world);
-    dMass mass;
-    const Mat3& I = s.mass.inertia_kg_m2;
-    dMassSetParameters(&mass, s.mass.mass_kg, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
-    dBodySetMass(b, &mass);
+    detail::set_body_mass(b, s.mass.mass_kg, s.mass.inertia_kg_m2);
     set_body_pose(b, ref.p_W[i], ref.R_W[i], Vec3::Zero());
     dBodySetData(b, reinterpret_cast<void*>(static_cast<std::intptr_t>(i)));
     ode.bodies[i] = b;
@@ -342,7 +336,7 @@ void World::segment_poses(SegmentPoses& out) const {
   out.p_W.resize(bodies.size());
   out.R_W.resize(bodies.size());
   for (std::size_t i = 0; i < bodies.size(); ++i) {
-    out.R_W[i] = body_rotation(bodies[i]);
+    out.R_W[i] = rotation_of(bodies[i]);
     out.p_W[i] = segment_origin_W(bodies[i], out.R_W[i], impl_->ode.origin_S[i]);
   }
 }
@@ -366,11 +360,11 @@ Pose World::pose() const {
 
 Vec3 World::position_W(int segment) const {
   dBodyID b = impl_->ode.bodies.at(static_cast<std::size_t>(segment));
-  return segment_origin_W(b, body_rotation(b), impl_->ode.origin_S[static_cast<std::size_t>(segment)]);
+  return segment_origin_W(b, rotation_of(b), impl_->ode.origin_S[static_cast<std::size_t>(segment)]);
 }
 Vec3 World::linear_velocity_W(int segment) const {
   dBodyID b = impl_->ode.bodies.at(static_cast<std::size_t>(segment));
-  return segment_velocity_W(b, body_rotation(b), impl_->ode.origin_S[static_cast<std::size_t>(segment)]);
+  return segment_velocity_W(b, rotation_of(b), impl_->ode.origin_S[static_cast<std::size_t>(segment)]);
 }
 Vec3 World::angular_velocity_W(int segment) const {
   return vec_of(dBodyGetAngularVel(impl_->ode.bodies.at(static_cast<std::size_t>(segment))));
@@ -416,8 +410,8 @@ void World::Impl::update_joint_motors(double dt) {
   const auto& js = model.joints();
   for (std::size_t j = 0; j < js.size(); ++j) {
     const Joint& jt = js[j];
-    const Mat3 R_P = quat_of(ode.bodies[static_cast<std::size_t>(jt.parent)]).normalized().toRotationMatrix();
-    const Mat3 R_C = quat_of(ode.bodies[static_cast<std::size_t>(jt.child)]).normalized().toRotationMatrix();
+    const Mat3 R_P = rotation_of(ode.bodies[static_cast<std::size_t>(jt.parent)]);
+    const Mat3 R_C = rotation_of(ode.bodies[static_cast<std::size_t>(jt.child)]);
     double q[3] = {0, 0, 0};
     hdm::joint_angles(model, jt, R_P.transpose() * R_C, q);
     const int n = jt.dof_count;
@@ -620,7 +614,7 @@ double World::kinetic_energy_j() const {
   double e = 0.0;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const auto& mp = impl_->model.segments()[i].mass;
-    const Mat3 R = body_rotation(bodies[i]);
+    const Mat3 R = rotation_of(bodies[i]);
     const Vec3 v = segment_velocity_W(bodies[i], R, impl_->ode.origin_S[i]);
     const Vec3 w = vec_of(dBodyGetAngularVel(bodies[i]));
     e += 0.5 * mp.mass_kg * v.squaredNorm() + 0.5 * w.dot(R * mp.inertia_kg_m2 * R.transpose() * w);
@@ -668,7 +662,7 @@ void World::restore_state(const WorldState& state) {
     const auto& b = state.bodies[i];
     const dQuaternion q{b[3], b[4], b[5], b[6]};
     dBodySetQuaternion(bodies[i], q);
-    const Vec3 o = body_rotation(bodies[i]) * impl_->ode.origin_S[i];
+    const Vec3 o = rotation_of(bodies[i]) * impl_->ode.origin_S[i];
     const Vec3 w{b[10], b[11], b[12]};
     const Vec3 p = Vec3{b[0], b[1], b[2]} + o, v = Vec3{b[7], b[8], b[9]} + w.cross(o);
     dBodySetPosition(bodies[i], p.x(), p.y(), p.z());
