@@ -128,5 +128,37 @@ TEST(ExperimentCli, ReachingRanksTheTargetsAsThePaperDid) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/far.c3d"));
 }
 
+// Issue 23 item 4: contact mode's ankle strategy (balance.strategy = ankle) holds a model standing on
+// its flat feet with no pelvis residual at all, where the paper's residual springs carry some; a
+// strategy the parameters do not know is refused by name.
+TEST(ExperimentCli, AnkleStrategyHoldsAStandingModelWithoutThePelvisResidual) {
+  const std::string dir = test::temp_dir("ankle_strategy_cli");
+  ASSERT_EQ(test::run_hdm("synth --motion static --seconds 2 -o " + dir + "/stand.c3d").status, 0);
+  ASSERT_EQ(test::run_hdm("model write-default " + dir + "/model.toml").status, 0);
+  const std::string id = "id " + dir + "/stand.c3d --model " + dir + "/model.toml --support contact --no-replay --json ";
+  const test::CliRun ankle = test::run_hdm(id + "--set balance.strategy=ankle -o " + dir + "/ankle", false);
+  ASSERT_EQ(ankle.status, 0) << ankle.out;
+  const nlohmann::json a = nlohmann::json::parse(ankle.out);
+  const test::CliRun paper = test::run_hdm(id + "-o " + dir + "/residual", false);
+  ASSERT_EQ(paper.status, 0) << paper.out;
+  const nlohmann::json r = nlohmann::json::parse(paper.out);
+  std::printf("standing in contact mode: pelvis residual torque RMS %.3g N m (ankle strategy, feet flat in %.0f%% of their loaded steps, "
+              "largest ankle correction %.2g deg, tilt error at most %.2g rad) against %.3g N m (the paper's residual)\n",
+              a["residual_torque_rms_nm"].get<double>(), 100.0 * a["ankle_flat_fraction"].get<double>(),
+              a["ankle_correction_max_rad"].get<double>() * 180.0 / 3.141592653589793, a["pelvis_tilt_error_max_rad"].get<double>(),
+              r["residual_torque_rms_nm"].get<double>());
+  EXPECT_EQ(a["balance"], "ankle");
+  EXPECT_EQ(r["balance"], "residual");
+  EXPECT_TRUE(a["lost_track_frame"].is_null());
+  EXPECT_LT(a["residual_torque_rms_nm"].get<double>(), 1e-9);
+  EXPECT_GT(r["residual_torque_rms_nm"].get<double>(), 0.1);
+  EXPECT_GT(a["ankle_flat_fraction"].get<double>(), 0.9);
+  EXPECT_LT(a["pelvis_tilt_error_max_rad"].get<double>(), 0.01);
+  EXPECT_NEAR(a["mean_vertical_grf_over_weight"].get<double>(), 1.0, 0.01);
+  const test::CliRun bad = test::run_hdm(id + "--set balance.strategy=hip -o " + dir + "/bad", true);
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.out, HasSubstr("balance.strategy"));
+}
+
 }  // namespace
 }  // namespace hdm

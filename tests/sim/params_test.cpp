@@ -58,11 +58,14 @@ TEST(Params, FormatLoadsBackIdentically) {
   load_params_text(q, format_params(p), "formatted.toml");
   EXPECT_EQ(params_to_json(p), params_to_json(q));
   EXPECT_EQ(params_to_json(p)["fit"]["pose_motor_fmax_nm"], 1.0 / 3.0);
-  p.output.coordinates = "opensim";  // the one text parameter round-trips too
+  p.output.coordinates = "opensim";  // the text parameters round-trip too
+  p.balance.strategy = "ankle";
   load_params_text(q, format_params(p), "formatted.toml");
   EXPECT_EQ(q.output.coordinates, "opensim");
+  EXPECT_EQ(q.balance.strategy, "ankle");
   EXPECT_THROW(apply_param_override(q, "output.coordinates=osim"), Error);
-  EXPECT_EQ(param_table().size(), params_to_json(p).size() == 7 ? param_table().size() : 0u);
+  EXPECT_THROW(apply_param_override(q, "balance.strategy=hip"), Error);
+  EXPECT_EQ(param_table().size(), params_to_json(p).size() == 8 ? param_table().size() : 0u);
 }
 
 TEST(Params, ErrorsNameTheKey) {

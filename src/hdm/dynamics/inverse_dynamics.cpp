@@ -64,6 +64,17 @@ class Engine {
     world_.set_stops_enabled(stops_);
     if (config.contacts) {
       world_.residual().set_dofs(params.residual.enabled, params.residual.limit);
+      ankle_strategy_ = params.balance.strategy == "ankle";
+      if (ankle_strategy_) {
+        world_.residual().set_dead_band(params.balance.fallback_tilt_rad);
+        for (const ContactGroup& g : model.contact_groups()) {
+          const int j = g.segments.empty() ? -1 : model.segments()[static_cast<std::size_t>(g.segments.front())].parent_joint;
+          if (j < 0) fail("balance.strategy = ankle: contact group '{}' has no joint above its first segment to balance with", g.name);
+          ankle_joint_.push_back(j);
+        }
+        offset_.assign(ankle_joint_.size(), Vec3::Zero());
+        share_.assign(ankle_joint_.size(), 0.0);
+      }
     } else {
       world_.residual().set_dofs({true, true, true, true, true, true}, {0, 0, 0, 0, 0, 0});
       world_.residual().set_springs(false);
@@ -116,7 +127,12 @@ class Engine {
     const int root = model_.root_segment();
     IdFrame& out = frame_;
     out.step = k;
-    world_.set_tracking_target(next);
+    if (ankle_strategy_) {
+      ankle_balance(next, input, dt);
+      world_.set_tracking_target(balance_target_);
+    } else {
+      world_.set_tracking_target(next);
+    }
     world_.residual().set_target(next.root_position_W, next.root_orientation_W, input.pelvis_velocity_W, input.pelvis_angular_velocity_W);
     loads_.clear();
     if (!config_.contacts) {
@@ -160,6 +176,7 @@ class Engine {
     }
 
     fill_ground(out);
+    if (ankle_strategy_) update_shares(out);
 
     const ResidualWrench res = world_.residual().wrench();  // a copy: the step check steps the world again
     for (std::size_t i = 0; i < 6; ++i) {
@@ -272,6 +289,65 @@ class Engine {
   }
 
  private:
+  // Contact mode's ankle strategy (Params::balance, docs/dynamics.md "Balance"). The pelvis's tilt
+  // error against the fitted tilt (heading apart) and its rate error give the turn the body should
+  // make this step, e dt / T + rate error dt^2 / T. With a foot flat on the floor, turning its ankle
+  // turns the body above it: each loaded foot's ankle target moves by that turn (its DOF through the
+  // joint's rate map), in proportion to the foot's share of the last step's ground force. The
+  // corrections accumulate over the stance and fade with balance.release_s once the foot is off.
+  void ankle_balance(const Pose& next, const IdStepInput& input, double dt) {
+    const Params::Balance& b = params_.balance;
+    const int root = model_.root_segment();
+    world_.segment_poses(segments_);
+    const Mat3& R = segments_.R_W[static_cast<std::size_t>(root)];
+    Vec3 e = log_so3(with_heading_of(next.root_orientation_W.toRotationMatrix(), R) * R.transpose());
+    Vec3 e_rate = input.pelvis_angular_velocity_W - world_.angular_velocity_W(root);
+    e.z() = 0.0;
+    e_rate.z() = 0.0;
+    const Vec3 turn = (dt / b.time_constant_s) * (e + dt * e_rate);
+    const Pose& now = frame_.achieved;
+    balance_target_ = next;
+    frame_.ankle_correction_rad = 0.0;
+    for (std::size_t f = 0; f < ankle_joint_.size(); ++f) {
+      const Joint& jt = model_.joints()[static_cast<std::size_t>(ankle_joint_[f])];
+      const int n = jt.dof_count;
+      if (share_[f] > b.min_load_share) {
+        // The foot stays, the shank turns by `turn`: the child-minus-parent rotation turns by -turn.
+        const Mat3& R_P = segments_.R_W[static_cast<std::size_t>(jt.parent)];
+        const Mat3 A = joint_rate_axes(model_, jt, now.q.data() + jt.first_dof);
+        const Small An = A.leftCols(n);
+        const Small G = (An.transpose() * An).inverse() * An.transpose();
+        const SmallVec dq = G * (R_P.transpose() * Vec3(-turn)) * share_[f];
+        for (int i = 0; i < n; ++i) offset_[f][i] += dq[i];
+      } else {
+        offset_[f] *= std::exp(-dt / b.release_s);
+      }
+      for (int i = 0; i < n; ++i) {
+        balance_target_.q[jt.first_dof + i] += offset_[f][i];
+        frame_.ankle_correction_rad = std::max(frame_.ankle_correction_rad, std::abs(offset_[f][i]));
+      }
+    }
+  }
+
+  // Each foot's share of the last step's vertical ground force, when the foot stood flat: every one of
+  // its segments carrying at least balance.min_load_share of the foot's load (a foot on its heel or its
+  // toes alone turns about them, and its ankle would turn the foot, not the body).
+  void update_shares(const IdFrame& out) {
+    const double min_share = params_.balance.min_load_share;
+    double total = 0.0;
+    for (const PlateSample& f : out.feet) total += std::max(0.0, f.force_W.z());
+    frame_.flat_feet = frame_.loaded_feet = 0;
+    for (std::size_t f = 0; f < out.feet.size(); ++f) {
+      const double fz = std::max(0.0, out.feet[f].force_W.z());
+      bool flat = fz > 0.0;
+      for (int seg : model_.contact_groups()[f].segments)
+        flat = flat && out.segment_force_W[static_cast<std::size_t>(ground_index_.at(seg))].z() >= min_share * fz;
+      share_[f] = total > 0.0 && flat ? fz / total : 0.0;
+      if (flat) ++frame_.flat_feet;
+      if (fz > 0.0) ++frame_.loaded_feet;
+    }
+  }
+
   // The frame's ground forces per foot and per contact segment, from the contacts or the applied loads.
   void fill_ground(IdFrame& out) {
     const int F = static_cast<int>(model_.contact_groups().size());
@@ -400,6 +476,11 @@ class Engine {
   std::vector<Vec3> anchor_parent_W_;     // per joint, its centre on the parent then
   std::vector<Vec3> delta_force_, delta_torque_;  // add_loads: per joint, what the loads change
   bool pending_check_ = false;            // defer_check: this step's check waits for add_loads
+  bool ankle_strategy_ = false;           // contacts with Params::balance.strategy "ankle"
+  Pose balance_target_;                   // the step's target with the ankle corrections
+  std::vector<int> ankle_joint_;          // per foot: the joint above its first segment
+  std::vector<Vec3> offset_;              // per foot: the ankle DOF corrections (rad)
+  std::vector<double> share_;             // per foot: its share of the last step's vertical ground force
 };
 
 bool arm_joint(const Joint& j) {
@@ -633,6 +714,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
 
   IdResult r;
   r.support = support;
+  r.balance = support == Support::Contact ? params.balance.strategy : "";
   r.rate_hz = track.rate_hz;
   r.weight_n = model.total_mass_kg() * params.world.gravity_m_s2.norm();
   r.body_mass_kg = model.total_mass_kg();
@@ -685,6 +767,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
   double grf_z_sum = 0.0;
   std::vector<PlateSample> samples;
   const auto t0 = std::chrono::steady_clock::now();
+  long flat_feet = 0, loaded_feet = 0;
   for (int k = 0; k < steps; ++k) {
     r.time_s[static_cast<std::size_t>(k)] = track.time_s(k);
     IdStepInput in;
@@ -735,6 +818,9 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
     r.pelvis_twist.block<1, 3>(k, 0) = f.pelvis_velocity_W.transpose();
     r.pelvis_twist.block<1, 3>(k, 3) = f.pelvis_angular_velocity_W.transpose();
     if (f.motor_over_limit) ++r.motor_over_limit_steps;
+    r.ankle_correction_max_rad = std::max(r.ankle_correction_max_rad, f.ankle_correction_rad);
+    flat_feet += f.flat_feet;
+    loaded_feet += f.loaded_feet;
     if (f.checked) {
       r.step_check_max_rad = std::max(r.step_check_max_rad, f.check_rad);
       check_errors.push_back(f.check_rad);
@@ -781,6 +867,13 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
     sq += e.squaredNorm();
   }
   r.tracking_rms_rad = std::sqrt(sq / (static_cast<double>(frames) * D));
+  if (loaded_feet > 0) r.ankle_flat_fraction = static_cast<double>(flat_feet) / static_cast<double>(loaded_feet);
+  if (support == Support::Contact && r.balance == "ankle" && steps > 0 && r.ankle_flat_fraction < 0.5)
+    r.diagnostics.warn("id.balance_not_flat",
+                       fmt::format("the ankle strategy can balance only on a foot standing flat (heel and toes loaded), and the feet "
+                                   "stood flat in {:.0f}% of their loaded steps: elsewhere the residual beyond balance.fallback_tilt_rad "
+                                   "held the body (hdm id --flatten-feet and softer contacts, contact.stiffness_n_per_m, flatten them)",
+                                   100.0 * r.ankle_flat_fraction));
 
   const double dt = track.dt();
   const double fmax = params.dynamics.motor_fmax_nm;

@@ -110,6 +110,10 @@ struct IdFrame {
   Vec3 pelvis_angular_velocity_W = Vec3::Zero();  // (rad/s)
   Pose achieved;                                  // the pose the model reached (frame k + 1)
   bool motor_over_limit = false;                  // unlimited motors: a torque over dynamics.motor_fmax_nm
+  // Contact mode with balance.strategy "ankle": the largest ankle DOF correction of this step (rad).
+  double ankle_correction_rad = 0.0;
+  int loaded_feet = 0;  // the feet that carried load, and those of them standing flat (every segment loaded)
+  int flat_feet = 0;
   // The rewind-and-replay check, when this step was checked (NaN otherwise): worst angle difference
   // with the step's ground forces applied as loads, and in contact mode with the contacts solved again
   // (and the ground force difference then).
@@ -216,6 +220,11 @@ struct IdResult {
   double step_check_contact_median_rad = 0.0;
   double step_check_max_grf_n = 0.0;  // worst ground force difference in that check
   int motor_over_limit_steps = 0;     // unlimited motors: steps with a torque over dynamics.motor_fmax_nm
+  // Contact mode: Params::balance.strategy, and with "ankle" the largest ankle correction (rad) it made
+  // to the fitted angles (the achieved poses carry it; tracking_max_rad includes it).
+  std::string balance = "residual";
+  double ankle_correction_max_rad = 0.0;
+  double ankle_flat_fraction = 0.0;  // of the loaded feet over the steps, the share standing flat (where the ankles can balance)
   // Per DOF: frames whose angle lies outside the model's range of motion, and steps whose |torque| per
   // kg of body mass exceeds its physiological bound (dynamics.torque_bound_*_nm_per_kg; the largest
   // in N m/kg). Each non-zero one is also a warning naming the DOF and frames.

@@ -101,6 +101,19 @@ const std::vector<Entry>& entries() {
     t.push_back(HDM_PARAM("residual.torque_damping_nm_s_per_rad", "N m s/rad",
                           "damping of the residual torque springs against the fitted pelvis angular velocity (with a stiffness > 0)",
                           Kind::kNumber, p.residual.torque_damping_nm_s_per_rad));
+    t.push_back(HDM_PARAM("balance.strategy", "",
+                          "contact mode: what keeps the body upright besides its feet: residual (the pelvis pitch/roll springs, the paper) "
+                          "or ankle (the stance ankles turn the body toward its fitted tilt; the residual only beyond "
+                          "balance.fallback_tilt_rad)",
+                          Kind::kString, p.balance.strategy));
+    t.push_back(HDM_PARAM("balance.time_constant_s", "s", "ankle strategy: time constant of the correction of the pelvis tilt error",
+                          Kind::kNumber, p.balance.time_constant_s));
+    t.push_back(HDM_PARAM("balance.release_s", "s", "ankle strategy: a foot off the ground lets its ankle correction fade with this time constant",
+                          Kind::kNumber, p.balance.release_s));
+    t.push_back(HDM_PARAM("balance.fallback_tilt_rad", "rad", "ankle strategy: the residual acts only on the tilt error beyond this",
+                          Kind::kNumber, p.balance.fallback_tilt_rad));
+    t.push_back(HDM_PARAM("balance.min_load_share", "", "ankle strategy: a foot with less of the ground force than this share does not balance (0..1)",
+                          Kind::kNumber, p.balance.min_load_share));
     t.push_back(HDM_PARAM("quality.min_markers_matched", "", "quality gate: fewest model markers found among the trial's labels",
                           Kind::kInteger, p.quality.min_markers_matched));
     t.push_back(HDM_PARAM("quality.min_markers_matched_fraction", "", "quality gate: the same as a share of the marker set (0..1)",
@@ -374,6 +387,13 @@ void validate(const Params& p) {
     fail("parameters quality.min_grf_over_weight = {} and quality.max_grf_over_weight = {}: need 0 <= min < max", q.min_grf_over_weight,
          q.max_grf_over_weight);
   nonneg(q.max_power_mismatch_fraction, "quality.max_power_mismatch_fraction");
+  if (p.balance.strategy != "residual" && p.balance.strategy != "ankle")
+    fail("parameter balance.strategy = '{}': give residual or ankle", p.balance.strategy);
+  if (!(p.balance.time_constant_s > 0.0)) fail("parameter balance.time_constant_s must be > 0 s, got {}", p.balance.time_constant_s);
+  if (!(p.balance.release_s > 0.0)) fail("parameter balance.release_s must be > 0 s, got {}", p.balance.release_s);
+  nonneg(p.balance.fallback_tilt_rad, "balance.fallback_tilt_rad");
+  if (!(p.balance.min_load_share >= 0.0 && p.balance.min_load_share < 1.0))
+    fail("parameter balance.min_load_share must be in [0, 1), got {}", p.balance.min_load_share);
   if (p.output.coordinates != "hdm" && p.output.coordinates != "opensim")
     fail("parameter output.coordinates = '{}': give hdm or opensim", p.output.coordinates);
 }

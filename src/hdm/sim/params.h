@@ -104,6 +104,18 @@ struct Params {
     double torque_damping_nm_s_per_rad = 300.0;
   } residual;
 
+  // What keeps the body upright in contact mode besides its feet (docs/dynamics.md, "Balance").
+  struct Balance {
+    // "residual": the pitch/roll springs of Params::residual at the pelvis (the paper's faux torques).
+    // "ankle": the stance ankles turn the body toward its fitted tilt (the ankle strategy), and the
+    // residual acts only on the tilt error beyond fallback_tilt_rad.
+    std::string strategy = "residual";
+    double time_constant_s = 0.1;     // the ankle strategy takes out a tilt error with this time constant
+    double release_s = 0.1;           // a foot off the ground lets its ankle correction fade with this time constant
+    double fallback_tilt_rad = 0.05;  // ankle strategy: the residual's dead band (rad of tilt error)
+    double min_load_share = 0.05;     // a foot carrying less of the ground force than this share does not balance
+  } balance;
+
   // The quality gate's plausibility limits (pipeline/quality.h): a result outside them is not
   // presented as one (exit code 3) unless --accept-poor. Good recordings sit far inside them (CMU,
   // Plug-in Gait, OpenSim gait: marker RMS 3-12 mm, GRF / weight 0.99-1.01, no sparse frames).

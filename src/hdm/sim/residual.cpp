@@ -1,5 +1,6 @@
 #include "hdm/sim/residual.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "hdm/core/error.h"
@@ -22,6 +23,7 @@ struct Residual::Impl {
   dJointFeedback angular_fb{};
   bool active = false;
   bool springs = true;
+  double dead_band = 0.0;
   std::array<bool, 6> enabled{};
   std::array<double, 6> limit{};
   Vec3 p = Vec3::Zero();
@@ -85,6 +87,10 @@ void Residual::set_dofs(const std::array<bool, 6>& enabled, const std::array<dou
 void Residual::set_springs(bool use_springs) {
   impl_->springs = use_springs;
 }
+void Residual::set_dead_band(double tilt_rad) {
+  if (!(tilt_rad >= 0.0)) fail("residual dead band must be >= 0 rad, got {}", tilt_rad);
+  impl_->dead_band = tilt_rad;
+}
 void Residual::clear() {
   impl_->active = false;
 }
@@ -146,11 +152,14 @@ void Residual::before_step(double dt) {
     row(kf, df, e_lin[k], m.v[k], c, cfm);
     dJointSetLMotorParam(m.linear, param_id(dParamVel, k), c);
     dJointSetLMotorParam(m.linear, param_id(dParamCFM, k), cfm);
-    row(kt, dtq, e_ang.dot(a), m.w.dot(a), c, cfm);
+    // Inside the dead band the row is off; outside it pulls toward the band's edge.
+    const double e_k = e_ang.dot(a);
+    const bool in_band = std::abs(e_k) <= m.dead_band;
+    row(kt, dtq, e_k - std::copysign(std::min(std::abs(e_k), m.dead_band), e_k), m.w.dot(a), c, cfm);
     dJointSetAMotorParam(m.angular, param_id(dParamVel, k), c);
     dJointSetAMotorParam(m.angular, param_id(dParamCFM, k), cfm);
     dJointSetLMotorParam(m.linear, param_id(dParamFMax, k), fmax(static_cast<std::size_t>(k)));
-    dJointSetAMotorParam(m.angular, param_id(dParamFMax, k), fmax(static_cast<std::size_t>(3 + k)));
+    dJointSetAMotorParam(m.angular, param_id(dParamFMax, k), in_band ? 0.0 : fmax(static_cast<std::size_t>(3 + k)));
   }
 }
 

@@ -43,6 +43,10 @@ class Residual {
   // Springs (stiffness and damping from Params::residual, the default) or, with false, servos that
   // reach the target within the step.
   void set_springs(bool use_springs);
+  // The torque rows act only on the tilt error beyond this (rad, per axis; 0, the default: everywhere):
+  // inside it they apply nothing, outside their spring pulls the error back to the band's edge. The
+  // fallback of contact mode's ankle strategy (Params::balance).
+  void set_dead_band(double tilt_rad);
   void clear();
   [[nodiscard]] bool active() const;
   [[nodiscard]] const ResidualWrench& wrench() const;
