@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -258,12 +259,15 @@ double complete_run(const std::vector<std::string>& args) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// SIGINT or SIGTERM while the run computes: the handler removes the staging folder, the process ends by
-// the signal, and the previous result is untouched.
+// SIGINT or SIGTERM while the run writes: the handler removes the staging folder, the process ends by
+// the signal, and the output folder holds a whole result: the previous one, untouched, or, when the
+// signal came after the new result was swapped in (the writing takes milliseconds), the new one whole.
+// A result half replaced fails the manifest check either way.
 void expect_signal_keeps_previous(const std::string& name, int sig, const std::vector<std::string>& args, const std::string& dir) {
   const std::string out = dir + "/out";
-  const std::string previous = whole_manifest(out);
+  std::string previous = whole_manifest(out);
   ASSERT_FALSE(previous.empty());
+  int kept = 0, after_swap = 0, finished = 0;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const pid_t pid = spawn_hdm(args);
     // Wait until the run is staging (it made its folder), then interrupt it.
@@ -271,16 +275,20 @@ void expect_signal_keeps_previous(const std::string& name, int sig, const std::v
     std::this_thread::sleep_for(std::chrono::milliseconds(20 * attempt));
     kill(pid, sig);
     const int status = wait_status(pid);
+    const std::string now = whole_manifest(out);
+    EXPECT_FALSE(now.empty()) << name << ": the output folder must hold a whole result";
+    EXPECT_EQ(staging_folders(dir, "out"), 0) << name << ": no staging folder is left";
     if (WIFEXITED(status)) {
-      // It finished first (a very fast machine): then the new result is whole.
-      EXPECT_FALSE(whole_manifest(out).empty()) << name;
-      continue;
+      ++finished;  // it finished first (a very fast machine)
+    } else {
+      ASSERT_TRUE(WIFSIGNALED(status)) << name << " status " << status;
+      EXPECT_EQ(WTERMSIG(status), sig) << name;
+      ++(now == previous ? kept : after_swap);
     }
-    ASSERT_TRUE(WIFSIGNALED(status)) << name << " status " << status;
-    EXPECT_EQ(WTERMSIG(status), sig) << name;
-    EXPECT_EQ(whole_manifest(out), previous) << name << ": the previous result must be untouched";
-    EXPECT_EQ(staging_folders(dir, "out"), 0) << name << ": the handler removes the staging folder";
+    previous = now;  // what the next attempt must leave whole
   }
+  std::printf("%s: %d interrupted before the swap (previous result kept), %d after it (new result whole), %d finished first\n", name.c_str(),
+              kept, after_swap, finished);
 }
 
 TEST_F(Outputs, SigintLeavesThePreviousResultAndNoStagingFolder) {
