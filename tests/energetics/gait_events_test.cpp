@@ -549,19 +549,10 @@ TEST(KinematicGaitEvents, PlugInGaitWalkAgainstItsForcePlates) {
   const std::vector<double> errors = frame_errors("BTK", plates, found, track.rate_hz);
   for (std::size_t i = 0; i < plates.size(); ++i) {
     ASSERT_FALSE(std::isnan(errors[i])) << plates[i].side << " " << plates[i].label << " at frame " << plates[i].frame << " not found";
-    if (plates[i].label == "Foot Off") {
-      EXPECT_LE(std::abs(errors[i]), 2.0) << plates[i].side << " foot off at frame " << plates[i].frame;
-    } else {
-      // The issue's target is 2 frames. Zeni's heel maximum alone comes 4 (left) and 6 (right) frames
-      // before the plates' strikes; waiting for the sole to land brought the left within 2, the right
-      // to 4 frames early (its sole is still above the 1 cm landing height's reach of its floor level
-      // as it approaches the plate). Since the calibration fits the static trial's held-out arms
-      // instead of pulling them to neutral (issue 15; the trunk and feet are sized differently) and the
-      // fit reports the forward kinematics of in-range angles, the strikes come 4.3 (left) and 6.1
-      // (right) frames early: neither meets the target. This guards against getting worse than that.
-      const double allowed = plates[i].side == "Left" ? 4.5 : 6.5;
-      EXPECT_LE(std::abs(errors[i]), allowed) << plates[i].side << " foot strike at frame " << plates[i].frame;
-    }
+    // The issue's target: every event within 2 frames of the plates'. Zeni's heel maximum alone comes 4
+    // (left) and 6 (right) frames before the plates' strikes; waiting for the sole to come down
+    // landing_descent of its last descent brings both within about 1.
+    EXPECT_LE(std::abs(errors[i]), 2.0) << plates[i].side << " " << plates[i].label << " at frame " << plates[i].frame;
   }
 
   // Vicon's own events in the file, for comparison (the strikes and offs on the plates are the plates'
@@ -573,13 +564,12 @@ TEST(KinematicGaitEvents, PlugInGaitWalkAgainstItsForcePlates) {
   const std::vector<double> vicon_errors = frame_errors("BTK", vicon, found, track.rate_hz);
   EXPECT_EQ(vicon.size(), 12u);  // 7 strikes, 5 offs
 
-  // How the landing height moves the strikes (printed only, for tuning): 0 is Zeni's heel maximum.
-  for (double landing_m : {0.0, 0.003, 0.005, 0.01, 0.02}) {
+  // How the landing's share of the descent moves the strikes (printed only): 0 is Zeni's heel maximum.
+  for (double descent : {0.0, 0.5, 0.65, 0.8, 1.0}) {
     KinematicEventOptions o;
-    o.landing_height_m = landing_m;
-    if (landing_m == 0.0) o.max_landing_delay_s = 0.0;
+    o.landing_descent = descent;
     const KinematicEvents f = kinematic_gait_events(w.model, track, o);
-    std::printf(" landing height %.3f m: %s\n", landing_m, f.gait ? "gait" : f.verdict.c_str());
+    std::printf(" landing descent %.2f: %s\n", descent, f.gait ? "gait" : f.verdict.c_str());
     if (f.gait) frame_errors("BTK", plates, f, track.rate_hz);
   }
 }

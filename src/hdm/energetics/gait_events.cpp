@@ -145,8 +145,8 @@ void check_kinematic_options(const KinematicEventOptions& o, double rate_hz) {
     fail("kinematic gait events: max_step_time_deviation {} must be positive", o.max_step_time_deviation);
   if (!(o.max_side_correlation >= -1 && o.max_side_correlation <= 1))
     fail("kinematic gait events: max_side_correlation {} must be in [-1, 1]", o.max_side_correlation);
-  if (!(o.landing_height_m >= 0 && std::isfinite(o.landing_height_m)))
-    fail("kinematic gait events: landing_height_m {} must be zero or positive", o.landing_height_m);
+  if (!(o.landing_descent >= 0 && o.landing_descent <= 1))
+    fail("kinematic gait events: landing_descent {} must be between 0 and 1", o.landing_descent);
   if (!(o.max_landing_delay_s >= 0 && std::isfinite(o.max_landing_delay_s)))
     fail("kinematic gait events: max_landing_delay_s {} must be zero or positive", o.max_landing_delay_s);
 }
@@ -375,17 +375,24 @@ KinematicEvents kinematic_gait_events(const BodyModel& model, const PoseTrack& t
   for (int side = 0; side < 2; ++side) {
     FootExcursion& foot = r.feet[static_cast<std::size_t>(side)];
     foot.strikes = prominent_maxima(foot.heel_m, min_prominence_m, min_gap);
-    // The landing: the first pose from the heel's maximum on whose sole is within landing_height_m of
-    // the foot's floor level (the 10th percentile of its sole heights: a foot is on the floor for
-    // more than 10 % of a walk), at most max_landing_delay_s later.
+    // The foot's floor level: the 10th percentile of its sole heights (a foot is on the floor for more
+    // than 10 % of a walk).
     std::vector<double> sorted_z = sole_z_m[side];
     const auto p10 = sorted_z.begin() + static_cast<std::ptrdiff_t>(sorted_z.size() / 10);
     std::nth_element(sorted_z.begin(), p10, sorted_z.end());
     foot.floor_z_m = *p10;
+    // The landing: the first pose from the heel's maximum whose sole has come down landing_descent of
+    // the way from its height there to its lowest within max_landing_delay_s (its early-stance level,
+    // whatever the floor's height and the sole's offset from it).
     const int max_delay = static_cast<int>(std::floor(options.max_landing_delay_s * track.rate_hz + 1e-9));
     for (int& k : foot.strikes) {
-      for (int j = k; j <= std::min(n - 1, k + max_delay); ++j) {
-        if (sole_z_m[side][static_cast<std::size_t>(j)] <= foot.floor_z_m + options.landing_height_m) {
+      const auto& z = sole_z_m[side];
+      const int last = std::min(n - 1, k + max_delay);
+      double lowest = z[static_cast<std::size_t>(k)];
+      for (int j = k; j <= last; ++j) lowest = std::min(lowest, z[static_cast<std::size_t>(j)]);
+      const double level = lowest + (1.0 - options.landing_descent) * (z[static_cast<std::size_t>(k)] - lowest);
+      for (int j = k; j <= last; ++j) {
+        if (z[static_cast<std::size_t>(j)] <= level) {
           k = j;
           break;
         }

@@ -72,11 +72,12 @@ std::vector<Stride> strides_from_events(const std::vector<double>& time_s, const
 // on one foot closer than two steps (2 x min_step_s) only the larger is kept.
 //
 // Landing. Zeni's heel maximum comes a few frames before the force plates' strike: the heel has
-// stopped moving ahead of the pelvis while still falling its last centimetre (on the BTK Plug-in Gait
+// stopped moving ahead of the pelvis while still falling its last millimetres (on the BTK Plug-in Gait
 // walk 4 to 6 frames at 100 Hz). So each strike moves on to the first pose, from the heel maximum on,
-// whose foot's lowest contact point (contact_geometry.h) is within landing_height_m of that foot's
-// floor level (the 10th percentile of its lowest point's height over the trial), searching at most
-// max_landing_delay_s; when no pose qualifies the heel maximum stays. Foot offs are Zeni's.
+// whose foot's lowest contact point (contact_geometry.h) has come down landing_descent of the way from
+// its height at the heel maximum to its lowest within max_landing_delay_s: a share of the foot's own
+// descent, not a height, so a floor the fit puts a few mm off, a treadmill belt or a sole resting
+// above its contact shapes' bottom move it no more than the foot does. Foot offs are Zeni's.
 // The leg length is the root segment's height in the model's reference pose
 // (BodyModel::reference_root_position_W).
 //
@@ -100,8 +101,8 @@ struct KinematicEventOptions {
   int min_strikes = 3;
   double max_step_time_deviation = 0.4;  // largest |step - median| / median
   double max_side_correlation = -0.3;
-  double landing_height_m = 0.01;    // a strike waits until the sole is this close to the foot's floor level (m)
-  double max_landing_delay_s = 0.1;  // ... but at most this long after the heel's maximum (s); 0 keeps Zeni's frame
+  double landing_descent = 0.65;     // a strike waits until the sole has come down this share of its last descent (0..1; 0 keeps Zeni's frame)
+  double max_landing_delay_s = 0.1;  // ... looking at most this long after the heel's maximum (s); 0 keeps Zeni's frame
 };
 
 // One foot's signals and events.
