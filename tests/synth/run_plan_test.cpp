@@ -266,6 +266,66 @@ TEST(RunPlan, CentreOfPressureStaysUnderTheFootAndForcesWithinFriction) {
   }
 }
 
+// Newton-Euler about the centre of mass, computed here from the placed poses: the rate of change of
+// the whole body's angular momentum (each segment's spin and its mass moving about the centre, by
+// central differences) against the moment of the known ground forces at their centres of pressure,
+// with their free moments (pitch and roll only in flight, where the curves' twist is left). Before the
+// plan turned the body to keep its momentum, the literature curves left up to 458 N m unbalanced in
+// flight and put the balancing centre of pressure 2.5 m off.
+TEST(RunPlan, KnownForcesBalanceTheAngularMomentumAboutTheCentreOfMass) {
+  for (FootStrike strike : {FootStrike::kRearfoot, FootStrike::kForefoot}) {
+    RunOptions o;
+    o.strike = strike;
+    const RunPlan plan = run_plan(model(), o);
+    const int n = plan.track.frames();
+    const double dt = 1.0 / o.rate_hz;
+    std::vector<SegmentPoses> seg;
+    for (const Pose& p : plan.track.poses) seg.push_back(forward_kinematics(model(), p));
+    const std::vector<Vec3> com = com_of(plan);
+    std::vector<Vec3> h(static_cast<std::size_t>(n), Vec3::Zero());
+    for (int k = 1; k + 1 < n; ++k) {
+      const auto a = static_cast<std::size_t>(k - 1), b = static_cast<std::size_t>(k + 1), u = static_cast<std::size_t>(k);
+      const Vec3 vc = (com[b] - com[a]) / (2 * dt);
+      for (std::size_t i = 0; i < model().segments().size(); ++i) {
+        const MassProperties& m = model().segments()[i].mass;
+        const Eigen::AngleAxisd turn(seg[b].R_W[i] * seg[a].R_W[i].transpose());
+        const Vec3 w = turn.angle() * turn.axis() / (2 * dt);
+        h[u] += m.mass_kg * (seg[u].p_W[i] - com[u]).cross((seg[b].p_W[i] - seg[a].p_W[i]) / (2 * dt) - vc) +
+                seg[u].R_W[i] * m.inertia_kg_m2 * seg[u].R_W[i].transpose() * w;
+      }
+    }
+    double flight = 0.0, stance = 0.0, swing = 0.0;
+    for (int k = 2; k + 2 < n; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      const Vec3 rate = (h[u + 1] - h[u - 1]) / (2 * dt);
+      Vec3 moment = Vec3::Zero();
+      for (const ForcePlate& g : plan.ground) {
+        if (!(g.force_W[u].z() > 0.0)) continue;
+        moment += (g.cop_W[u] - com[u]).cross(g.force_W[u]) + Vec3(0, 0, g.free_moment_nm[u]);
+      }
+      // About the vertical only in stance: in flight the curves' twist is left (documented).
+      const bool in_flight = stance_foot(plan, plan.track.time_s(k)) < 0;
+      const double off = in_flight ? (rate - moment).head<2>().norm() : (rate - moment).norm();
+      double& worst = stance_foot(plan, plan.track.time_s(k)) < 0 ? flight : stance;
+      worst = std::max(worst, off);
+      swing = std::max(swing, (h[u] - h[2]).head<2>().norm());
+    }
+    std::printf("%s: unbalanced moment about the centre of mass up to %.2f N m in flight (pitch and roll), %.2f N m in stance; pitch "
+                "and roll momentum within %.3f kg m^2/s of its first value; the body turned up to %.1f deg in %d rounds; free moment "
+                "up to %.0f N m, %.0f N m of twist left in flight\n",
+                std::string(foot_strike_name(strike)).c_str(), flight, stance, swing, plan.report.max_turn_rad * kRadToDeg,
+                plan.report.turn_rounds, plan.report.max_free_moment_nm, plan.report.max_flight_moment_nm);
+    // A centimetre of centre of pressure at body weight is about 9 N m.
+    EXPECT_LT(flight, 5.0);
+    EXPECT_LT(stance, 10.0);
+    EXPECT_LT(plan.report.max_flight_tilt_moment_nm, 5.0);
+    // The centre of pressure the pitch and roll momentum needs, within a sixth of the foot's length of
+    // the planned one (the curves alone: 2.5 m).
+    EXPECT_LT(plan.report.max_cop_offset_m, 0.05);
+    EXPECT_LT(plan.report.max_turn_rad, 0.3);
+  }
+}
+
 TEST(RunPlan, LooksLikeRunning) {
   const RunPlan plan = run_plan(model(), RunOptions{});
   const int knee = *model().find_dof("knee_flexion_r"), hip = *model().find_dof("hip_flexion_r");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "hdm/core/error.h"
@@ -234,7 +235,11 @@ nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& 
                 {"min_clearance_m", p.report.min_clearance_m},
                 {"max_cop_offset_m", p.report.max_cop_offset_m},
                 {"max_cop_outside_foot_m", p.report.max_cop_outside_foot_m},
-                {"max_flight_moment_nm", p.report.max_flight_moment_nm}};
+                {"max_flight_moment_nm", p.report.max_flight_moment_nm},
+                {"max_flight_tilt_moment_nm", p.report.max_flight_tilt_moment_nm},
+                {"max_free_moment_nm", p.report.max_free_moment_nm},
+                {"max_turn_rad", p.report.max_turn_rad},
+                {"turn_rounds", p.report.turn_rounds}};
   }
   if (r.shift) {
     const WeightShiftPlan& p = *r.shift;
@@ -283,6 +288,12 @@ std::string synthesis_text(const SynthesisResult& r, const SynthesisOptions& o, 
         "pelvis travels {:.2f} m; stance foot {:.1e} m from the floor and slides {:.1e} m a frame at worst; feet out of stance {:.1e} m "
         "above it at least\n",
         r.distance_m, p.report.max_stance_height_m, p.report.max_stance_slip_m, p.report.min_clearance_m);
+    out += fmt::format(
+        "angular momentum about the centre of mass kept in pitch and roll by turning the whole body up to {:.1f} deg ({:.1f} N m of "
+        "change left in flight, the centre of pressure {:.1f} mm from where the moments need it); about the vertical the free moment "
+        "carries up to {:.0f} N m in stance and {:.0f} N m is left in flight\n",
+        p.report.max_turn_rad * 180.0 / std::numbers::pi, p.report.max_flight_tilt_moment_nm, 1e3 * p.report.max_cop_offset_m,
+        p.report.max_free_moment_nm, p.report.max_flight_moment_nm);
   } else if (r.shift) {
     const WeightShiftPlan& p = *r.shift;
     out += fmt::format(

@@ -246,7 +246,10 @@ struct Leg {
 struct PlanFrame {
   double t = 0.0;
   Eigen::VectorXd q;  // the literature curves (ankles set when the pose is built)
-  Quat root_orientation_W;
+  Quat root_orientation_W;  // the curves' pelvis
+  // The whole body's turn (rotation vector, rad, world) applied on top of the curves' pelvis so that
+  // the angular momentum about the centre of mass stays constant (balance_angular_momentum).
+  Vec3 turn = Vec3::Zero();
   double tilt_deg = 0.0;
   std::array<double, 2> ankle_curve_deg{}, ankle_weight{}, pitch_deg{};
   Vec3 com = Vec3::Zero(), com_v = Vec3::Zero(), com_a = Vec3::Zero();
@@ -343,6 +346,7 @@ class Planner {
     }
     corrections_.assign(static_cast<std::size_t>(n), {Correction::Zero(), Correction::Zero()});
     solve_corrections();
+    balance_angular_momentum();
 
     RunPlan r;
     r.options = o_;
@@ -373,20 +377,23 @@ class Planner {
       r.com_acceleration_W.push_back(f.com_a);
       if (f.stance_leg < 0) {
         rep.max_flight_moment_nm = std::max(rep.max_flight_moment_nm, h_dot[i].norm());
+        rep.max_flight_tilt_moment_nm = std::max(rep.max_flight_tilt_moment_nm, h_dot[i].head<2>().norm());
       } else {
         PlateSample s;
         s.force_W = r.mass_kg * (f.com_a - g);
         if (s.force_W.z() > 0.0) {
-          // The centre of pressure is the planned one under the foot, with no free moment. The one the
-          // placed poses' angular momentum would need (about the centre of mass) is only measured.
+          // The centre of pressure is the planned one under the foot; the free moment is the change of
+          // the angular momentum about the vertical that the force's own moment leaves. The centre of
+          // pressure the placed poses' pitch and roll momentum would need is only measured.
           const Vec3& c = f.com;
           const Vec3& hd = h_dot[i];
           const Vec3& force = s.force_W;
           const Vec3 planned = com_->cop_W(f.step, f.tau);
           s.cop_W = planned;
-          s.free_moment_nm = 0.0;
+          s.free_moment_nm = hd.z() - (planned - c).cross(force).z();
+          rep.max_free_moment_nm = std::max(rep.max_free_moment_nm, std::abs(s.free_moment_nm));
           r.ground[static_cast<std::size_t>(legs_[static_cast<std::size_t>(f.stance_leg)].group)].moment_W[static_cast<std::size_t>(k)] =
-              s.cop_W.cross(force);
+              s.cop_W.cross(force) + Vec3(0.0, 0.0, s.free_moment_nm);
           if (force.z() > 0.2 * r.weight_n) {
             const double dy = (hd.x() - c.z() * force.y()) / force.z();
             const double dx = -(hd.y() + c.z() * force.x()) / force.z();
@@ -414,6 +421,8 @@ class Planner {
         rep.max_stance_slip_m = std::max(rep.max_stance_slip_m, std::hypot(now.x() - before.point_W.x(), now.y() - before.point_W.y()));
       }
     }
+    for (int k = 0; k < frames; ++k) rep.max_turn_rad = std::max(rep.max_turn_rad, frames_[static_cast<std::size_t>(k + margin_)].turn.norm());
+    rep.turn_rounds = turn_rounds_;
     for (const auto& c : corrections_)
       for (const Correction& d : c) rep.max_correction_rad = std::max(rep.max_correction_rad, d.cwiseAbs().maxCoeff());
     rep.iterations = iterations_;
@@ -497,11 +506,13 @@ class Planner {
       p.q[l.hip_flex] += d[s][0];
       p.q[l.knee] += d[s][1];
       p.q[l.hip_add] += d[s][2];
-      // Foot pitch in the sagittal plane = -tilt + hip flexion - knee flexion + dorsiflexion.
-      const double keep = f.pitch_deg[s] * kDeg + f.tilt_deg * kDeg - p.q[l.hip_flex] + p.q[l.knee];
+      // Foot pitch in the sagittal plane = -tilt + hip flexion - knee flexion + dorsiflexion, the
+      // turn about x (+: toes up) taking off from the tilt.
+      const double keep = f.pitch_deg[s] * kDeg + f.tilt_deg * kDeg - f.turn.x() - p.q[l.hip_flex] + p.q[l.knee];
       p.q[l.ankle] = (1.0 - f.ankle_weight[s]) * f.ankle_curve_deg[s] * kDeg + f.ankle_weight[s] * keep;
     }
-    p.root_orientation_W = f.root_orientation_W;
+    const double turn = f.turn.norm();
+    p.root_orientation_W = turn > 0.0 ? Quat(Eigen::AngleAxisd(turn, f.turn / turn) * f.root_orientation_W) : f.root_orientation_W;
     p.root_position_W = Vec3::Zero();
     forward_kinematics(model_, p, sp);
     const Vec3 shift = f.com - center_of_mass_W(model_, sp);
@@ -622,6 +633,81 @@ class Planner {
     }
   }
 
+  // The ground force points from the centre of pressure at the centre of mass, so it has no moment
+  // about it, and in flight nothing else acts: the angular momentum about the centre of mass must stay
+  // constant in pitch and roll all through the trial (about the vertical the stance foot's free moment
+  // supplies the change, run_plan.h). The curves' limbs change it (by up to 13 kg m^2/s about a
+  // horizontal axis within a step, hundreds of N m), so the whole body pitches and rolls against them,
+  // as a runner's trunk and pelvis do: each frame's extra turn rate is I_c^-1 (H - H_placed) in the
+  // horizontal axes, I_c the body's inertia about its centre of mass, integrated over the frames; H is
+  // the constant that leaves no net turn over the plan (the turns' mean is removed). The stance
+  // corrections are then solved again under the turned body, which holds the stance foot and so takes
+  // back part of the turn's momentum: 0.7 of each round's turn is applied (a whole turn oscillates),
+  // until H varies by less than kMomentumTolerance over the plan (a few tens of rounds; the report
+  // measures what is left). A round worse than twice the best so far ends the rounds at the best.
+  void balance_angular_momentum() {
+    constexpr double kMomentumTolerance = 0.1;  // kg m^2/s
+    constexpr double kRelaxation = 0.7;
+    const int n = static_cast<int>(frames_.size());
+    const double dt = 1.0 / o_.rate_hz;
+    std::vector<Pose> poses(static_cast<std::size_t>(n));
+    std::vector<SegmentPoses> segs(static_cast<std::size_t>(n));
+    std::vector<Mat3> inertia_inv(static_cast<std::size_t>(n));
+    std::vector<Vec3> rate(static_cast<std::size_t>(n)), turn(static_cast<std::size_t>(n));
+    std::vector<Vec3> best_turns;
+    double best = std::numeric_limits<double>::infinity();
+    for (turn_rounds_ = 1; turn_rounds_ <= 200; ++turn_rounds_) {
+      for (int i = 0; i < n; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        build(frames_[u], corrections_[u], poses[u], segs[u]);
+        const Vec3 c = center_of_mass_W(model_, segs[u]);
+        Mat3 ic = Mat3::Zero();
+        for (std::size_t s = 0; s < model_.segments().size(); ++s) {
+          const MassProperties& m = model_.segments()[s].mass;
+          const Vec3 r = segs[u].p_W[s] - c;
+          ic += segs[u].R_W[s] * m.inertia_kg_m2 * segs[u].R_W[s].transpose() + m.mass_kg * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
+        }
+        // Pitch and roll only: the turn about the vertical is left to the ground's free moment in stance.
+        inertia_inv[u].setZero();
+        inertia_inv[u].topLeftCorner<2, 2>() = ic.topLeftCorner<2, 2>().inverse();
+      }
+      const std::vector<Vec3> h = angular_momentum_W(model_, segs, dt);
+      Mat3 w = Mat3::Zero();
+      Vec3 b = Vec3::Zero();
+      for (int i = 0; i < n; ++i) {
+        w += inertia_inv[static_cast<std::size_t>(i)];
+        b += inertia_inv[static_cast<std::size_t>(i)] * h[static_cast<std::size_t>(i)];
+      }
+      Vec3 target = Vec3::Zero();
+      target.head<2>() = w.topLeftCorner<2, 2>().inverse() * b.head<2>();
+      double worst = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        worst = std::max(worst, (h[u] - target).head<2>().norm());
+        rate[u] = inertia_inv[u] * (target - h[u]);
+      }
+      if (worst < best) {
+        best = worst;
+        best_turns.clear();
+        for (const PlanFrame& f : frames_) best_turns.push_back(f.turn);
+      }
+      if (worst < kMomentumTolerance) return;
+      if (worst > 2.0 * best) break;
+      turn[0].setZero();
+      Vec3 mean = Vec3::Zero();
+      for (int i = 1; i < n; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        turn[u] = turn[u - 1] + 0.5 * dt * (rate[u - 1] + rate[u]);
+        mean += turn[u];
+      }
+      mean /= n;
+      for (int i = 0; i < n; ++i) frames_[static_cast<std::size_t>(i)].turn += kRelaxation * (turn[static_cast<std::size_t>(i)] - mean);
+      solve_corrections();
+    }
+    for (int i = 0; i < n; ++i) frames_[static_cast<std::size_t>(i)].turn = best_turns[static_cast<std::size_t>(i)];
+    solve_corrections();
+  }
+
   // The corrections out of stance: each stance's last value, rate and acceleration faded to zero over
   // part of the swing after toe off; before touchdown the first value alone is faded in (with the
   // first stance frame's rate it overshoots by tens of degrees and the foot strikes the floor early),
@@ -710,7 +796,7 @@ class Planner {
   std::array<Leg, 2> legs_{};
   int sacral_flex_ = 0, lumbar_flex_ = 0, lumbar_rot_ = 0, thoracic_rot_ = 0;
   double warp_ = 0.0, travel_m_ = 0.0;
-  int margin_ = 0, iterations_ = 0;
+  int margin_ = 0, iterations_ = 0, turn_rounds_ = 0;
   Correction landing_correction_ = Correction::Zero();
   std::unique_ptr<ComPath> com_;
   std::vector<PlanFrame> frames_;

@@ -24,14 +24,19 @@
 //    slide (it rolls: heel, foot flat, toes), the ankle keeping the foot at its planned pitch. The
 //    corrections fade smoothly to the literature curves in swing, so the foot lands and leaves the
 //    floor with the rest of the body's velocity, not with an impact.
+//  - Angular momentum: the force points through the centre of mass, so the angular momentum about it
+//    must stay constant in pitch and roll, in flight and in stance. The curves' limbs change it (by up
+//    to 13 kg m^2/s within a step, hundreds of N m), so the whole body pitches and rolls against them
+//    (a few degrees, as a runner's trunk and pelvis do), the stance corrections solved again under the
+//    turned body, round by round, until the momentum varies by less than 0.1 kg m^2/s (a few N m of
+//    change; the report measures what is left). About the vertical the stance foot's free moment
+//    supplies the change; in flight the curves' twist is left unbalanced (max_flight_moment_nm), a
+//    moment about the vertical that no estimate of the vertical force depends on.
 // The known ground force is then m (a_com - g) on the stance foot and zero in flight, exact for the
-// placed poses' centre of mass. Its centre of pressure is the planned one under the foot, with no free
-// moment. The angular momentum is not balanced: the literature curves' limbs change the body's
-// angular momentum about its centre of mass (tens to hundreds of N m, also in flight, where nothing can
-// supply it), so the centre of pressure those rates would need lies far from the foot; the report
-// measures it (max_cop_offset_m, max_flight_moment_nm). Vertical and horizontal forces are the truth;
-// the moments are only approximately so. Before touchdown the stance corrections are faded in by value
-// only, so the legs' joint angles turn a corner at touchdown (the centre of mass does not).
+// placed poses' centre of mass, at the planned centre of pressure under the foot, within a few
+// centimetres of the one the placed poses' pitch and roll momentum needs (max_cop_offset_m). Before
+// touchdown the stance corrections are faded in by value only, so the legs' joint angles turn a corner
+// at touchdown (the centre of mass does not).
 //
 // Joint-angle curves (right side, % of the gait cycle from right foot strike, toe off at 35 % for the
 // default duty factor and shifted smoothly for others) follow the shapes reported for running at about
@@ -108,8 +113,19 @@ struct RunPlanReport {
   // Largest |dH/dt| about the centre of mass in flight (N m): the moment no ground supplies. A body
   // in flight keeps its angular momentum, so this is what the literature curves leave unbalanced.
   double max_flight_moment_nm = 0.0;
+  // Of that, the part about horizontal axes (pitch and roll), which the whole body's turn balances;
+  // the rest is about the vertical (the curves' legs and arms do not cancel their twist).
+  double max_flight_tilt_moment_nm = 0.0;
+  // Largest |free moment| the known forces carry in stance (N m): the twist about the vertical the
+  // stance foot's friction supplies.
+  double max_free_moment_nm = 0.0;
   double max_correction_rad = 0.0;  // largest correction of the literature hip flexion, knee flexion or hip adduction
   int iterations = 0;               // rounds of the two legs' corrections until they agree
+  // Largest turn of the whole body (rad, about horizontal axes) away from the curves' pelvis that keeps
+  // the angular momentum about the centre of mass constant in pitch and roll, and the rounds of turn
+  // and corrections it took.
+  double max_turn_rad = 0.0;
+  int turn_rounds = 0;
 };
 
 struct RunPlan {
