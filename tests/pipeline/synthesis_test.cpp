@@ -72,7 +72,7 @@ TEST(Synthesis, RunResidualInverseDynamicsFindsTheKnownGroundForce) {
               n, r.truth.rate_hz, rms_pct, 100.0 * worst / bw, res_z / n / bw, known_z / n / bw, std::sqrt(sq_torque / n),
               std::sqrt(moment_sq / n));
   // Most of it at touchdown and toe off, where the half-sine's slope jumps and the legs' joint angles
-  // turn a corner (run_plan.h): a 120 Hz step there is first order (worst about 13 % BW).
+  // turn a corner (run_plan.h): a 120 Hz step there is first order (worst about 10 % BW).
   EXPECT_LT(rms_pct, 5.0);
   EXPECT_NEAR(res_z / n, known_z / n, 0.01 * bw);
 }
