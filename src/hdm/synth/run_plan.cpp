@@ -650,16 +650,18 @@ class Planner {
     constexpr double kRelaxation = 0.7;
     const int n = static_cast<int>(frames_.size());
     const double dt = 1.0 / o_.rate_hz;
-    std::vector<Pose> poses(static_cast<std::size_t>(n));
+    Pose pose;
     std::vector<SegmentPoses> segs(static_cast<std::size_t>(n));
-    std::vector<Mat3> inertia_inv(static_cast<std::size_t>(n));
-    std::vector<Vec3> rate(static_cast<std::size_t>(n)), turn(static_cast<std::size_t>(n));
+    // Per frame: the inverse of the body's inertia about its centre of mass in the horizontal axes
+    // (pitch and roll only: the turn about the vertical is left to the ground's free moment in stance).
+    std::vector<Eigen::Matrix2d> inertia_inv(static_cast<std::size_t>(n));
+    std::vector<Vec3> rate(static_cast<std::size_t>(n), Vec3::Zero()), turn(static_cast<std::size_t>(n), Vec3::Zero());
     std::vector<Vec3> best_turns;
     double best = std::numeric_limits<double>::infinity();
     for (turn_rounds_ = 1; turn_rounds_ <= 200; ++turn_rounds_) {
       for (int i = 0; i < n; ++i) {
         const auto u = static_cast<std::size_t>(i);
-        build(frames_[u], corrections_[u], poses[u], segs[u]);
+        build(frames_[u], corrections_[u], pose, segs[u]);
         const Vec3 c = center_of_mass_W(model_, segs[u]);
         Mat3 ic = Mat3::Zero();
         for (std::size_t s = 0; s < model_.segments().size(); ++s) {
@@ -667,24 +669,22 @@ class Planner {
           const Vec3 r = segs[u].p_W[s] - c;
           ic += segs[u].R_W[s] * m.inertia_kg_m2 * segs[u].R_W[s].transpose() + m.mass_kg * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
         }
-        // Pitch and roll only: the turn about the vertical is left to the ground's free moment in stance.
-        inertia_inv[u].setZero();
-        inertia_inv[u].topLeftCorner<2, 2>() = ic.topLeftCorner<2, 2>().inverse();
+        inertia_inv[u] = ic.topLeftCorner<2, 2>().inverse();
       }
       const std::vector<Vec3> h = angular_momentum_W(model_, segs, dt);
-      Mat3 w = Mat3::Zero();
-      Vec3 b = Vec3::Zero();
+      Eigen::Matrix2d w = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d b = Eigen::Vector2d::Zero();
       for (int i = 0; i < n; ++i) {
         w += inertia_inv[static_cast<std::size_t>(i)];
-        b += inertia_inv[static_cast<std::size_t>(i)] * h[static_cast<std::size_t>(i)];
+        b += inertia_inv[static_cast<std::size_t>(i)] * h[static_cast<std::size_t>(i)].head<2>();
       }
-      Vec3 target = Vec3::Zero();
-      target.head<2>() = w.topLeftCorner<2, 2>().inverse() * b.head<2>();
+      const Eigen::Vector2d target = w.inverse() * b;
       double worst = 0.0;
       for (int i = 0; i < n; ++i) {
         const auto u = static_cast<std::size_t>(i);
-        worst = std::max(worst, (h[u] - target).head<2>().norm());
-        rate[u] = inertia_inv[u] * (target - h[u]);
+        const Eigen::Vector2d off = target - h[u].head<2>();
+        worst = std::max(worst, off.norm());
+        rate[u].head<2>() = inertia_inv[u] * off;
       }
       if (worst < best) {
         best = worst;
@@ -693,7 +693,6 @@ class Planner {
       }
       if (worst < kMomentumTolerance) return;
       if (worst > 2.0 * best) break;
-      turn[0].setZero();
       Vec3 mean = Vec3::Zero();
       for (int i = 1; i < n; ++i) {
         const auto u = static_cast<std::size_t>(i);
