@@ -3,6 +3,8 @@
 // their results.
 #include <fmt/format.h>
 
+#include <optional>
+
 #include <nlohmann/json.hpp>
 
 #include "common.h"
@@ -104,6 +106,13 @@ Support support_arg(const std::string& support, bool measured) {
 
 py::object analysis_summary_py(const PyAnalysis& a) {
   return to_python(analysis_summary(*a.result, AnalysisContext{a.trial_path, a.static_path, {}}));
+}
+
+// As hdm id and hdm analyze take --filter-hz and --flight-filter-hz: filter_hz alone sets the cutoff
+// for every motion; neither keeps DynamicsOptions' (6 Hz, 10 Hz for a motion with flights).
+void set_filters(DynamicsOptions& dyn, std::optional<double> filter_hz, std::optional<double> flight_filter_hz) {
+  if (filter_hz) dyn.filter_hz = dyn.flight_filter_hz = *filter_hz;
+  if (flight_filter_hz) dyn.flight_filter_hz = *flight_filter_hz;
 }
 
 }  // namespace
@@ -236,8 +245,8 @@ void bind_stages(py::module_& m) {
   m.def(
       "inverse_dynamics",
       [](const py::object& model_obj, const PyTrack& track, const std::string& support, const py::object& grf,
-         const py::object& compare_grf, const py::object& trial_obj, const py::object& params_obj, double filter_hz, bool replay,
-         const std::string& window, const py::object& progress) {
+         const py::object& compare_grf, const py::object& trial_obj, const py::object& params_obj, std::optional<double> filter_hz,
+         std::optional<double> flight_filter_hz, bool replay, const std::string& window, const py::object& progress) {
         const PyModel& pm = model_arg(model_obj);
         const Params params = params_or_default(params_obj);
         if (window != "plates" && window != "all") throw InputError(fmt::format("window '{}': plates or all", window));
@@ -245,7 +254,7 @@ void bind_stages(py::module_& m) {
           throw InputError("inverse_dynamics: give grf (applied) or compare_grf (compared), not both");
         const auto trial = trial_arg(trial_obj, "inverse_dynamics: trial");
         DynamicsOptions dyn;
-        dyn.filter_hz = filter_hz;
+        set_filters(dyn, filter_hz, flight_filter_hz);
         dyn.replay = replay;
         dyn.window_plates = window == "plates";
         // As hdm id: a trial's own plates are compared (or applied with grf=trial), a GRF file applied or compared.
@@ -273,11 +282,12 @@ void bind_stages(py::module_& m) {
         return make_dynamics(result, pm.model, trial ? trial->source_path : track.trial_path);
       },
       py::arg("model"), py::arg("track"), py::kw_only(), py::arg("support") = "distributed", py::arg("grf") = py::none(),
-      py::arg("compare_grf") = py::none(), py::arg("trial") = py::none(), py::arg("params") = py::none(), py::arg("filter_hz") = 6.0,
-      py::arg("replay") = true, py::arg("window") = "plates", py::arg("progress") = py::none(),
+      py::arg("compare_grf") = py::none(), py::arg("trial") = py::none(), py::arg("params") = py::none(), py::arg("filter_hz") = py::none(),
+      py::arg("flight_filter_hz") = py::none(), py::arg("replay") = true, py::arg("window") = "plates", py::arg("progress") = py::none(),
       "Inverse dynamics as hdm id runs it. support: 'distributed' (default), 'contact' or 'residual'; grf applies measured "
       "forces (an OpenSim GRF .mot path, or a Trial with force plates); compare_grf compares a GRF .mot without applying it; "
-      "trial gives the trial's events and plates (compared). filter_hz: the low-pass of the angles (0: off).");
+      "trial gives the trial's events and plates (compared). filter_hz: the low-pass of the angles (Hz, 0: off; default 6, or "
+      "flight_filter_hz, default 10, for a motion with flight phases; filter_hz alone applies to every motion).");
 
   py::class_<PyEnergetics>(m, "Energetics", "Joint power and mechanical work (N samples, the steps of inverse dynamics).")
       .def_property_readonly("time_s", [](py::object self) { return view(self.cast<const PyEnergetics&>().input->time_s, self); })
@@ -393,8 +403,8 @@ void bind_stages(py::module_& m) {
       "analyze",
       [](const py::object& trial_obj, std::optional<double> mass_kg, const py::object& static_obj, const py::object& model,
          const py::object& markerset, std::optional<double> height_m, const std::string& support, const py::object& grf,
-         const py::object& compare_grf, bool force_plates, const py::object& params_obj, double filter_hz, bool replay,
-         const std::string& window, bool contacts, const std::vector<std::string>& markers, const py::object& progress) {
+         const py::object& compare_grf, bool force_plates, const py::object& params_obj, std::optional<double> filter_hz,
+         std::optional<double> flight_filter_hz, bool replay, const std::string& window, bool contacts, const std::vector<std::string>& markers, const py::object& progress) {
         const Params params = params_or_default(params_obj);
         if (window != "plates" && window != "all") throw InputError(fmt::format("window '{}': plates or all", window));
         const int given = !grf.is_none() + !compare_grf.is_none() + force_plates;
@@ -403,7 +413,7 @@ void bind_stages(py::module_& m) {
         const auto still = trial_arg(static_obj, "analyze: static");
         AnalysisOptions ao;
         ao.fit = fit_options(contacts, markers, 0, -1, 0);
-        ao.dynamics.filter_hz = filter_hz;
+        set_filters(ao.dynamics, filter_hz, flight_filter_hz);
         ao.dynamics.replay = replay;
         ao.dynamics.window_plates = window == "plates";
         ao.calibrate = model.is_none();
@@ -428,8 +438,8 @@ void bind_stages(py::module_& m) {
       },
       py::arg("trial"), py::kw_only(), py::arg("mass_kg") = py::none(), py::arg("static") = py::none(), py::arg("model") = py::none(),
       py::arg("markerset") = py::none(), py::arg("height_m") = py::none(), py::arg("support") = "distributed", py::arg("grf") = py::none(),
-      py::arg("compare_grf") = py::none(), py::arg("force_plates") = false, py::arg("params") = py::none(), py::arg("filter_hz") = 6.0,
-      py::arg("replay") = true, py::arg("window") = "plates", py::arg("contacts") = true, py::arg("markers") = std::vector<std::string>{},
+      py::arg("compare_grf") = py::none(), py::arg("force_plates") = false, py::arg("params") = py::none(), py::arg("filter_hz") = py::none(),
+      py::arg("flight_filter_hz") = py::none(), py::arg("replay") = true, py::arg("window") = "plates", py::arg("contacts") = true, py::arg("markers") = std::vector<std::string>{},
       py::arg("progress") = py::none(),
       "The whole analysis as hdm analyze runs it: calibration (unless model is given), pose fitting, inverse dynamics, the "
       "replays, energetics and the gait analysis. trial and static: hdm.Trial objects or paths; model: an hdm.Model or a "

@@ -67,9 +67,11 @@ void register_analyze_command(CLI::App& app) {
       ->excludes(plates);
   add_support_option(cmd, o->support);
   add_window_option(cmd, o->analysis.dynamics.window_plates);
-  cmd->add_option("--filter-hz", o->analysis.dynamics.filter_hz, "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  auto* filter = cmd->add_option("--filter-hz", o->analysis.dynamics.filter_hz,
+                                 "low-pass of the fitted angles before inverse dynamics (Hz; 0 = off); alone, for every motion")
+                     ->check(CLI::NonNegativeNumber)
+                     ->capture_default_str();
+  auto* flight = add_flight_filter_option(cmd, o->analysis.dynamics.flight_filter_hz);
   cmd->add_flag("!--no-replay", o->analysis.dynamics.replay, "skip the forward-dynamics replay");
   add_model_options(cmd, o->model);
   add_param_options(cmd, o->params);
@@ -78,7 +80,10 @@ void register_analyze_command(CLI::App& app) {
   add_fit_options(cmd, o->analysis.fit, o->solver);
   cmd->add_flag("--json", o->json, "print summary.json to stdout");
   add_accept_poor_option(cmd, o->accept_poor);
-  cmd->callback([o] { run_analyze(*o); });
+  cmd->callback([o, filter, flight] {
+    if (filter->count() > 0 && flight->count() == 0) o->analysis.dynamics.flight_filter_hz = o->analysis.dynamics.filter_hz;
+    run_analyze(*o);
+  });
 }
 
 }  // namespace hdm::cli

@@ -44,9 +44,11 @@ void register_id_command(CLI::App& app) {
       ->excludes(plates);
   add_support_option(cmd, o->support);
   add_window_option(cmd, dyn.window_plates);
-  cmd->add_option("--filter-hz", dyn.filter_hz, "zero-lag low-pass of the angles before differentiation (Hz; 0 = off)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  auto* filter = cmd->add_option("--filter-hz", dyn.filter_hz,
+                                 "zero-lag low-pass of the angles before differentiation (Hz; 0 = off); alone, for every motion")
+                     ->check(CLI::NonNegativeNumber)
+                     ->capture_default_str();
+  auto* flight = add_flight_filter_option(cmd, dyn.flight_filter_hz);
   cmd->add_option("--check-every", dyn.id.step_check_every, "rewind-and-replay check of every n-th step (0 = off)")->capture_default_str();
   cmd->add_flag("!--no-replay", dyn.replay, "skip the forward-dynamics replay");
   cmd->add_flag("--flatten-feet", dyn.flatten_feet,
@@ -60,7 +62,8 @@ void register_id_command(CLI::App& app) {
   add_fit_options(cmd, o->stage.fit, o->solver);
   cmd->add_flag("--json", o->json, "print id_summary.json to stdout");
   add_accept_poor_option(cmd, o->accept_poor);
-  cmd->callback([o] {
+  cmd->callback([o, filter, flight] {
+    if (filter->count() > 0 && flight->count() == 0) o->stage.dynamics.flight_filter_hz = o->stage.dynamics.filter_hz;
     OutputFolder out(o->out, input_files(o->model, o->params, {o->stage.input, o->stage.grf, o->stage.compare_grf}), command_line());
     finish_fit_options(o->stage.fit, o->solver, o->trial_options.strict);
     o->stage.read = read_options(o->trial_options);

@@ -168,6 +168,15 @@ void add_support_option(CLI::App* app, std::string& support) {
       ->capture_default_str();
 }
 
+CLI::Option* add_flight_filter_option(CLI::App* app, double& flight_filter_hz) {
+  return app
+      ->add_option("--flight-filter-hz", flight_filter_hz,
+                   "low-pass of the angles instead of --filter-hz for a motion with flight phases (running, hopping: both feet off "
+                   "the floor, the centre of mass falling freely; Hz; 0 = off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
 void add_window_option(CLI::App* app, bool& window_plates) {
   static const std::map<std::string, std::string> words{{"plates", "1"}, {"all", "0"}};
   app->add_option("--window", window_plates,

@@ -66,6 +66,8 @@ void finish_fit_options(FitOptions& fit, const std::string& solver, bool strict)
 // --support contact|distributed|residual (hdm id, hdm analyze, hdm experiment stiff-arm).
 void add_support_option(CLI::App* app, std::string& support);
 void add_window_option(CLI::App* app, bool& window_plates);
+// --flight-filter-hz: the angles' cutoff for a motion with flight phases (DynamicsOptions).
+CLI::Option* add_flight_filter_option(CLI::App* app, double& flight_filter_hz);
 
 void print_json(const nlohmann::json& j);
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "hdm/io/sto.h"
@@ -55,6 +56,8 @@ void expect_walker_forces(const nlohmann::json& s, const char* name) {
   EXPECT_LE(peak, 1.6) << name;
   EXPECT_LE(drift, 0.01) << name;
   EXPECT_NEAR(s.at("mean_vertical_grf_over_weight").get<double>(), 1.0, 0.03) << name;
+  EXPECT_EQ(s.at("flights").get<int>(), 0) << name << ": a walk has no flight";
+  EXPECT_EQ(s.at("filter_hz").get<double>(), 6.0) << name;
 }
 
 TEST(GaitGroundCli, CmuWalkDefaultsToForcesAWalkerMakes) {
@@ -125,6 +128,34 @@ TEST(GaitGroundCli, Subject01TreadmillWalkAgainstItsPlates) {
   EXPECT_GT(c.at("vertical_r").get<double>(), 0.93);
   EXPECT_TRUE(s.at("plates_cover_s").is_array());
   expect_torques_flagged(dir + "/id", 72.6, read_json_file(dir + "/id/id_summary.json"));
+}
+
+// Running against known forces (issue 14's running target: per-foot vertical RMSE <= 15% of body
+// weight, the mean within 3% of the weight), on hdm synth's physically balanced run at 3.5 m/s, with
+// 2 mm of marker noise, and at 4 m/s, over the whole trial. The default finds the run's flights (both
+// feet off the floor, the centre of mass falling freely), leaves them in the air when it puts the body
+// on the floor, and low-passes the angles at 10 Hz instead of the walking 6 Hz.
+TEST(GaitGroundCli, ASyntheticRunAgainstItsKnownForces) {
+  const std::string dir = test::temp_dir("gait_run");
+  for (const char* variant : {"", "--noise-mm 2", "--speed 4"}) {
+    const std::string name = std::string("run ") + variant;
+    const test::CliRun synth = test::run_hdm(fmt::format("synth --motion run {} -o {}/run.c3d", variant, dir), false);
+    ASSERT_EQ(synth.status, 0) << synth.out;
+    const nlohmann::json s =
+        analyze(fmt::format("{0}/run.c3d --mass 87.5812 --window all --compare-grf {0}/run_true_grf.mot --no-replay -o {0}/a", dir));
+    ASSERT_FALSE(s.empty()) << name;
+    const nlohmann::json& c = s.at("contact_vs_plates");
+    const double rmse = c.at("vertical_rmse_over_weight").get<double>(), mean = s.at("mean_vertical_grf_over_weight").get<double>();
+    std::printf("%s: %d flights, angles low-passed at %g Hz; per-foot vertical RMSE %.1f%% of body weight (r %.3f) over %d samples, "
+                "mean vertical force %.3f of the weight\n",
+                name.c_str(), s.at("flights").get<int>(), s.at("filter_hz").get<double>(), 100.0 * rmse, c.at("vertical_r").get<double>(),
+                c.at("samples").get<int>(), mean);
+    EXPECT_GE(s.at("flights").get<int>(), 5) << name;
+    EXPECT_EQ(s.at("filter_hz").get<double>(), 10.0) << name;
+    EXPECT_GT(c.at("samples").get<int>(), 150) << name;
+    EXPECT_LE(rmse, 0.15) << name;
+    EXPECT_NEAR(mean, 1.0, 0.03) << name;
+  }
 }
 
 // A range-of-motion trial is not gait: no strides, and the summary says why.

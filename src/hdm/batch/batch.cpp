@@ -278,10 +278,11 @@ TrialSettings trial_settings(const BatchTrial& t, const BatchOptions& o) {
   s.accept_poor = o.accept_poor;
   std::istringstream words(t.options);
   std::string word;
+  bool flight_filter_set = false;
   while (words >> word) {
     const std::size_t eq = word.find('=');
     if (eq == std::string::npos || eq == 0)
-      fail("{}: option '{}' is not KEY=VALUE (a parameter key as --set takes it, or filter_hz, up, markers, height_m, replay, accept_poor)",
+      fail("{}: option '{}' is not KEY=VALUE (a parameter key as --set takes it, or filter_hz, flight_filter_hz, up, markers, height_m, replay, accept_poor)",
            t.where, word);
     const std::string key = word.substr(0, eq), value = word.substr(eq + 1);
     auto number = [&] {
@@ -298,6 +299,11 @@ TrialSettings trial_settings(const BatchTrial& t, const BatchOptions& o) {
     if (key == "filter_hz") {
       s.analysis.dynamics.filter_hz = number();
       if (s.analysis.dynamics.filter_hz < 0) fail("{}: filter_hz must be 0 (off) or a frequency in Hz", t.where);
+      if (!flight_filter_set) s.analysis.dynamics.flight_filter_hz = s.analysis.dynamics.filter_hz;  // alone: every motion's
+    } else if (key == "flight_filter_hz") {
+      s.analysis.dynamics.flight_filter_hz = number();
+      flight_filter_set = true;
+      if (s.analysis.dynamics.flight_filter_hz < 0) fail("{}: flight_filter_hz must be 0 (off) or a frequency in Hz", t.where);
     } else if (key == "up") {
       s.read.up = parse_up_axis(value);
     } else if (key == "markers") {

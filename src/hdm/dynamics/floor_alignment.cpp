@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "hdm/core/error.h"
 #include "hdm/io/filters.h"
@@ -94,11 +95,66 @@ FloorAlignment align_to_floor(const BodyModel& model, PoseTrack& track) {
   return out;
 }
 
-double snap_to_floor(const BodyModel& model, PoseTrack& track, double cutoff_hz) {
+namespace {
+
+// The vertical acceleration (m/s^2) of the least-squares parabola through z[first..last] (frames at
+// rate_hz), and the RMS of what the parabola leaves (m).
+std::pair<double, double> parabola_fit(const std::vector<double>& z, std::size_t first, std::size_t last, double rate_hz) {
+  const std::size_t n = last - first + 1;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(n), 3);
+  Eigen::VectorXd b(static_cast<Eigen::Index>(n));
+  const double mid = 0.5 * static_cast<double>(first + last);
+  for (std::size_t k = first; k <= last; ++k) {
+    const double t = (static_cast<double>(k) - mid) / rate_hz;
+    const auto i = static_cast<Eigen::Index>(k - first);
+    A(i, 0) = 1.0;
+    A(i, 1) = t;
+    A(i, 2) = t * t;
+    b(i) = z[k];
+  }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(b);
+  return {2.0 * c(2), std::sqrt((A * c - b).squaredNorm() / static_cast<double>(n))};
+}
+
+}  // namespace
+
+std::vector<Flight> hold_flights(std::vector<double>& correction, const std::vector<double>& com_z, double rate_hz) {
+  std::vector<Flight> flights;
+  const std::size_t n = correction.size();
+  std::size_t k = 0;
+  while (k < n) {
+    if (correction[k] > -kAirborneHeightM) {
+      ++k;
+      continue;
+    }
+    std::size_t last = k;  // [k, last] is one stretch with the lower foot up
+    while (last + 1 < n && correction[last + 1] <= -kAirborneHeightM) ++last;
+    const std::size_t first = k;
+    k = last + 1;
+    // A fall is told from 3 frames at least; a stretch with no standing frame at either end is all
+    // the trial, a body that never stands.
+    if (last - first + 1 < 3 || (first == 0 && last + 1 >= n)) continue;
+    const auto [accel, rms] = parabola_fit(com_z, first, last, rate_hz);
+    if (std::abs(accel + kGravityM_s2) > kFlightFallToleranceM_s2 || rms > kFlightPathToleranceM) continue;
+    // Linear between the standing frames each side; held at the one standing frame at a trial's end.
+    const double c0 = first > 0 ? correction[first - 1] : correction[last + 1];
+    const double c1 = last + 1 < n ? correction[last + 1] : c0;
+    const double span = static_cast<double>(last + 2 - first);
+    for (std::size_t j = first; j <= last; ++j) {
+      const double u = static_cast<double>(j + 1 - first) / span;
+      correction[j] = (1.0 - u) * c0 + u * c1;
+    }
+    flights.push_back({static_cast<int>(first), static_cast<int>(last), accel});
+  }
+  return flights;
+}
+
+FloorSnap snap_to_floor(const BodyModel& model, PoseTrack& track, double cutoff_hz) {
   std::vector<Pose>& poses = track.poses;
   const double rate_hz = track.rate_hz;
-  if (poses.size() < 2 || model.contact_groups().empty()) return 0.0;
-  std::vector<double> d(poses.size());
+  FloorSnap out;
+  if (poses.size() < 2 || model.contact_groups().empty()) return out;
+  std::vector<double> d(poses.size()), com_z(poses.size());
   SegmentPoses sp;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     forward_kinematics(model, poses[k], sp);
@@ -106,14 +162,17 @@ double snap_to_floor(const BodyModel& model, PoseTrack& track, double cutoff_hz)
     for (int g = 0; g < static_cast<int>(model.contact_groups().size()); ++g)
       low = std::min(low, lowest_contact_point(model, sp, g).point_W.z());
     d[k] = std::isfinite(low) ? -low : 0.0;
+    com_z[k] = center_of_mass_W(model, sp).z();
   }
+  out.flights = hold_flights(d, com_z, rate_hz);
   if (cutoff_hz > 0.0 && cutoff_hz < 0.4 * rate_hz) lowpass_zero_lag(d, rate_hz, cutoff_hz);
   double ss = 0.0;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     poses[k].root_position_W.z() += d[k];
     ss += d[k] * d[k];
   }
-  return std::sqrt(ss / static_cast<double>(poses.size()));
+  out.rms_m = std::sqrt(ss / static_cast<double>(poses.size()));
+  return out;
 }
 
 namespace {
@@ -230,7 +289,9 @@ ContactPreparation prepare_for_contact(const BodyModel& model, PoseTrack& track,
     out.feet = flatten_feet(model, track);
     align_to_floor(model, track);
   }
-  out.snap_rms_m = snap_to_floor(model, track);
+  FloorSnap snap = snap_to_floor(model, track);
+  out.snap_rms_m = snap.rms_m;
+  out.flights = std::move(snap.flights);
   return out;
 }
 

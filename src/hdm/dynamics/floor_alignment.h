@@ -27,11 +27,39 @@ struct FloorAlignment {
 // (hdm::Error), since that is not a floor.
 FloorAlignment align_to_floor(const BodyModel& model, PoseTrack& track);
 
+// A flight found in a motion (hold_flights): frames first_frame..last_frame, and the centre of mass's
+// vertical acceleration over them (m/s^2, the fitted parabola's; gravity is -9.81).
+struct Flight {
+  int first_frame = 0;
+  int last_frame = 0;
+  double fall_m_s2 = 0.0;
+};
+
+// A flight, as snap_to_floor tells it: a stretch of at least 3 frames whose lower foot is more than
+// kAirborneHeightM up (correction[k] < -kAirborneHeightM, correction being minus the lower foot's
+// height) and which is not the whole trial, over which the centre of mass's height (com_z, m) follows
+// a parabola whose acceleration is gravity within kFlightFallToleranceM_s2 and which it leaves by less
+// than kFlightPathToleranceM RMS. Each flight's frames take the corrections of the standing frames on
+// either side, linear between them (at a trial's end, the one standing frame's), so that the body
+// keeps its ballistic path. A body that only floats (its feet up, its centre of mass not falling
+// freely: a fit or a made-up motion off the floor) is left to be put on the floor. Returns the flights.
+inline constexpr double kAirborneHeightM = 0.01;
+inline constexpr double kGravityM_s2 = 9.81;
+inline constexpr double kFlightFallToleranceM_s2 = 0.5 * kGravityM_s2;
+inline constexpr double kFlightPathToleranceM = 0.005;
+std::vector<Flight> hold_flights(std::vector<double>& correction, const std::vector<double>& com_z, double rate_hz);
+
 // After align_to_floor: moves the whole body vertically, frame by frame, so that its lower foot
 // touches z = 0, the correction being low-passed at cutoff_hz (zero lag) so that it adds no jerk.
-// Returns the RMS of the correction (m). Pose fitting leaves a few millimetres of scatter in the stance
-// foot's height, which stiff contact would otherwise turn into kicks of the whole body.
-double snap_to_floor(const BodyModel& model, PoseTrack& track, double cutoff_hz = 4.0);
+// Pose fitting leaves a few millimetres of scatter in the stance foot's height, which stiff contact
+// would otherwise turn into kicks of the whole body. A flight is not pulled down (hold_flights):
+// pulling a run's flights onto the floor bent its ballistic centre of mass, and the ground forces
+// estimated from it then carried weight through the flights (docs/dynamics.md).
+struct FloorSnap {
+  double rms_m = 0.0;           // RMS of the correction (m)
+  std::vector<Flight> flights;  // the flights left in the air
+};
+FloorSnap snap_to_floor(const BodyModel& model, PoseTrack& track, double cutoff_hz = 4.0);
 
 struct FootFlattening {
   std::string foot;
@@ -59,6 +87,7 @@ struct ContactPreparation {
   FloorAlignment floor;
   std::vector<FootFlattening> feet;  // empty unless flattened
   double snap_rms_m = 0.0;
+  std::vector<Flight> flights;  // snap_to_floor's
 };
 ContactPreparation prepare_for_contact(const BodyModel& model, PoseTrack& track, bool flatten = false);
 

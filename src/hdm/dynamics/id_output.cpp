@@ -164,6 +164,8 @@ nlohmann::json dynamics_summary_json(const DynamicsResult& dynamics) {
           {"replay_consistency_drift_rad", or_null(a, a ? a->max_drift_rad : 0.0)},
           {"replay_consistency_servo_max_nm", or_null(a, a ? a->servo_max_nm : 0.0)},
           {"replay_consistency_open_loop_followed_s", or_null(a, a ? a->open_loop_followed_s : 0.0)},
+          {"filter_hz", dynamics.filter_hz},
+          {"flights", dynamics.flights.size()},
           {"events_source", dynamics.events_source},
           {"strides", dynamics.strides.size()},
           {"both_feet_loaded_fraction", or_null(dynamics.double_support_frames > 0, dynamics.both_feet_loaded_fraction)},

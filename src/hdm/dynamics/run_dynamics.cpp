@@ -82,7 +82,10 @@ std::string ground_text(const DynamicsResult& r) {
   if (r.double_support_frames > 0)
     out += fmt::format("; both feet loaded in {:.0f}% of the {} double-support frames", 100.0 * r.both_feet_loaded_fraction,
                        r.double_support_frames);
-  out += fmt::format("; {} complete strides (events from the {})\n", r.strides.size(), r.events_source);
+  out += fmt::format("; {} complete strides (events from the {})", r.strides.size(), r.events_source);
+  if (!r.flights.empty())
+    out += fmt::format("; {} flight phase{}, angles low-passed at {:g} Hz", r.flights.size(), r.flights.size() == 1 ? "" : "s", r.filter_hz);
+  out += "\n";
   // The sagittal leg moments a gait lab reads first, as peaks per kg of body mass.
   std::string moments;
   for (const char* dof : {"hip_flexion", "knee_flexion", "ankle_dorsiflexion"}) {
@@ -122,6 +125,16 @@ void check_dynamics_rate(double rate_hz, const std::string& what) {
          what, rate_hz, kMinDynamicsRateHz);
 }
 
+namespace {
+
+double mean_fall(const std::vector<Flight>& flights) {
+  double sum = 0.0;
+  for (const Flight& f : flights) sum += f.fall_m_s2;
+  return flights.empty() ? 0.0 : sum / static_cast<double>(flights.size());
+}
+
+}  // namespace
+
 DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const PoseTrack& fitted, const DynamicsOptions& options,
                             const std::function<void(int, int)>& progress) {
   DynamicsResult r;
@@ -130,8 +143,12 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   check_track(model, fitted, "inverse dynamics", 3);
   if (!(options.filter_hz >= 0.0) || !std::isfinite(options.filter_hz))
     fail("--filter-hz {}: the low-pass cutoff of the angles must be 0 (off) or a positive frequency in Hz", options.filter_hz);
+  if (!(options.flight_filter_hz >= 0.0) || !std::isfinite(options.flight_filter_hz))
+    fail("--flight-filter-hz {}: the low-pass cutoff of a motion with flights must be 0 (off) or a positive frequency in Hz",
+         options.flight_filter_hz);
   check_dynamics_rate(fitted.rate_hz, "inverse dynamics");
   r.track = lowpass_poses(fitted, options.filter_hz);
+  r.filter_hz = options.filter_hz;
   r.id_options = options.id;
   if (!options.plates.empty()) r.plates_at_frames = plates_at_frames(options.plates, r.track.rate_hz, r.track.frames(), r.track.start_s);
   if (support == Support::MeasuredForces) {
@@ -140,6 +157,18 @@ DynamicsResult run_dynamics(const BodyModel& model, const Params& params, const 
   }
   if (stands_on_floor(support) && options.align_floor) {
     r.floor = prepare_for_contact(model, r.track, options.flatten_feet);
+    r.flights = r.floor->flights;
+    if (!r.flights.empty() && options.flight_filter_hz != options.filter_hz) {
+      // A run or a hop: its impacts and its flights need the higher cutoff (DynamicsOptions).
+      r.track = lowpass_poses(fitted, options.flight_filter_hz);
+      r.filter_hz = options.flight_filter_hz;
+      r.floor = prepare_for_contact(model, r.track, options.flatten_feet);
+    }
+    if (!r.flights.empty())
+      r.diagnostics.info("flights",
+                         fmt::format("the motion has {} flight phase{} (both feet off the floor, the centre of mass falling at "
+                                     "{:.1f} m/s^2 on average): angles low-passed at {:g} Hz",
+                                     r.flights.size(), r.flights.size() == 1 ? "" : "s", mean_fall(r.flights), r.filter_hz));
     const FloorAlignment& floor = r.floor->floor;
     for (const FootFlattening& f : r.floor->feet)
       r.diagnostics.info("feet_flattened",

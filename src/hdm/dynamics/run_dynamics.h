@@ -25,6 +25,11 @@ namespace hdm {
 struct DynamicsOptions {
   IdOptions id;               // the support, motors and step checks (id.ground_loads is filled from `plates`)
   double filter_hz = 6.0;     // zero-lag low-pass of the fitted angles before inverse dynamics (Hz; 0: off)
+  // The cutoff instead, with the floor supports, for a motion with flight phases (running, hopping:
+  // Flight, found by snap_to_floor on the angles low-passed at filter_hz). Against known forces a
+  // synthetic run's per-foot RMSE was 18.8% of body weight at 6 Hz and 11.8% at 10 Hz, on the real
+  // walks 6 Hz is the best (docs/dynamics.md). Equal to filter_hz: one cutoff for every motion.
+  double flight_filter_hz = 10.0;
   bool align_floor = true;    // floor supports: find the floor under the stance feet and move it to z = 0
   bool flatten_feet = false;  // floor supports: first turn each foot so that its sole lies flat in stance
   bool replay = true;         // the two forward replays of the recovered torques (replay.h)
@@ -59,6 +64,8 @@ struct DynamicsResult {
   std::vector<Stride> strides;
   int double_support_frames = 0;
   double both_feet_loaded_fraction = 0.0;
+  double filter_hz = 0.0;       // the cutoff the angles were low-passed at (options.filter_hz or flight_filter_hz)
+  std::vector<Flight> flights;  // the flight phases found (floor supports), in track frames
   double id_seconds = 0.0;      // wall time of filtering, floor and inverse dynamics
   double replay_seconds = 0.0;  // of the replay
   Diagnostics diagnostics;      // the floor, the plates, inverse dynamics and the replay
