@@ -132,12 +132,12 @@ TEST(GaitGroundCli, Subject01TreadmillWalkAgainstItsPlates) {
 
 // Running against known forces (issue 14's running target: per-foot vertical RMSE <= 15% of body
 // weight, the mean within 3% of the weight), on hdm synth's physically balanced run at 3.5 m/s, with
-// 2 mm of marker noise, and at 4 m/s, over the whole trial. The default finds the run's flights (both
+// 2 mm of marker noise, at 4 m/s and with a forefoot strike, over the whole trial. The default finds the run's flights (both
 // feet off the floor, the centre of mass falling freely), leaves them in the air when it puts the body
 // on the floor, and low-passes the angles at 10 Hz instead of the walking 6 Hz.
 TEST(GaitGroundCli, ASyntheticRunAgainstItsKnownForces) {
   const std::string dir = test::temp_dir("gait_run");
-  for (const char* variant : {"", "--noise-mm 2", "--speed 4"}) {
+  for (const char* variant : {"", "--noise-mm 2", "--speed 4", "--strike forefoot"}) {
     const std::string name = std::string("run ") + variant;
     const test::CliRun synth = test::run_hdm(fmt::format("synth --motion run {} -o {}/run.c3d", variant, dir), false);
     ASSERT_EQ(synth.status, 0) << synth.out;

@@ -1,5 +1,6 @@
 #include "hdm/synth/run_plan.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -323,6 +324,33 @@ TEST(RunPlan, KnownForcesBalanceTheAngularMomentumAboutTheCentreOfMass) {
     // the planned one (the curves alone: 2.5 m).
     EXPECT_LT(plan.report.max_cop_offset_m, 0.05);
     EXPECT_LT(plan.report.max_turn_rad, 0.3);
+  }
+}
+
+// Every joint inside the model's range on every plan, not only the default: a forefoot strike's
+// stance leg leaves the floor nearly straight and fast, and carrying its rate into swing bent the knee
+// 54 deg past straight (125 deg at 4 m/s) before the carry was limited to the ranges.
+TEST(RunPlan, EveryJointStaysInItsRange) {
+  for (const auto& [strike, speed] : {std::pair{FootStrike::kRearfoot, 3.5}, std::pair{FootStrike::kForefoot, 3.5},
+                                      std::pair{FootStrike::kRearfoot, 4.0}, std::pair{FootStrike::kForefoot, 4.0}}) {
+    RunOptions o;
+    o.strike = strike;
+    o.speed_m_s = speed;
+    const RunPlan plan = run_plan(model(), o);
+    const std::string name = fmt::format("{} at {} m/s", foot_strike_name(strike), speed);
+    double knee_min = 1e9;
+    const int knee = *model().find_dof("knee_flexion_r");
+    for (const Pose& p : plan.track.poses) {
+      knee_min = std::min(knee_min, p.q[knee] * kRadToDeg);
+      for (int i = 0; i < model().dof_count(); ++i) {
+        const Dof& d = model().dofs()[static_cast<std::size_t>(i)];
+        EXPECT_GE(p.q[i], d.lo_rad - 1e-12) << name << ": " << d.name;
+        EXPECT_LE(p.q[i], d.hi_rad + 1e-12) << name << ": " << d.name;
+      }
+    }
+    std::printf("%s: right knee at least %.1f deg, toe off's rate carried into swing %.0f%% at least\n", name.c_str(), knee_min,
+                100.0 * plan.report.min_swing_rate_carried);
+    EXPECT_GT(plan.report.min_swing_rate_carried, 0.0) << name;
   }
 }
 

@@ -239,7 +239,8 @@ nlohmann::json synthesis_json(const SynthesisResult& r, const SynthesisOptions& 
                 {"max_flight_tilt_moment_nm", p.report.max_flight_tilt_moment_nm},
                 {"max_free_moment_nm", p.report.max_free_moment_nm},
                 {"max_turn_rad", p.report.max_turn_rad},
-                {"turn_rounds", p.report.turn_rounds}};
+                {"turn_rounds", p.report.turn_rounds},
+                {"min_swing_rate_carried", p.report.min_swing_rate_carried}};
   }
   if (r.shift) {
     const WeightShiftPlan& p = *r.shift;
@@ -286,8 +287,16 @@ std::string synthesis_text(const SynthesisResult& r, const SynthesisOptions& o, 
         p.timing.flight_s, p.stances.size(), p.peak_vertical_force_n / p.weight_n, stem);
     out += fmt::format(
         "pelvis travels {:.2f} m; stance foot {:.1e} m from the floor and slides {:.1e} m a frame at worst; feet out of stance {:.1e} m "
-        "above it at least\n",
-        r.distance_m, p.report.max_stance_height_m, p.report.max_stance_slip_m, p.report.min_clearance_m);
+        "above it at least{}{}\n",
+        r.distance_m, p.report.max_stance_height_m, p.report.max_stance_slip_m, p.report.min_clearance_m,
+        p.report.min_clearance_m < 0.0
+            ? fmt::format(" (warning: a swing foot passes {:.1f} mm under the floor; try a lower speed or a higher step frequency)",
+                          -1e3 * p.report.min_clearance_m)
+            : std::string(),
+        p.report.min_swing_rate_carried < 1.0
+            ? fmt::format("; {:.0f}% of a toe off's joint rate carried into swing at least, to keep the hip and knee in their ranges",
+                          100.0 * p.report.min_swing_rate_carried)
+            : std::string());
     out += fmt::format(
         "angular momentum about the centre of mass kept in pitch and roll by turning the whole body up to {:.1f} deg ({:.1f} N m of "
         "change left in flight, the centre of pressure {:.1f} mm from where the moments need it); about the vertical the free moment "

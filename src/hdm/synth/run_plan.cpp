@@ -63,6 +63,9 @@ double stepped_curve(const Knots& k, double x) {
   return k.back().second;
 }
 
+// How far inside its range a joint the stance corrections move stays when they fade into swing.
+constexpr double kSwingRangeMarginRad = 3.0 * kDeg;
+
 // Quintic that starts at (value, rate, acceleration) = (p0, v0, a0) and ends at zero with zero rate
 // and acceleration after `width` (s); u is the elapsed fraction.
 Vec3 fade(const Vec3& p0, const Vec3& v0, const Vec3& a0, double width, double u) {
@@ -423,6 +426,7 @@ class Planner {
     }
     for (int k = 0; k < frames; ++k) rep.max_turn_rad = std::max(rep.max_turn_rad, frames_[static_cast<std::size_t>(k + margin_)].turn.norm());
     rep.turn_rounds = turn_rounds_;
+    rep.min_swing_rate_carried = min_swing_carry_;
     for (const auto& c : corrections_)
       for (const Correction& d : c) rep.max_correction_rad = std::max(rep.max_correction_rad, d.cwiseAbs().maxCoeff());
     rep.iterations = iterations_;
@@ -582,6 +586,7 @@ class Planner {
         if (whole && end < n) solve_stance(leg, i, end);
         i = end;
       }
+      min_swing_carry_ = 1.0;
       for (int leg = 0; leg < 2; ++leg) fill_swing(leg);
       double change = 0.0;
       for (int i = 0; i < n; ++i)
@@ -736,8 +741,31 @@ class Planner {
       const Vec3 v_out = (3.0 * value(last) - 4.0 * value(last - 1) + value(last - 2)) / (2.0 * dt);
       const Vec3 a_out = (value(last) - 2.0 * value(last - 1) + value(last - 2)) / (dt * dt);
       const Vec3 p_out = value(last), p_in = value(first);
+      // The stance's rate and acceleration carried on, scaled down where they would take a corrected
+      // joint out of its range (a stance leg leaving the floor nearly straight, as a forefoot strike's
+      // does, straightens fast at toe off, and carried on that bent the knee 54 deg past straight).
+      const auto within_range = [&](double carry) {
+        for (int k = end; k < n && (k - last) * dt < width; ++k) {
+          const Vec3 c = corrections_[static_cast<std::size_t>(k)][ls] + fade(p_out, carry * v_out, carry * a_out, width, (k - last) * dt / width);
+          const Eigen::VectorXd& q = frames_[static_cast<std::size_t>(k)].q;
+          const Leg& l = legs_[ls];
+          const std::array<std::pair<int, double>, 3> moved{{{l.hip_flex, c[0]}, {l.knee, c[1]}, {l.hip_add, c[2]}}};
+          for (const auto& [dof, add] : moved) {
+            const Dof& d = model_.dofs()[static_cast<std::size_t>(dof)];
+            if (q[dof] + add < d.lo_rad + kSwingRangeMarginRad || q[dof] + add > d.hi_rad - kSwingRangeMarginRad) return false;
+          }
+        }
+        return true;
+      };
+      double carry = 1.0;
+      if (!within_range(carry)) {
+        double lo = 0.0, hi = 1.0;
+        for (int round = 0; round < 30; ++round) (within_range(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+        carry = lo;
+      }
+      min_swing_carry_ = std::min(min_swing_carry_, carry);
       for (int k = end; k < n && (k - last) * dt < width; ++k)
-        corrections_[static_cast<std::size_t>(k)][ls] += fade(p_out, v_out, a_out, width, (k - last) * dt / width);
+        corrections_[static_cast<std::size_t>(k)][ls] += fade(p_out, carry * v_out, carry * a_out, width, (k - last) * dt / width);
       for (int k = first - 1; k >= 0 && (first - k) * dt < width; --k)
         corrections_[static_cast<std::size_t>(k)][ls] += fade(p_in, Vec3::Zero(), Vec3::Zero(), width, (first - k) * dt / width);
     }
@@ -796,6 +824,7 @@ class Planner {
   int sacral_flex_ = 0, lumbar_flex_ = 0, lumbar_rot_ = 0, thoracic_rot_ = 0;
   double warp_ = 0.0, travel_m_ = 0.0;
   int margin_ = 0, iterations_ = 0, turn_rounds_ = 0;
+  double min_swing_carry_ = 1.0;  // the least share of a toe off's rate carried into swing (fill_swing)
   Correction landing_correction_ = Correction::Zero();
   std::unique_ptr<ComPath> com_;
   std::vector<PlanFrame> frames_;

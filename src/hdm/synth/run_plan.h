@@ -23,7 +23,8 @@
 //    centre of pressure, its lowest point stays on z = 0 and the point touching the floor does not
 //    slide (it rolls: heel, foot flat, toes), the ankle keeping the foot at its planned pitch. The
 //    corrections fade smoothly to the literature curves in swing, so the foot lands and leaves the
-//    floor with the rest of the body's velocity, not with an impact.
+//    floor with the rest of the body's velocity, not with an impact; the rate at toe off is carried
+//    into swing only as far as it keeps the hip and knee inside their ranges.
 //  - Angular momentum: the force points through the centre of mass, so the angular momentum about it
 //    must stay constant in pitch and roll, in flight and in stance. The curves' limbs change it (by up
 //    to 13 kg m^2/s within a step, hundreds of N m), so the whole body pitches and rolls against them
@@ -126,6 +127,9 @@ struct RunPlanReport {
   // and corrections it took.
   double max_turn_rad = 0.0;
   int turn_rounds = 0;
+  // The least share (0..1) of a stance's last rate and acceleration of the corrections carried into
+  // swing: 1 unless carrying them all would take the hip or knee within 3 deg of its range's end.
+  double min_swing_rate_carried = 1.0;
 };
 
 struct RunPlan {
