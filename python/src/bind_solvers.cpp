@@ -217,17 +217,20 @@ void bind_solvers(py::module_& m) {
            "like: an hdm.Dynamics whose options (support, the ground's velocity found) the solver takes, to step as that run did.")
       .def(
           "start",
-          [](PySolver& s, const Pose& first, const Pose& second, double rate_hz) {
-            if (first.q.size() != s.model->dof_count() || second.q.size() != s.model->dof_count())
+          [](PySolver& s, const Pose& first, const Pose& second, double rate_hz, const std::optional<Pose>& third) {
+            if (first.q.size() != s.model->dof_count() || second.q.size() != s.model->dof_count() ||
+                (third && third->q.size() != s.model->dof_count()))
               throw InputError("InverseDynamicsSolver.start: the poses are not of this model (DOF count)");
             py::gil_scoped_release release;
             std::lock_guard<std::mutex> lock(s.busy);
-            s.solver->start(first, second, rate_hz);
+            s.solver->start(first, third ? start_velocity_pose({first, second, *third}) : second, rate_hz);
             s.last = second;
             s.rate_hz = rate_hz;
             s.started = true;
           },
-          py::arg("first"), py::arg("second"), py::arg("rate_hz"), "Places the model at pose 0 moving toward pose 1 (rate in Hz).")
+          py::arg("first"), py::arg("second"), py::arg("rate_hz"), py::arg("third") = py::none(),
+          "Places the model at pose 0 moving toward pose 1 (rate in Hz); with third (pose 2), with pose 0's own velocity from the "
+          "three, as the whole-trial call starts.")
       .def("step", &solver_step, py::arg("next"), py::arg("pelvis_velocity") = py::none(), py::arg("pelvis_angular_velocity") = py::none(),
            "The step to the next pose. The pelvis velocity at the next pose defaults to the backward difference from the "
            "last pose given (causal); the whole-trial call passes the central difference (m/s, rad/s, world).")

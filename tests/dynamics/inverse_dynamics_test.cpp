@@ -303,6 +303,36 @@ double swinging_arm_error(double elbow_rad, IdResult& r, const Params& params = 
   return std::sqrt(err2 / ref2);
 }
 
+// The whole body in the air, rising with a constant upward acceleration of 3 m/s^2 and held by the
+// full residual: its vertical force is m (a + g) at every step, the first ones within 10% (the soft
+// servo's ringing). Starting from the velocity that leaves frame 0 (as before) gave the first step no
+// acceleration, m g, a 23% error.
+TEST(InverseDynamics, TheFirstStepHasTheStartsAcceleration) {
+  const BodyModel& m = model();
+  const double rate = 120.0, a = 3.0;
+  std::vector<Pose> poses;
+  Pose p = reference_pose(m);
+  const double z0 = p.root_position_W.z() + 0.2;
+  for (int k = 0; k <= 60; ++k) {
+    const double t = k / rate;
+    p.root_position_W.z() = z0 + 0.5 * a * t * t;
+    poses.push_back(p);
+  }
+  IdOptions opt;
+  opt.support = Support::Residual;
+  const Params params;
+  const IdResult r = inverse_dynamics(m, params, test::track_of(poses, rate), opt);
+  const double expected = m.total_mass_kg() * (a - params.world.gravity_m_s2.z());
+  std::printf("rising body: residual vertical force %.1f, %.1f, %.1f, %.1f N at the first four steps, %.1f N at the tenth, expected "
+              "%.1f N\n",
+              r.residual_force_W(0, 2), r.residual_force_W(1, 2), r.residual_force_W(2, 2), r.residual_force_W(3, 2), r.residual_force_W(10, 2),
+              expected);
+  // The residual is a soft servo (residual.cfm): it needs a few steps to build the lag that carries
+  // the force, so the first steps ring around it.
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.residual_force_W(k, 2), expected, 0.1 * expected) << "step " << k;
+  for (int k = 3; k < r.steps(); ++k) EXPECT_NEAR(r.residual_force_W(k, 2), expected, 0.01 * expected) << "step " << k;
+}
+
 TEST(InverseDynamics, SwingingArmShoulderTorqueIsInertiaTimesAccelerationPlusGravity) {
   IdResult r;
   EXPECT_LT(swinging_arm_error(0.5, r), 0.01);
@@ -629,7 +659,7 @@ TEST(InverseDynamicsSolver, SteppingEachSupportIsTheWholeTrackBitForBit) {
     if (support == Support::Distributed) o.ground.ground_velocity_W = estimate_ground_velocity(m, track);
     const IdResult whole = inverse_dynamics(m, params, track, o);
     InverseDynamicsSolver solver(m, params, o);
-    solver.start(track.poses[0], track.poses[1], track.rate_hz);
+    solver.start(track.poses[0], start_velocity_pose(track.poses), track.rate_hz);
     std::vector<PlateSample> samples;
     samples.reserve(plates.size());
     long allocations = 0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "hdm/core/error.h"
@@ -55,6 +56,33 @@ TEST(Filters, LinesPassUnchangedToTheEnds) {
   const std::vector<double> before = x;
   lowpass_zero_lag(x, 100, 5);
   for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], before[i], 1e-9) << i;
+}
+
+// A slow cosine (0.5 Hz, well inside the 6 Hz pass band) cut where it accelerates most: with
+// keep_edge_curvature the second difference at each end is the signal's (within 5%), a line still
+// passes unchanged, and the middle is the plain filter's; the plain odd reflection leaves the ends
+// with a fraction of their acceleration (what inverse dynamics then reads as the first frame's force).
+TEST(Filters, EdgesKeepTheirCurvatureWhenAsked) {
+  const double rate = 100.0, w = std::numbers::pi;
+  std::vector<double> x(300);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::cos(w * static_cast<double>(i) / rate);  // cut at a peak and a trough
+  std::vector<double> kept = x, plain = x;
+  lowpass_zero_lag(kept, rate, 6.0, true);
+  lowpass_zero_lag(plain, rate, 6.0);
+  auto accel = [&](const std::vector<double>& v, std::size_t i) { return (v[i + 1] - 2.0 * v[i] + v[i - 1]) * rate * rate; };
+  const std::size_t n = x.size();
+  for (std::size_t i : {std::size_t{1}, n - 2}) {
+    const double truth = -w * w * std::cos(w * static_cast<double>(i) / rate);
+    std::printf("sample %zu: acceleration %.2f (kept curvature) %.2f (plain) against %.2f\n", i, accel(kept, i), accel(plain, i), truth);
+    EXPECT_NEAR(accel(kept, i), truth, 0.05 * std::abs(truth)) << i;
+    EXPECT_LT(std::abs(accel(plain, i)), 0.8 * std::abs(truth)) << i;
+  }
+  for (std::size_t i = 100; i < 200; ++i) EXPECT_NEAR(kept[i], plain[i], 1e-6) << i;
+  std::vector<double> line(300);
+  for (std::size_t i = 0; i < line.size(); ++i) line[i] = 2.0 + 0.01 * static_cast<double>(i);
+  const std::vector<double> before = line;
+  lowpass_zero_lag(line, 100, 5, true);
+  for (std::size_t i = 0; i < line.size(); ++i) EXPECT_NEAR(line[i], before[i], 1e-9) << i;
 }
 
 TEST(Filters, GapsStayGapsAndRunsAreFilteredApart) {

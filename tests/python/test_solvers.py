@@ -45,7 +45,7 @@ def test_inverse_dynamics_solver_loop_equals_inverse_dynamics(cmu_analysis):
     track = d.track  # the poses inverse dynamics ran on (low-passed, on the floor)
     poses = [track.pose(k) for k in range(len(track))]
     solver = hdm.InverseDynamicsSolver(model, like=d)
-    solver.start(poses[0], poses[1], track.rate_hz)
+    solver.start(poses[0], poses[1], track.rate_hz, third=poses[2])  # pose 0's own velocity, as the whole trial starts
     steps = 200
     for k in range(steps):
         # The whole-trial loop's pelvis velocity: the central difference at the next frame.

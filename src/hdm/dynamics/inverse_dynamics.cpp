@@ -642,6 +642,18 @@ const Pose& InverseDynamicsSolver::achieved() const {
   return impl_->engine->frame().achieved;
 }
 
+Pose start_velocity_pose(const std::vector<Pose>& poses) {
+  if (poses.size() < 3) return poses.size() > 1 ? poses[1] : poses.front();
+  const Pose &a = poses[0], &b = poses[1], &c = poses[2];
+  Pose out = b;
+  out.q = 3.0 * b.q - c.q - a.q;
+  out.root_position_W = 3.0 * b.root_position_W - c.root_position_W - a.root_position_W;
+  const Mat3 Ra = a.root_orientation_W.toRotationMatrix(), Rb = b.root_orientation_W.toRotationMatrix();
+  const Vec3 ab = log_so3(Rb * Ra.transpose()), bc = log_so3(c.root_orientation_W.toRotationMatrix() * Rb.transpose());
+  out.root_orientation_W = Quat(exp_so3(2.0 * ab - bc) * Ra).normalized();
+  return out;
+}
+
 void InverseDynamicsSolver::start(const Pose& first, const Pose& second, double rate_hz) {
   Impl& m = *impl_;
   if (!(rate_hz > 0.0 && std::isfinite(rate_hz))) fail("inverse dynamics: the frame rate must be positive, got {} Hz", rate_hz);
@@ -759,7 +771,7 @@ IdResult inverse_dynamics(const BodyModel& model, const Params& params, const Po
   }
 
   InverseDynamicsSolver solver(model, params, o);
-  solver.start(poses[0], poses[1], track.rate_hz);
+  solver.start(poses[0], start_velocity_pose(poses), track.rate_hz);
   r.achieved[0] = solver.achieved();
 
   int saturated_steps = 0;

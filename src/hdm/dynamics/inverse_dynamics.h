@@ -135,6 +135,13 @@ struct IdStepInput {
   std::span<const PlateSample> plates;  // Support::MeasuredForces: the recorded loads of step k
 };
 
+// The pose whose difference from poses[0] over one frame is the velocity of frame 0 itself: the
+// quadratic through frames 0, 1 and 2 extrapolated back to frame -1 and reflected (3 q1 - q2 - q0,
+// rotations as rotation vectors). Starting from it, the first step of inverse dynamics has the
+// acceleration of the start (the second difference of frames 0-2) instead of none, which left the
+// first frame's ground force at the body weight whatever the motion did. poses[1] for fewer than 3.
+Pose start_velocity_pose(const std::vector<Pose>& poses);
+
 class InverseDynamicsSolver {
  public:
   // Throws hdm::Error for unusable options (a negative check interval, inconsistent ground options).
@@ -146,6 +153,7 @@ class InverseDynamicsSolver {
   InverseDynamicsSolver& operator=(const InverseDynamicsSolver&) = delete;
 
   // Places the model in `first` with the velocity that reaches `second` one frame (1 / rate_hz) later.
+  // A whole track starts with start_pair(track): the velocity frame 0 has, not the one that leaves it.
   void start(const Pose& first, const Pose& second, double rate_hz);
   // The step from the current frame to input.next. The returned frame stays valid until the next call.
   const IdFrame& step(const IdStepInput& input);

@@ -14,7 +14,7 @@ PoseTrack lowpass_poses(const PoseTrack& track, double cutoff_hz) {
   std::vector<double> x(n);
   auto run = [&](auto get, auto set) {
     for (std::size_t k = 0; k < n; ++k) x[k] = get(poses[k]);
-    lowpass_zero_lag(x, rate_hz, cutoff_hz);
+    lowpass_zero_lag(x, rate_hz, cutoff_hz, true);
     for (std::size_t k = 0; k < n; ++k) set(out[k], x[k]);
   };
   for (Eigen::Index i = 0; i < D; ++i) run([i](const Pose& p) { return p.q[i]; }, [i](Pose& p, double v) { p.q[i] = v; });
@@ -28,7 +28,7 @@ PoseTrack lowpass_poses(const PoseTrack& track, double cutoff_hz) {
   }
   for (int c = 0; c < 4; ++c) {
     for (std::size_t k = 0; k < n; ++k) x[k] = qs[k][c];
-    lowpass_zero_lag(x, rate_hz, cutoff_hz);
+    lowpass_zero_lag(x, rate_hz, cutoff_hz, true);
     for (std::size_t k = 0; k < n; ++k) qs[k][c] = x[k];
   }
   for (std::size_t k = 0; k < n; ++k) {

@@ -43,7 +43,7 @@ ReplayResult replay(const BodyModel& model, const Params& params, const PoseTrac
   double servo_sq = 0.0;
   long servo_n = 0;
   w.set_stops_enabled(false);
-  w.set_pose(poses[0], poses[1], dt);
+  w.set_pose(poses[0], start_velocity_pose(poses), dt);
   const double z0 = poses[0].root_position_W.z();
 
   // The consistency replay is measured against what inverse dynamics reached (the motion its loads

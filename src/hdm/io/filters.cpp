@@ -1,5 +1,7 @@
 #include "hdm/io/filters.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -45,13 +47,38 @@ void run(const Biquad& q, std::vector<double>& v) {
   }
 }
 
-void filter_run(const Biquad& q, double* x, std::size_t n, std::size_t pad_wanted) {
+// The curvature (second-order coefficient, per sample squared) of the least-squares parabola through
+// the first m samples of x read with stride `dir` from x0 (dir = +1 forward, -1 backward).
+double edge_curvature(const double* x0, int dir, std::size_t m) {
+  double s[5] = {0, 0, 0, 0, 0}, r[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < m; ++i) {
+    const double t = static_cast<double>(i), y = x0[static_cast<std::ptrdiff_t>(i) * dir];
+    double p = 1.0;
+    for (int k = 0; k < 5; ++k) {
+      s[k] += p;
+      if (k < 3) r[k] += p * y;
+      p *= t;
+    }
+  }
+  Eigen::Matrix3d A;
+  A << s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4];
+  const Eigen::Vector3d c = A.ldlt().solve(Eigen::Vector3d(r[0], r[1], r[2]));
+  return c(2);
+}
+
+void filter_run(const Biquad& q, double* x, std::size_t n, std::size_t pad_wanted, std::size_t curvature_samples = 0) {
   if (n < 2) return;
   const std::size_t pad = std::min(pad_wanted, n - 1);
   std::vector<double> v(n + 2 * pad);
-  for (std::size_t i = 0; i < pad; ++i) v[i] = 2.0 * x[0] - x[pad - i];
+  const std::size_t m = std::min(curvature_samples, n);
+  const double c0 = m >= 5 ? edge_curvature(x, 1, m) : 0.0, c1 = m >= 5 ? edge_curvature(x + n - 1, -1, m) : 0.0;
+  const auto bend = [&](double c, std::size_t i) {
+    const double u = static_cast<double>(i) / static_cast<double>(2 * std::max<std::size_t>(m, 1));
+    return 2.0 * c * static_cast<double>(i * i) * std::exp(-u * u);
+  };
+  for (std::size_t i = 0; i < pad; ++i) v[i] = 2.0 * x[0] - x[pad - i] + bend(c0, pad - i);
   for (std::size_t i = 0; i < n; ++i) v[pad + i] = x[i];
-  for (std::size_t i = 0; i < pad; ++i) v[pad + n + i] = 2.0 * x[n - 1] - x[n - 2 - i];
+  for (std::size_t i = 0; i < pad; ++i) v[pad + n + i] = 2.0 * x[n - 1] - x[n - 2 - i] + bend(c1, i + 1);
   run(q, v);
   std::reverse(v.begin(), v.end());
   run(q, v);
@@ -77,7 +104,7 @@ void filter_strided(std::size_t count, double rate_hz, double cutoff_hz, Get get
 
 }  // namespace
 
-void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz) {
+void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz, bool keep_edge_curvature) {
   check_cutoff(rate_hz, cutoff_hz);
   const double design = cutoff_hz / kTwoPassCorrection;
   const Biquad q = butterworth2(rate_hz, design);
@@ -92,7 +119,11 @@ void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz) {
     }
     std::size_t j = i;
     while (j < x.size() && std::isfinite(x[j])) ++j;
-    filter_run(q, x.data() + i, j - i, pad);
+    // The edge parabola is fitted over one period of the cutoff, 5 samples at least: over half of one,
+    // 2 mm of marker noise on a synthetic run made its edge accelerations noisy enough to cost 2% of
+    // body weight per foot (docs/dynamics.md).
+    const std::size_t m = keep_edge_curvature ? std::max<std::size_t>(5, static_cast<std::size_t>(std::lround(rate_hz / cutoff_hz))) : 0;
+    filter_run(q, x.data() + i, j - i, pad, m);
     i = j;
   }
 }

@@ -20,8 +20,13 @@
 namespace hdm {
 
 // Filters `x` (sampled at rate_hz) in place. Throws hdm::Error unless 0 < cutoff_hz < 0.802 *
-// rate_hz / 2 (the corrected design cutoff must stay below Nyquist).
-void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz);
+// rate_hz / 2 (the corrected design cutoff must stay below Nyquist). keep_edge_curvature: the odd
+// reflection at each end also carries on the curvature of the parabola fitted to the samples within
+// one period of the cutoff (5 at least), fading over twice that, so that a signal that is
+// accelerating at an end keeps its acceleration there; the plain odd reflection has none at the joint,
+// and inverse dynamics, which differentiates the filtered angles twice, read the first and last frames'
+// accelerations as zero (the forces there as the body weight).
+void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz, bool keep_edge_curvature = false);
 
 // Every coordinate of every marker (each gap-free run separately).
 MarkerData lowpass_markers(const MarkerData& markers, double cutoff_hz);
