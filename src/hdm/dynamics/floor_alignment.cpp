@@ -95,29 +95,6 @@ FloorAlignment align_to_floor(const BodyModel& model, PoseTrack& track) {
   return out;
 }
 
-namespace {
-
-// The vertical acceleration (m/s^2) of the least-squares parabola through z[first..last] (frames at
-// rate_hz), and the RMS of what the parabola leaves (m).
-std::pair<double, double> parabola_fit(const std::vector<double>& z, std::size_t first, std::size_t last, double rate_hz) {
-  const std::size_t n = last - first + 1;
-  Eigen::MatrixXd A(static_cast<Eigen::Index>(n), 3);
-  Eigen::VectorXd b(static_cast<Eigen::Index>(n));
-  const double mid = 0.5 * static_cast<double>(first + last);
-  for (std::size_t k = first; k <= last; ++k) {
-    const double t = (static_cast<double>(k) - mid) / rate_hz;
-    const auto i = static_cast<Eigen::Index>(k - first);
-    A(i, 0) = 1.0;
-    A(i, 1) = t;
-    A(i, 2) = t * t;
-    b(i) = z[k];
-  }
-  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(b);
-  return {2.0 * c(2), std::sqrt((A * c - b).squaredNorm() / static_cast<double>(n))};
-}
-
-}  // namespace
-
 std::vector<Flight> hold_flights(std::vector<double>& correction, const std::vector<double>& com_z, double rate_hz) {
   std::vector<Flight> flights;
   const std::size_t n = correction.size();
@@ -134,7 +111,8 @@ std::vector<Flight> hold_flights(std::vector<double>& correction, const std::vec
     // A fall is told from 3 frames at least; a stretch with no standing frame at either end is all
     // the trial, a body that never stands.
     if (last - first + 1 < 3 || (first == 0 && last + 1 >= n)) continue;
-    const auto [accel, rms] = parabola_fit(com_z, first, last, rate_hz);
+    const ParabolaFit fit = fit_parabola(com_z.data() + first, 1, last - first + 1);
+    const double accel = 2.0 * fit.curvature * rate_hz * rate_hz, rms = fit.rms;
     if (std::abs(accel + kGravityM_s2) > kFlightFallToleranceM_s2 || rms > kFlightPathToleranceM) continue;
     // Linear between the standing frames each side; held at the one standing frame at a trial's end.
     const double c0 = first > 0 ? correction[first - 1] : correction[last + 1];

@@ -153,7 +153,8 @@ class InverseDynamicsSolver {
   InverseDynamicsSolver& operator=(const InverseDynamicsSolver&) = delete;
 
   // Places the model in `first` with the velocity that reaches `second` one frame (1 / rate_hz) later.
-  // A whole track starts with start_pair(track): the velocity frame 0 has, not the one that leaves it.
+  // A whole track starts with start_velocity_pose(poses) as `second`: the velocity frame 0 has, not the
+  // one that leaves it.
   void start(const Pose& first, const Pose& second, double rate_hz);
   // The step from the current frame to input.next. The returned frame stays valid until the next call.
   const IdFrame& step(const IdStepInput& input);

@@ -47,31 +47,12 @@ void run(const Biquad& q, std::vector<double>& v) {
   }
 }
 
-// The curvature (second-order coefficient, per sample squared) of the least-squares parabola through
-// the first m samples of x read with stride `dir` from x0 (dir = +1 forward, -1 backward).
-double edge_curvature(const double* x0, int dir, std::size_t m) {
-  double s[5] = {0, 0, 0, 0, 0}, r[3] = {0, 0, 0};
-  for (std::size_t i = 0; i < m; ++i) {
-    const double t = static_cast<double>(i), y = x0[static_cast<std::ptrdiff_t>(i) * dir];
-    double p = 1.0;
-    for (int k = 0; k < 5; ++k) {
-      s[k] += p;
-      if (k < 3) r[k] += p * y;
-      p *= t;
-    }
-  }
-  Eigen::Matrix3d A;
-  A << s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4];
-  const Eigen::Vector3d c = A.ldlt().solve(Eigen::Vector3d(r[0], r[1], r[2]));
-  return c(2);
-}
-
 void filter_run(const Biquad& q, double* x, std::size_t n, std::size_t pad_wanted, std::size_t curvature_samples = 0) {
   if (n < 2) return;
   const std::size_t pad = std::min(pad_wanted, n - 1);
   std::vector<double> v(n + 2 * pad);
   const std::size_t m = std::min(curvature_samples, n);
-  const double c0 = m >= 5 ? edge_curvature(x, 1, m) : 0.0, c1 = m >= 5 ? edge_curvature(x + n - 1, -1, m) : 0.0;
+  const double c0 = m >= 5 ? fit_parabola(x, 1, m).curvature : 0.0, c1 = m >= 5 ? fit_parabola(x + n - 1, -1, m).curvature : 0.0;
   const auto bend = [&](double c, std::size_t i) {
     const double u = static_cast<double>(i) / static_cast<double>(2 * std::max<std::size_t>(m, 1));
     return 2.0 * c * static_cast<double>(i * i) * std::exp(-u * u);
@@ -103,6 +84,22 @@ void filter_strided(std::size_t count, double rate_hz, double cutoff_hz, Get get
 }
 
 }  // namespace
+
+ParabolaFit fit_parabola(const double* x0, std::ptrdiff_t stride, std::size_t n) {
+  const auto rows = static_cast<Eigen::Index>(n);
+  Eigen::MatrixXd A(rows, 3);
+  Eigen::VectorXd b(rows);
+  const double mid = 0.5 * static_cast<double>(n - 1);  // centred, for the conditioning
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const double t = static_cast<double>(i) - mid;
+    A(i, 0) = 1.0;
+    A(i, 1) = t;
+    A(i, 2) = t * t;
+    b(i) = x0[static_cast<std::ptrdiff_t>(i) * stride];
+  }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(b);
+  return {c(2), std::sqrt((A * c - b).squaredNorm() / static_cast<double>(n))};
+}
 
 void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz, bool keep_edge_curvature) {
   check_cutoff(rate_hz, cutoff_hz);

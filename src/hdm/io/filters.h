@@ -28,6 +28,15 @@ namespace hdm {
 // accelerations as zero (the forces there as the body weight).
 void lowpass_zero_lag(std::span<double> x, double rate_hz, double cutoff_hz, bool keep_edge_curvature = false);
 
+// The least-squares parabola through n samples read from x0 with `stride` (+1 forward, -1 backward):
+// its second-order coefficient per sample squared (the acceleration is 2 curvature rate^2), and the
+// RMS of what it leaves. n >= 3.
+struct ParabolaFit {
+  double curvature = 0.0;
+  double rms = 0.0;
+};
+ParabolaFit fit_parabola(const double* x0, std::ptrdiff_t stride, std::size_t n);
+
 // Every coordinate of every marker (each gap-free run separately).
 MarkerData lowpass_markers(const MarkerData& markers, double cutoff_hz);
 
